@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.23)
+project(sphfem VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Header-only SPH-FEM fluid-structure interaction through contact mechanics")
+
+# Options only matter when sphfem is the top-level project; a consumer that uses
+# add_subdirectory gets the library target and nothing else by default.
+set(_sphfem_top OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(_sphfem_top ON)
+endif()
+option(SPHFEM_BUILD_TESTS "Build the doctest suite" ${_sphfem_top})
+option(SPHFEM_BUILD_EXAMPLES "Build the example programs" ${_sphfem_top})
+option(SPHFEM_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+set(SPHFEM_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder with the reference data (martin_moyce_1952_front.csv, ...)")
+
+if(_sphfem_top AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# ---- the library: C++20 + Eigen, nothing else -------------------------------
+add_library(sphfem INTERFACE)
+add_library(sphfem::sphfem ALIAS sphfem)
+target_compile_features(sphfem INTERFACE cxx_std_20)
+target_link_libraries(sphfem INTERFACE Eigen3::Eigen)
+file(GLOB_RECURSE _sphfem_headers CONFIGURE_DEPENDS
+     RELATIVE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/include/sphfem/*.hpp")
+target_sources(sphfem INTERFACE
+  FILE_SET HEADERS BASE_DIRS "${PROJECT_SOURCE_DIR}/include" FILES ${_sphfem_headers})
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS sphfem EXPORT sphfemTargets FILE_SET HEADERS)
+install(EXPORT sphfemTargets NAMESPACE sphfem::
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/sphfem)
+configure_package_config_file(cmake/sphfemConfig.cmake.in
+  "${PROJECT_BINARY_DIR}/sphfemConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/sphfem)
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/sphfemConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES "${PROJECT_BINARY_DIR}/sphfemConfig.cmake"
+              "${PROJECT_BINARY_DIR}/sphfemConfigVersion.cmake"
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/sphfem)
+
+# ---- our own targets: warnings and OpenMP live here, never on the library ----
+if(SPHFEM_BUILD_TESTS OR SPHFEM_BUILD_EXAMPLES OR SPHFEM_BUILD_BENCHMARKS)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  add_library(sphfem_dev INTERFACE)
+  target_link_libraries(sphfem_dev INTERFACE sphfem::sphfem OpenMP::OpenMP_CXX)
+  target_compile_options(sphfem_dev INTERFACE -Wall -Wextra -Wpedantic -Werror)
+  target_compile_definitions(sphfem_dev INTERFACE
+    SPHFEM_DATA_DIR="${SPHFEM_DATA_DIR}"
+    SPHFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+if(SPHFEM_BUILD_TESTS)
+  enable_testing()
+  # Every header compiles on its own (one generated TU per header).
+  set_target_properties(sphfem PROPERTIES VERIFY_INTERFACE_HEADER_SETS ON)
+  add_subdirectory(tests)
+endif()
+if(SPHFEM_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(SPHFEM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

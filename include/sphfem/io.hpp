@@ -1,0 +1,5 @@
+#pragma once
+/// \file
+/// Output: atomic files, CSV series, ParaView VTU/PVD.
+#include <sphfem/io/atomic_file.hpp>
+#include <sphfem/io/csv.hpp>
