@@ -1,0 +1,498 @@
+#pragma once
+/// \file
+/// The JSON scene format of `sphfem-run` (docs/scenes.md): a strict reader into
+/// `sphfem::scenes::Scene` and the writer used to echo a scene into summary.json.
+/// Kept out of include/ because the library itself depends on C++20 + Eigen only.
+///
+/// Strict means: unknown keys, wrong types, missing required keys and keys that do
+/// not belong to the chosen variant (e.g. `theta` for a Newmark integrator) are
+/// rejected with `std::invalid_argument("sphfem::scene: <JSON pointer> must <rule>
+/// (got <value>)")`; after the types, `sphfem::scenes::validate` checks the ranges
+/// and the geometry with the same pointers.
+
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <sphfem/core/error.hpp>
+#include <sphfem/scenes/scene.hpp>
+
+namespace sphfem::scenes {
+
+namespace json_detail {
+
+using nlohmann::json;
+
+/// The JSON text of a value, shortened for messages.
+[[nodiscard]] inline std::string show(const json& v) {
+  std::string d = v.dump();
+  if (d.size() > 80) d = d.substr(0, 77) + "...";
+  return d;
+}
+
+[[noreturn]] inline void bad(const std::string& path, const std::string& rule, const std::string& got) {
+  invalid("scene", path, rule, got);
+}
+
+/// A key as a JSON-pointer token (RFC 6901: `~` -> `~0`, `/` -> `~1`).
+[[nodiscard]] inline std::string token(const std::string& key) {
+  std::string r;
+  for (char c : key) {
+    if (c == '~')
+      r += "~0";
+    else if (c == '/')
+      r += "~1";
+    else
+      r += c;
+  }
+  return r;
+}
+
+[[nodiscard]] inline std::string join(const std::vector<std::string>& v) {
+  std::string r;
+  for (std::size_t k = 0; k < v.size(); ++k) r += (k ? ", " : "") + v[k];
+  return r;
+}
+
+inline double number(const json& v, const std::string& path, const std::string& what) {
+  if (!v.is_number()) bad(path, "be " + what, show(v));
+  return v.get<double>();
+}
+
+inline long long integer(const json& v, const std::string& path, const std::string& what) {
+  if (!v.is_number_integer()) bad(path, "be " + what, show(v));
+  return v.get<long long>();
+}
+
+inline bool boolean(const json& v, const std::string& path) {
+  if (!v.is_boolean()) bad(path, "be true or false", show(v));
+  return v.get<bool>();
+}
+
+inline std::string string(const json& v, const std::string& path) {
+  if (!v.is_string()) bad(path, "be a string", show(v));
+  return v.get<std::string>();
+}
+
+inline const json& array(const json& v, const std::string& path, const std::string& what) {
+  if (!v.is_array()) bad(path, "be " + what, show(v));
+  return v;
+}
+
+/// Reads a string that must name one of the enumerators `E(0) ... E(count-1)`.
+template <class E>
+E enumerator(const json& v, const std::string& path, int count) {
+  std::vector<std::string> names;
+  for (int k = 0; k < count; ++k) names.push_back(std::string("\"") + to_string(static_cast<E>(k)) + "\"");
+  const std::string rule = "be one of " + join(names);
+  if (!v.is_string()) bad(path, rule, show(v));
+  const std::string s = v.get<std::string>();
+  for (int k = 0; k < count; ++k)
+    if (s == to_string(static_cast<E>(k))) return static_cast<E>(k);
+  bad(path, rule, show(v));
+}
+
+/// An object whose keys must come from `allowed`; accessors name the JSON path.
+class ObjectReader {
+ public:
+  ObjectReader(const json& j, std::string path, std::initializer_list<const char*> allowed)
+      : j_(j), path_(std::move(path)), allowed_(allowed.begin(), allowed.end()) {
+    if (!j_.is_object()) bad(path_.empty() ? "/" : path_, "be an object {...}", show(j_));
+    for (auto it = j_.begin(); it != j_.end(); ++it) {
+      bool known = false;
+      for (const std::string& a : allowed_) known = known || a == it.key();
+      if (!known) bad(at(it.key()), "be a known key (one of: " + join(allowed_) + ")", "an unknown key");
+    }
+  }
+  /// JSON pointer of `key`.
+  [[nodiscard]] std::string at(const std::string& key) const { return path_ + "/" + token(key); }
+  /// The value of `key`, or nullptr.
+  [[nodiscard]] const json* find(const std::string& key) const {
+    const auto it = j_.find(key);
+    return it == j_.end() ? nullptr : &*it;
+  }
+  [[nodiscard]] bool has(const std::string& key) const { return find(key) != nullptr; }
+  /// The value of a required key; `what` describes the expected value.
+  [[nodiscard]] const json& need(const std::string& key, const std::string& what) const {
+    const json* v = find(key);
+    if (!v) bad(at(key), "be given (" + what + ")", "nothing");
+    return *v;
+  }
+  /// Rejects `key` when present (it does not belong to the chosen variant).
+  void forbid(const std::string& key, const std::string& why) const {
+    if (const json* v = find(key)) bad(at(key), "not be given " + why, show(*v));
+  }
+  [[nodiscard]] double num(const std::string& key, const std::string& what) const {
+    return number(need(key, "a number " + what), at(key), "a number " + what);
+  }
+  [[nodiscard]] double num(const std::string& key, const std::string& what, double def) const {
+    const json* v = find(key);
+    return v ? number(*v, at(key), "a number " + what) : def;
+  }
+  [[nodiscard]] long long integer_or(const std::string& key, const std::string& what, long long def) const {
+    const json* v = find(key);
+    return v ? integer(*v, at(key), "an integer " + what) : def;
+  }
+  [[nodiscard]] bool boolean_or(const std::string& key, bool def) const {
+    const json* v = find(key);
+    return v ? boolean(*v, at(key)) : def;
+  }
+  [[nodiscard]] std::string string_or(const std::string& key, std::string def) const {
+    const json* v = find(key);
+    return v ? string(*v, at(key)) : def;
+  }
+  template <class E>
+  [[nodiscard]] E enum_or(const std::string& key, int count, E def) const {
+    const json* v = find(key);
+    return v ? enumerator<E>(*v, at(key), count) : def;
+  }
+  [[nodiscard]] const std::string& path() const { return path_; }
+
+ private:
+  const json& j_;
+  std::string path_;
+  std::vector<std::string> allowed_;
+};
+
+inline Edges edges(const json& v, const std::string& path) {
+  array(v, path, R"(a list of sides, e.g. ["bottom"] (sides: "bottom", "right", "top", "left"))");
+  Edges e;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const std::string p = path + "/" + std::to_string(k);
+    const Edge side = enumerator<Edge>(v[k], p, 4);
+    if (e.has(side)) bad(p, "not repeat a side", show(v[k]));
+    switch (side) {
+      case Edge::bottom: e.bottom = true; break;
+      case Edge::right: e.right = true; break;
+      case Edge::top: e.top = true; break;
+      case Edge::left: e.left = true; break;
+    }
+  }
+  return e;
+}
+
+inline json edges_json(const Edges& e) {
+  json a = json::array();
+  for (Edge s : {Edge::bottom, Edge::right, Edge::top, Edge::left})
+    if (e.has(s)) a.push_back(to_string(s));
+  return a;
+}
+
+inline Point point(const json& v, const std::string& path) {
+  const std::string what = "a point [x, y] of two numbers, m";
+  if (!v.is_array() || v.size() != 2) bad(path, "be " + what, show(v));
+  return {number(v[0], path + "/0", "a number in m"), number(v[1], path + "/1", "a number in m")};
+}
+
+inline Rect rect(const json& v, const std::string& path) {
+  const ObjectReader o(v, path, {"x0", "y0", "width", "height"});
+  return {.x0 = o.num("x0", "in m"), .y0 = o.num("y0", "in m"), .width = o.num("width", "> 0 in m"),
+          .height = o.num("height", "> 0 in m")};
+}
+
+inline Tank tank(const json& v, const std::string& path) {
+  const ObjectReader o(v, path, {"width", "height", "walls"});
+  Tank t;
+  t.width = o.num("width", "> 0 in m");
+  t.height = o.num("height", "> 0 in m");
+  if (const json* w = o.find("walls")) t.walls = edges(*w, o.at("walls"));
+  return t;
+}
+
+inline Damping damping(const json& v, const std::string& path) {
+  const ObjectReader o(v, path, {"type", "zeta", "modes", "alpha0", "alpha1"});
+  Damping d;
+  d.type = enumerator<DampingType>(o.need("type", R"("none", "zeta" or "rayleigh")"), o.at("type"), 3);
+  const std::string why = std::string("for damping type \"") + to_string(d.type) + "\"";
+  if (d.type == DampingType::zeta) {
+    d.zeta = o.num("zeta", "in [0, 1] (the damping ratio)");
+    if (const json* m = o.find("modes")) {
+      const std::string p = o.at("modes");
+      if (!m->is_array() || m->size() != 2) bad(p, "be two mode numbers [i, j], e.g. [1, 2]", show(*m));
+      d.mode_i = static_cast<int>(integer((*m)[0], p + "/0", "an integer mode number >= 1"));
+      d.mode_j = static_cast<int>(integer((*m)[1], p + "/1", "an integer mode number >= 1"));
+    }
+    o.forbid("alpha0", why);
+    o.forbid("alpha1", why);
+  } else if (d.type == DampingType::rayleigh) {
+    d.alpha0 = o.num("alpha0", ">= 0 in 1/s");
+    d.alpha1 = o.num("alpha1", ">= 0 in s");
+    o.forbid("zeta", why);
+    o.forbid("modes", why);
+  } else {
+    for (const char* k : {"zeta", "modes", "alpha0", "alpha1"}) o.forbid(k, why);
+  }
+  return d;
+}
+
+inline json damping_json(const Damping& d) {
+  json j{{"type", to_string(d.type)}};
+  if (d.type == DampingType::zeta) {
+    j["zeta"] = d.zeta;
+    j["modes"] = {d.mode_i, d.mode_j};
+  } else if (d.type == DampingType::rayleigh) {
+    j["alpha0"] = d.alpha0;
+    j["alpha1"] = d.alpha1;
+  }
+  return j;
+}
+
+inline Plate plate(const json& v, const std::string& path) {
+  const ObjectReader o(v, path,
+                       {"name", "x0", "y0", "width", "height", "base", "thickness", "clamped", "material", "damping",
+                        "element", "divisions", "plane"});
+  Plate p;
+  p.name = o.string_or("name", "plate");
+  if (o.has("base")) {
+    // Base-point form: the plate stands on `base` (mid-point of its bottom side).
+    const std::string why = "together with \"base\" (give either base + thickness + height or x0, y0, width, height)";
+    for (const char* k : {"x0", "y0", "width"}) o.forbid(k, why);
+    const Point b = point(*o.find("base"), o.at("base"));
+    const double t = o.num("thickness", "> 0 in m");
+    p.shape = {.x0 = b[0] - 0.5 * t, .y0 = b[1], .width = t, .height = o.num("height", "> 0 in m")};
+  } else {
+    o.forbid("thickness", "without \"base\" (use width for the rectangle form)");
+    p.shape = {.x0 = o.num("x0", "in m"), .y0 = o.num("y0", "in m"), .width = o.num("width", "> 0 in m"),
+               .height = o.num("height", "> 0 in m")};
+  }
+  p.clamped = o.has("clamped") ? edges(*o.find("clamped"), o.at("clamped")) : Edges{.bottom = true};
+  {
+    const std::string mp = o.at("material");
+    const ObjectReader m(o.need("material", R"(an object {"E", "nu", "rho"})"), mp, {"E", "nu", "rho"});
+    p.material = {.E = m.num("E", "> 0 in Pa"), .nu = m.num("nu", "in (-1, 0.5)"), .rho = m.num("rho", "> 0 in kg/m^3")};
+  }
+  if (const json* d = o.find("damping")) p.damping = damping(*d, o.at("damping"));
+  p.element = o.enum_or<ElementType>("element", 2, ElementType::q4_eas);
+  {
+    const std::string dp = o.at("divisions");
+    const json& d = o.need("divisions", "[nx, ny]: elements along x and y");
+    if (!d.is_array() || d.size() != 2) bad(dp, "be [nx, ny]: two integers >= 1", show(d));
+    p.nx = static_cast<Index>(integer(d[0], dp + "/0", "an integer >= 1"));
+    p.ny = static_cast<Index>(integer(d[1], dp + "/1", "an integer >= 1"));
+  }
+  p.plane = o.enum_or<PlaneModel>("plane", 2, PlaneModel::strain);
+  return p;
+}
+
+inline Numerics numerics(const json& v, const std::string& path) {
+  const ObjectReader o(v, path,
+                       {"kernel", "h_over_dx", "eos", "viscosity", "xsph_eps", "delta", "fluid_integrator",
+                        "structure", "dt", "cfl", "end_time"});
+  Numerics n;
+  n.kernel = o.enum_or<KernelType>("kernel", 3, n.kernel);
+  n.h_over_dx = o.num("h_over_dx", "in [1, 3]", n.h_over_dx);
+  if (const json* e = o.find("eos")) {
+    const ObjectReader eo(*e, o.at("eos"), {"type", "rho0", "gamma", "c0"});
+    n.eos.type = eo.enum_or<EosType>("type", 2, n.eos.type);
+    n.eos.rho0 = eo.num("rho0", "> 0 in kg/m^3", n.eos.rho0);
+    if (n.eos.type == EosType::tait)
+      n.eos.gamma = eo.num("gamma", "in [1, 10]", n.eos.gamma);
+    else
+      eo.forbid("gamma", "for eos type \"linear\"");
+    if (const json* c = eo.find("c0")) {
+      if (c->is_string() && c->get<std::string>() == "auto")
+        n.eos.c0.reset();
+      else
+        n.eos.c0 = number(*c, eo.at("c0"), R"(a number > 0 (m/s) or "auto")");
+    }
+  }
+  if (const json* vi = o.find("viscosity")) {
+    const ObjectReader vo(*vi, o.at("viscosity"), {"alpha", "beta"});
+    n.alpha = vo.num("alpha", ">= 0", n.alpha);
+    n.beta = vo.num("beta", ">= 0", n.beta);
+  }
+  n.xsph_eps = o.num("xsph_eps", "in [0, 1]", n.xsph_eps);
+  n.delta = o.num("delta", "in [0, 1]", n.delta);
+  n.fluid_integrator = o.enum_or<FluidIntegrator>("fluid_integrator", 2, n.fluid_integrator);
+  if (const json* st = o.find("structure")) {
+    const ObjectReader so(*st, o.at("structure"), {"type", "theta", "gamma", "beta", "substeps"});
+    StructureScheme& s = n.structure;
+    s.type = so.enum_or<StructureIntegrator>("type", 3, s.type);
+    const std::string why = std::string("for structure type \"") + to_string(s.type) + "\"";
+    if (s.type == StructureIntegrator::wilson)
+      s.theta = so.num("theta", "in [1, 2]", s.theta);
+    else
+      so.forbid("theta", why);
+    if (s.type == StructureIntegrator::newmark) {
+      s.gamma = so.num("gamma", "in [0.5, 1]", s.gamma);
+      s.beta = so.num("beta", "in (0, 0.5]", s.beta);
+    } else {
+      so.forbid("gamma", why);
+      so.forbid("beta", why);
+    }
+    s.substeps = static_cast<int>(so.integer_or("substeps", "in [1, 1000]", s.substeps));
+  }
+  if (const json* dt = o.find("dt")) {
+    if (dt->is_string() && dt->get<std::string>() == "adaptive")
+      n.dt.reset();
+    else
+      n.dt = number(*dt, o.at("dt"), R"(a number > 0 (s) or "adaptive")");
+  }
+  n.cfl = o.num("cfl", "in (0, 1]", n.cfl);
+  n.end_time = o.num("end_time", "> 0 in s", n.end_time);
+  return n;
+}
+
+inline Probes probes(const json& v, const std::string& path) {
+  const ObjectReader o(v, path, {"pressure", "plate_tip", "surge_front", "water_gauges", "rate_hz"});
+  Probes p;
+  if (const json* pr = o.find("pressure")) {
+    const std::string pp = o.at("pressure");
+    array(*pr, pp, "a list of points [[x, y], ...], m");
+    for (std::size_t k = 0; k < pr->size(); ++k) p.pressure.push_back(point((*pr)[k], pp + "/" + std::to_string(k)));
+  }
+  p.plate_tip = o.boolean_or("plate_tip", p.plate_tip);
+  p.surge_front = o.boolean_or("surge_front", p.surge_front);
+  if (const json* g = o.find("water_gauges")) {
+    const std::string gp = o.at("water_gauges");
+    array(*g, gp, "a list of x positions, m");
+    for (std::size_t k = 0; k < g->size(); ++k)
+      p.water_gauges.push_back(number((*g)[k], gp + "/" + std::to_string(k), "a number in m"));
+  }
+  p.rate_hz = o.num("rate_hz", "> 0 in Hz", p.rate_hz);
+  return p;
+}
+
+}  // namespace json_detail
+
+/// Reads a scene from parsed JSON (format: docs/scenes.md) and validates it.
+/// Throws `std::invalid_argument("sphfem::scene: <JSON pointer> must <rule> (got <value>)")`
+/// for unknown keys, wrong types, missing required keys or values out of range.
+[[nodiscard]] inline Scene parse_scene(const nlohmann::json& j) {
+  using namespace json_detail;
+  const ObjectReader o(j, "",
+                       {"name", "description", "tank", "water", "plates", "gravity", "dx", "numerics", "coupling",
+                        "probes", "output", "quick"});
+  Scene s;
+  s.name = o.string_or("name", s.name);
+  s.description = o.string_or("description", s.description);
+  s.tank = tank(o.need("tank", R"(an object {"width", "height"})"), "/tank");
+  {
+    const json& w = o.need("water", R"(a list of blocks [{"x0", "y0", "width", "height"}, ...])");
+    array(w, "/water", R"(a list of blocks [{"x0", "y0", "width", "height"}, ...])");
+    s.water.clear();
+    for (std::size_t k = 0; k < w.size(); ++k) s.water.push_back(rect(w[k], "/water/" + std::to_string(k)));
+  }
+  if (const json* p = o.find("plates")) {
+    array(*p, "/plates", "a list of plate objects");
+    for (std::size_t k = 0; k < p->size(); ++k) s.plates.push_back(plate((*p)[k], "/plates/" + std::to_string(k)));
+  }
+  if (const json* g = o.find("gravity")) s.gravity = point(*g, "/gravity");
+  s.dx = o.num("dx", "> 0 in m (the particle spacing)");
+  if (const json* n = o.find("numerics")) s.numerics = numerics(*n, "/numerics");
+  if (const json* c = o.find("coupling")) {
+    const ObjectReader co(*c, "/coupling", {"type", "radius_over_dx", "max_iterations"});
+    s.coupling.type = co.enum_or<CouplingType>("type", 1, s.coupling.type);
+    s.coupling.radius_over_dx = co.num("radius_over_dx", "in (0, 2]", s.coupling.radius_over_dx);
+    s.coupling.max_iterations =
+        static_cast<int>(co.integer_or("max_iterations", "in [1, 1000]", s.coupling.max_iterations));
+  }
+  if (const json* p = o.find("probes")) s.probes = probes(*p, "/probes");
+  if (const json* out = o.find("output")) {
+    const ObjectReader oo(*out, "/output", {"frames_per_second", "fluid_folder", "structure_folder"});
+    s.output.frames_per_second = oo.num("frames_per_second", ">= 0", s.output.frames_per_second);
+    s.output.fluid_folder = oo.string_or("fluid_folder", s.output.fluid_folder);
+    s.output.structure_folder = oo.string_or("structure_folder", s.output.structure_folder);
+  }
+  if (const json* q = o.find("quick")) {
+    const ObjectReader qo(*q, "/quick", {"dx", "end_time"});
+    if (const json* d = qo.find("dx")) s.quick.dx = number(*d, "/quick/dx", "a number > 0 in m");
+    s.quick.end_time = qo.num("end_time", "> 0 in s", s.quick.end_time);
+  }
+  validate(s);
+  return s;
+}
+
+/// Reads and validates a scene file. JSON with `//` and `/* */` comments is
+/// accepted; a missing "name" becomes the file's stem. Throws
+/// `std::invalid_argument` when the file cannot be read, is not JSON, or breaks
+/// a rule of the format (see `parse_scene`).
+[[nodiscard]] inline Scene load_scene(const std::filesystem::path& file) {
+  std::ifstream is(file);
+  if (!is) invalid("scene", "file", "be a readable JSON file", file.string());
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(is, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
+  } catch (const nlohmann::json::parse_error& e) {
+    invalid("scene", file.string(), "be valid JSON", e.what());
+  }
+  if (j.is_object() && !j.contains("name")) j["name"] = file.stem().string();
+  return parse_scene(j);
+}
+
+/// The whole scene as JSON, every field written out (defaults included), in the
+/// format `parse_scene` reads: `parse_scene(to_json(s)) == s` for a valid scene
+/// (fields that do not belong to the chosen variant, e.g. `theta` of a Newmark
+/// scheme, are not written).
+[[nodiscard]] inline nlohmann::json to_json(const Scene& s) {
+  using nlohmann::json;
+  using namespace json_detail;
+  json j;
+  j["name"] = s.name;
+  j["description"] = s.description;
+  j["tank"] = {{"width", s.tank.width}, {"height", s.tank.height}, {"walls", edges_json(s.tank.walls)}};
+  j["water"] = json::array();
+  for (const Rect& w : s.water)
+    j["water"].push_back({{"x0", w.x0}, {"y0", w.y0}, {"width", w.width}, {"height", w.height}});
+  j["plates"] = json::array();
+  for (const Plate& p : s.plates)
+    j["plates"].push_back({{"name", p.name},
+                           {"x0", p.shape.x0},
+                           {"y0", p.shape.y0},
+                           {"width", p.shape.width},
+                           {"height", p.shape.height},
+                           {"clamped", edges_json(p.clamped)},
+                           {"material", {{"E", p.material.E}, {"nu", p.material.nu}, {"rho", p.material.rho}}},
+                           {"damping", damping_json(p.damping)},
+                           {"element", to_string(p.element)},
+                           {"divisions", {p.nx, p.ny}},
+                           {"plane", to_string(p.plane)}});
+  j["gravity"] = {s.gravity[0], s.gravity[1]};
+  j["dx"] = s.dx;
+  const Numerics& n = s.numerics;
+  json eos{{"type", to_string(n.eos.type)}, {"rho0", n.eos.rho0}};
+  if (n.eos.type == EosType::tait) eos["gamma"] = n.eos.gamma;
+  eos["c0"] = n.eos.c0 ? json(*n.eos.c0) : json("auto");
+  json st{{"type", to_string(n.structure.type)}, {"substeps", n.structure.substeps}};
+  if (n.structure.type == StructureIntegrator::wilson) st["theta"] = n.structure.theta;
+  if (n.structure.type == StructureIntegrator::newmark) {
+    st["gamma"] = n.structure.gamma;
+    st["beta"] = n.structure.beta;
+  }
+  j["numerics"] = {{"kernel", to_string(n.kernel)},
+                   {"h_over_dx", n.h_over_dx},
+                   {"eos", eos},
+                   {"viscosity", {{"alpha", n.alpha}, {"beta", n.beta}}},
+                   {"xsph_eps", n.xsph_eps},
+                   {"delta", n.delta},
+                   {"fluid_integrator", to_string(n.fluid_integrator)},
+                   {"structure", st},
+                   {"dt", n.dt ? json(*n.dt) : json("adaptive")},
+                   {"cfl", n.cfl},
+                   {"end_time", n.end_time}};
+  j["coupling"] = {{"type", to_string(s.coupling.type)},
+                   {"radius_over_dx", s.coupling.radius_over_dx},
+                   {"max_iterations", s.coupling.max_iterations}};
+  json pr = json::array();
+  for (const Point& q : s.probes.pressure) pr.push_back({q[0], q[1]});
+  j["probes"] = {{"pressure", pr},
+                 {"plate_tip", s.probes.plate_tip},
+                 {"surge_front", s.probes.surge_front},
+                 {"water_gauges", s.probes.water_gauges},
+                 {"rate_hz", s.probes.rate_hz}};
+  j["output"] = {{"frames_per_second", s.output.frames_per_second},
+                 {"fluid_folder", s.output.fluid_folder},
+                 {"structure_folder", s.output.structure_folder}};
+  j["quick"] = {{"end_time", s.quick.end_time}};
+  if (s.quick.dx) j["quick"]["dx"] = *s.quick.dx;
+  return j;
+}
+
+}  // namespace sphfem::scenes

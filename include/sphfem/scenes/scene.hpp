@@ -1,0 +1,510 @@
+#pragma once
+/// \file
+/// The description of a 2-D fluid–structure scene as plain data: a tank, water
+/// blocks, elastic plates, numerics, probes and output. No file format here (the
+/// JSON reader lives with the `sphfem-run` example, so the library stays C++20 +
+/// Eigen only); `validate` checks a scene once, before any work starts.
+///
+/// Units are SI throughout (m, s, Pa, kg/m³). Coordinates: x to the right, y up,
+/// the tank occupies `[0, tank.width] × [0, tank.height]`. Each field's default is
+/// the default of its JSON key in docs/scenes.md; for keys the JSON format
+/// requires, the struct default is the paper's 10 mm damped scene (so `Scene{}`
+/// with one `Plate{}` added is that scene).
+///
+/// Error paths in messages are JSON pointers into the scene file
+/// (`/plates/0/material/E`), so a message from `validate` names the key to fix.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::scenes {
+
+/// An axis-aligned rectangle: lower-left corner `(x0, y0)` and size, m.
+struct Rect {
+  double x0 = 0.0;      ///< left edge, m
+  double y0 = 0.0;      ///< bottom edge, m
+  double width = 0.0;   ///< extent along x, m (> 0)
+  double height = 0.0;  ///< extent along y, m (> 0)
+  /// Right edge, m.
+  [[nodiscard]] double x1() const { return x0 + width; }
+  /// Top edge, m.
+  [[nodiscard]] double y1() const { return y0 + height; }
+  bool operator==(const Rect&) const = default;
+};
+
+/// One side of a rectangle (tank or plate).
+enum class Edge { bottom, right, top, left };
+
+/// A set of sides (tank walls, clamped plate edges).
+struct Edges {
+  bool bottom = false;  ///< y = y0 side
+  bool right = false;   ///< x = x1 side
+  bool top = false;     ///< y = y1 side
+  bool left = false;    ///< x = x0 side
+  /// Whether side `e` is in the set.
+  [[nodiscard]] bool has(Edge e) const {
+    switch (e) {
+      case Edge::bottom: return bottom;
+      case Edge::right: return right;
+      case Edge::top: return top;
+      case Edge::left: return left;
+    }
+    return false;
+  }
+  /// Whether the set is non-empty.
+  [[nodiscard]] bool any() const { return bottom || right || top || left; }
+  bool operator==(const Edges&) const = default;
+};
+
+/// The tank: `[0, width] × [0, height]` with free-slip mirror walls on the listed
+/// sides (an open side lets particles leave the domain; a top wall is rarely needed).
+struct Tank {
+  double width = 0.8;   ///< extent along x, m (> 0); JSON: required
+  double height = 0.6;  ///< extent along y, m (> 0); JSON: required
+  Edges walls{.bottom = true, .right = true, .top = false, .left = true};  ///< mirror walls
+  bool operator==(const Tank&) const = default;
+};
+
+/// Linear elastic (St Venant–Kirchhoff) plate material.
+struct Material {
+  double E = 5.0e6;     ///< Young's modulus, Pa (> 0); JSON: required
+  double nu = 0.45;     ///< Poisson's ratio, (-1, 0.5); JSON: required
+  double rho = 1300.0;  ///< density, kg/m³ (> 0); JSON: required
+  bool operator==(const Material&) const = default;
+};
+
+/// How the plate's damping is given: none, a ratio ζ on two modes, or Rayleigh α₀, α₁.
+enum class DampingType { none, zeta, rayleigh };
+
+/// Rayleigh damping `C = α₀M + α₁K` (METHOD.md §2), given directly or from ζ on
+/// modes `mode_i`, `mode_j` of the clamped plate (`α₀ = 2ζω_iω_j/(ω_i+ω_j)`,
+/// `α₁ = 2ζ/(ω_i+ω_j)`). `type = none` compiles no damping code.
+struct Damping {
+  DampingType type = DampingType::none;  ///< which of the forms below is used
+  double zeta = 0.0;    ///< damping ratio on the two modes, [0, 1] (type zeta)
+  int mode_i = 1;       ///< first mode (1 = lowest), >= 1 (type zeta)
+  int mode_j = 2;       ///< second mode, >= 1, != mode_i (type zeta)
+  double alpha0 = 0.0;  ///< mass-proportional coefficient, 1/s, >= 0 (type rayleigh)
+  double alpha1 = 0.0;  ///< stiffness-proportional coefficient, s, >= 0 (type rayleigh)
+  bool operator==(const Damping&) const = default;
+};
+
+/// Finite element of the plate: full-integration bilinear quad (locks in bending),
+/// or the enhanced-strain / incompatible-modes quad that does not lock.
+enum class ElementType { q4, q4_eas };
+
+/// 2-D reduction of the plate: plane strain (spans the tank) or plane stress.
+enum class PlaneModel { strain, stress };
+
+/// An elastic plate meshed as a structured `nx × ny` grid of quads over `shape`.
+struct Plate {
+  std::string name = "plate";                     ///< label in outputs
+  Rect shape{.x0 = 0.395, .y0 = 0.0, .width = 0.01, .height = 0.1};  ///< m; JSON: required
+  Edges clamped{.bottom = true};                  ///< clamped (fixed) sides, at least one
+  Material material{};                            ///< elastic constants
+  Damping damping{};                              ///< structural damping
+  ElementType element = ElementType::q4_eas;      ///< element formulation
+  Index nx = 4;                                   ///< elements along x, >= 1; JSON: required
+  Index ny = 30;                                  ///< elements along y, >= 1; JSON: required
+  PlaneModel plane = PlaneModel::strain;          ///< 2-D reduction
+  bool operator==(const Plate&) const = default;
+};
+
+/// SPH smoothing kernel.
+enum class KernelType { cubic_spline, wendland_c2, quintic };
+/// Equation of state: Tait (paper eq. 3) or linear `P = c₀²(ρ - ρ₀)`.
+enum class EosType { tait, linear };
+/// Fluid time integrator: leap-frog kick-drift-kick (paper) or velocity Verlet.
+enum class FluidIntegrator { leapfrog, verlet };
+/// Structure time integrator: Wilson-θ (paper), Newmark, explicit central difference.
+enum class StructureIntegrator { wilson, newmark, central_difference };
+/// Fluid–structure coupling: the paper's contact mechanics (the seam for others).
+enum class CouplingType { contact };
+
+/// Equation of state and the fluid's reference density.
+struct Eos {
+  EosType type = EosType::tait;  ///< Tait or linear
+  double rho0 = 1000.0;          ///< reference density, kg/m³ (> 0)
+  double gamma = 7.0;            ///< Tait exponent, [1, 10] (Tait only)
+  std::optional<double> c0{};    ///< sound speed, m/s (> 0); empty = auto: 10·√(2 g H_max)
+  bool operator==(const Eos&) const = default;
+};
+
+/// Structure time integration.
+struct StructureScheme {
+  StructureIntegrator type = StructureIntegrator::wilson;  ///< integrator
+  double theta = 1.42;  ///< Wilson θ, [1, 2] (unconditionally stable for θ >= 1.37)
+  double gamma = 0.5;   ///< Newmark γ, [0.5, 1]
+  double beta = 0.25;   ///< Newmark β, (0, 0.5]
+  int substeps = 1;     ///< structure steps per fluid step, [1, 1000]
+  bool operator==(const StructureScheme&) const = default;
+};
+
+/// Numerical parameters of the fluid and of the time marching.
+struct Numerics {
+  KernelType kernel = KernelType::cubic_spline;  ///< SPH kernel
+  double h_over_dx = 1.33;   ///< smoothing length / particle spacing, [1, 3]
+  Eos eos{};                 ///< equation of state
+  double alpha = 1.0;        ///< artificial viscosity α, >= 0 (α = β = 0: no viscosity)
+  double beta = 0.2;         ///< artificial viscosity β, >= 0
+  double xsph_eps = 0.05;    ///< XSPH ε, [0, 1] (0: no XSPH)
+  double delta = 0.0;        ///< δ-SPH density diffusion δ, [0, 1] (0: off)
+  FluidIntegrator fluid_integrator = FluidIntegrator::leapfrog;  ///< fluid integrator
+  StructureScheme structure{};  ///< structure integrator
+  std::optional<double> dt = 2.0e-5;  ///< fixed time step, s (> 0); empty = adaptive (CFL)
+  double cfl = 0.25;         ///< Courant number of the adaptive step, (0, 1]
+  double end_time = 1.0;     ///< simulated time, s (> 0)
+  bool operator==(const Numerics&) const = default;
+};
+
+/// Fluid–structure coupling parameters.
+struct Coupling {
+  CouplingType type = CouplingType::contact;  ///< coupling method
+  double radius_over_dx = 0.5;  ///< contact radius r_c / dx, (0, 2]
+  int max_iterations = 20;      ///< active-set / geometry iterations per step, [1, 1000]
+  bool operator==(const Coupling&) const = default;
+};
+
+/// A point, m.
+using Point = std::array<double, 2>;
+
+/// What is sampled into the CSV time series.
+struct Probes {
+  std::vector<Point> pressure{};      ///< pressure probe positions, m (inside the tank, walls included)
+  bool plate_tip = false;             ///< record tip.csv (first plate: mid-point of the side opposite its first clamped side)
+  bool surge_front = false;           ///< record the surge front (largest x of the water)
+  std::vector<double> water_gauges{}; ///< x positions of water-height gauges, m (in [0, tank.width])
+  double rate_hz = 1000.0;            ///< sampling rate, Hz (> 0; paper: 1000)
+  bool operator==(const Probes&) const = default;
+};
+
+/// ParaView frames.
+struct Output {
+  double frames_per_second = 50.0;            ///< VTU frames per simulated second, >= 0 (0: none)
+  std::string fluid_folder = "fluid";         ///< subfolder of --out for fluid frames (+ fluid.pvd)
+  std::string structure_folder = "structure"; ///< subfolder for structure frames (+ structure.pvd)
+  bool operator==(const Output&) const = default;
+};
+
+/// What `--quick` changes: a coarser spacing and a shorter run.
+struct Quick {
+  std::optional<double> dx{};  ///< spacing, m (> 0); empty = 2.5 × dx
+  double end_time = 0.2;       ///< simulated time, s (> 0)
+  bool operator==(const Quick&) const = default;
+};
+
+/// A whole scene.
+struct Scene {
+  std::string name = "scene";               ///< label (file stem by convention)
+  std::string description{};                ///< free text
+  Tank tank{};                              ///< the tank; JSON: required
+  std::vector<Rect> water{{.x0 = 0.0, .y0 = 0.0, .width = 0.2, .height = 0.4}};  ///< water blocks; JSON: required, >= 1
+  std::vector<Plate> plates{};              ///< elastic plates (may be empty: fluid only)
+  Point gravity{0.0, -9.81};                ///< gravitational acceleration, m/s²
+  double dx = 0.002;                        ///< initial particle spacing, m (> 0); JSON: required
+  Numerics numerics{};                      ///< numerics
+  Coupling coupling{};                      ///< coupling
+  Probes probes{};                          ///< probes
+  Output output{};                          ///< ParaView output
+  Quick quick{};                            ///< --quick overrides
+  bool operator==(const Scene&) const = default;
+};
+
+/// Names of the enumerators, as spelled in the JSON format (lower case).
+[[nodiscard]] inline const char* to_string(Edge e) {
+  switch (e) {
+    case Edge::bottom: return "bottom";
+    case Edge::right: return "right";
+    case Edge::top: return "top";
+    case Edge::left: return "left";
+  }
+  return "?";
+}
+/// See `to_string(Edge)`.
+[[nodiscard]] inline const char* to_string(DampingType t) {
+  switch (t) {
+    case DampingType::none: return "none";
+    case DampingType::zeta: return "zeta";
+    case DampingType::rayleigh: return "rayleigh";
+  }
+  return "?";
+}
+/// See `to_string(Edge)`.
+[[nodiscard]] inline const char* to_string(ElementType t) {
+  switch (t) {
+    case ElementType::q4: return "q4";
+    case ElementType::q4_eas: return "q4_eas";
+  }
+  return "?";
+}
+/// See `to_string(Edge)`.
+[[nodiscard]] inline const char* to_string(PlaneModel t) {
+  switch (t) {
+    case PlaneModel::strain: return "strain";
+    case PlaneModel::stress: return "stress";
+  }
+  return "?";
+}
+/// See `to_string(Edge)`.
+[[nodiscard]] inline const char* to_string(KernelType t) {
+  switch (t) {
+    case KernelType::cubic_spline: return "cubic_spline";
+    case KernelType::wendland_c2: return "wendland_c2";
+    case KernelType::quintic: return "quintic";
+  }
+  return "?";
+}
+/// See `to_string(Edge)`.
+[[nodiscard]] inline const char* to_string(EosType t) {
+  switch (t) {
+    case EosType::tait: return "tait";
+    case EosType::linear: return "linear";
+  }
+  return "?";
+}
+/// See `to_string(Edge)`.
+[[nodiscard]] inline const char* to_string(FluidIntegrator t) {
+  switch (t) {
+    case FluidIntegrator::leapfrog: return "leapfrog";
+    case FluidIntegrator::verlet: return "verlet";
+  }
+  return "?";
+}
+/// See `to_string(Edge)`.
+[[nodiscard]] inline const char* to_string(StructureIntegrator t) {
+  switch (t) {
+    case StructureIntegrator::wilson: return "wilson";
+    case StructureIntegrator::newmark: return "newmark";
+    case StructureIntegrator::central_difference: return "central_difference";
+  }
+  return "?";
+}
+/// See `to_string(Edge)`.
+[[nodiscard]] inline const char* to_string(CouplingType t) {
+  switch (t) {
+    case CouplingType::contact: return "contact";
+  }
+  return "?";
+}
+
+namespace detail {
+
+inline constexpr const char* where = "scene";
+
+/// Tolerance for "inside" and "overlap" tests: round-off of decimal inputs.
+[[nodiscard]] inline double geometry_tol(const Scene& s) {
+  return 1e-9 * std::max({1.0, std::abs(s.tank.width), std::abs(s.tank.height)});
+}
+
+template <class E>
+void check_enum(E e, const std::string& path) {
+  require(std::string_view(to_string(e)) != "?", where, path, "be a known value", static_cast<int>(e));
+}
+
+inline void check_finite(double v, const std::string& path) {
+  require(std::isfinite(v), where, path, "be finite", v);
+}
+
+inline void check_in(double v, double lo, double hi, const std::string& path) {
+  require(std::isfinite(v) && v >= lo && v <= hi, where, path, sphfem::detail::cat("be in [", lo, ", ", hi, "]"),
+          v);
+}
+
+inline void check_rect(const Rect& r, const std::string& path) {
+  check_finite(r.x0, path + "/x0");
+  check_finite(r.y0, path + "/y0");
+  require_positive(r.width, where, path + "/width");
+  require_positive(r.height, where, path + "/height");
+}
+
+[[nodiscard]] inline std::string rect_text(const Rect& r) {
+  return sphfem::detail::cat("x [", r.x0, ", ", r.x1(), "], y [", r.y0, ", ", r.y1(), "]");
+}
+
+inline void check_inside_tank(const Rect& r, const Tank& t, double tol, const std::string& path) {
+  const bool ok = r.x0 >= -tol && r.y0 >= -tol && r.x1() <= t.width + tol && r.y1() <= t.height + tol;
+  require(ok, where, path, sphfem::detail::cat("lie inside the tank x [0, ", t.width, "], y [0, ", t.height, "]"),
+          rect_text(r));
+}
+
+/// Whether two rectangles share an area larger than round-off (touching is fine).
+[[nodiscard]] inline bool overlap(const Rect& a, const Rect& b, double tol) {
+  const double ox = std::min(a.x1(), b.x1()) - std::max(a.x0, b.x0);
+  const double oy = std::min(a.y1(), b.y1()) - std::max(a.y0, b.y0);
+  return ox > tol && oy > tol;
+}
+
+inline void check_relative_folder(const std::string& f, const std::string& path) {
+  bool ok = !f.empty() && f.front() != '/';
+  std::size_t start = 0;
+  while (ok) {
+    const std::size_t slash = f.find('/', start);
+    const std::string part = f.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+    if (part == "..") ok = false;
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
+  require(ok, where, path, "be a non-empty relative folder name without '..'", f);
+}
+
+}  // namespace detail
+
+/// Checks every rule of the scene format (docs/scenes.md) and throws
+/// `std::invalid_argument("sphfem::scene: <JSON pointer> must <rule> (got <value>)")`
+/// on the first violation: sizes and spacing > 0; water blocks and plates inside
+/// the tank, not overlapping each other nor a plate (touching is allowed); water
+/// blocks at least dx in size; material E > 0, -1 < ν < 0.5, ρ > 0; damping ratios and
+/// modes in range; numerics in their ranges; probes inside the tank; known enum values.
+inline void validate(const Scene& s) {
+  using detail::check_enum;
+  using detail::check_in;
+  using detail::where;
+  using sphfem::detail::cat;
+  const double tol = detail::geometry_tol(s);
+
+  require_positive(s.tank.width, where, "/tank/width");
+  require_positive(s.tank.height, where, "/tank/height");
+  require_positive(s.dx, where, "/dx");
+  require(s.dx < std::min(s.tank.width, s.tank.height), where, "/dx",
+          cat("be smaller than the tank (", std::min(s.tank.width, s.tank.height), " m)"), s.dx);
+  detail::check_finite(s.gravity[0], "/gravity/0");
+  detail::check_finite(s.gravity[1], "/gravity/1");
+
+  require(!s.water.empty(), where, "/water", "hold at least one block", "[]");
+  for (std::size_t k = 0; k < s.water.size(); ++k) {
+    const std::string p = cat("/water/", k);
+    const Rect& w = s.water[k];
+    detail::check_rect(w, p);
+    require(w.width >= s.dx * (1 - 1e-9), where, p + "/width", cat("be >= dx = ", s.dx, " m"), w.width);
+    require(w.height >= s.dx * (1 - 1e-9), where, p + "/height", cat("be >= dx = ", s.dx, " m"), w.height);
+    detail::check_inside_tank(w, s.tank, tol, p);
+    for (std::size_t j = 0; j < k; ++j)
+      require(!detail::overlap(w, s.water[j], tol), where, p, cat("not overlap /water/", j, " (", detail::rect_text(s.water[j]), ")"),
+              detail::rect_text(w));
+  }
+
+  for (std::size_t k = 0; k < s.plates.size(); ++k) {
+    const std::string p = cat("/plates/", k);
+    const Plate& pl = s.plates[k];
+    detail::check_rect(pl.shape, p);
+    detail::check_inside_tank(pl.shape, s.tank, tol, p);
+    for (std::size_t j = 0; j < k; ++j)
+      require(!detail::overlap(pl.shape, s.plates[j].shape, tol), where, p,
+              cat("not overlap /plates/", j, " (", detail::rect_text(s.plates[j].shape), ")"),
+              detail::rect_text(pl.shape));
+    for (std::size_t w = 0; w < s.water.size(); ++w)
+      require(!detail::overlap(s.water[w], pl.shape, tol), where, cat("/water/", w),
+              cat("not overlap the plate ", p, " (", detail::rect_text(pl.shape), ")"), detail::rect_text(s.water[w]));
+    require(pl.clamped.any(), where, p + "/clamped", "name at least one side (bottom, right, top, left)", "[]");
+    require_positive(pl.material.E, where, p + "/material/E");
+    require(std::isfinite(pl.material.nu) && pl.material.nu > -1.0 && pl.material.nu < 0.5, where,
+            p + "/material/nu", "be in (-1, 0.5)", pl.material.nu);
+    require_positive(pl.material.rho, where, p + "/material/rho");
+    check_enum(pl.damping.type, p + "/damping/type");
+    if (pl.damping.type == DampingType::zeta) {
+      check_in(pl.damping.zeta, 0.0, 1.0, p + "/damping/zeta");
+      require(pl.damping.mode_i >= 1, where, p + "/damping/modes/0", "be >= 1", pl.damping.mode_i);
+      require(pl.damping.mode_j >= 1 && pl.damping.mode_j != pl.damping.mode_i, where, p + "/damping/modes/1",
+              cat("be >= 1 and differ from the first mode ", pl.damping.mode_i), pl.damping.mode_j);
+    } else if (pl.damping.type == DampingType::rayleigh) {
+      require_non_negative(pl.damping.alpha0, where, p + "/damping/alpha0");
+      require_non_negative(pl.damping.alpha1, where, p + "/damping/alpha1");
+    }
+    check_enum(pl.element, p + "/element");
+    check_enum(pl.plane, p + "/plane");
+    require(pl.nx >= 1 && pl.nx <= 100000, where, p + "/divisions/0", "be in [1, 100000]", pl.nx);
+    require(pl.ny >= 1 && pl.ny <= 100000, where, p + "/divisions/1", "be in [1, 100000]", pl.ny);
+  }
+
+  const Numerics& n = s.numerics;
+  check_enum(n.kernel, "/numerics/kernel");
+  check_in(n.h_over_dx, 1.0, 3.0, "/numerics/h_over_dx");
+  check_enum(n.eos.type, "/numerics/eos/type");
+  require_positive(n.eos.rho0, where, "/numerics/eos/rho0");
+  if (n.eos.type == EosType::tait) check_in(n.eos.gamma, 1.0, 10.0, "/numerics/eos/gamma");
+  if (n.eos.c0)
+    require_positive(*n.eos.c0, where, "/numerics/eos/c0");
+  else
+    require(std::hypot(s.gravity[0], s.gravity[1]) > 0.0, where, "/numerics/eos/c0",
+            "be given when gravity is zero (auto uses 10 sqrt(2 g H))", "\"auto\"");
+  require_non_negative(n.alpha, where, "/numerics/viscosity/alpha");
+  require_non_negative(n.beta, where, "/numerics/viscosity/beta");
+  check_in(n.xsph_eps, 0.0, 1.0, "/numerics/xsph_eps");
+  check_in(n.delta, 0.0, 1.0, "/numerics/delta");
+  check_enum(n.fluid_integrator, "/numerics/fluid_integrator");
+  check_enum(n.structure.type, "/numerics/structure/type");
+  check_in(n.structure.theta, 1.0, 2.0, "/numerics/structure/theta");
+  check_in(n.structure.gamma, 0.5, 1.0, "/numerics/structure/gamma");
+  require(std::isfinite(n.structure.beta) && n.structure.beta > 0.0 && n.structure.beta <= 0.5, where,
+          "/numerics/structure/beta", "be in (0, 0.5]", n.structure.beta);
+  require(n.structure.substeps >= 1 && n.structure.substeps <= 1000, where, "/numerics/structure/substeps",
+          "be in [1, 1000]", n.structure.substeps);
+  if (n.dt) {
+    require_positive(*n.dt, where, "/numerics/dt");
+    require(*n.dt <= n.end_time, where, "/numerics/dt", cat("be <= end_time = ", n.end_time, " s"), *n.dt);
+  }
+  require(std::isfinite(n.cfl) && n.cfl > 0.0 && n.cfl <= 1.0, where, "/numerics/cfl", "be in (0, 1]", n.cfl);
+  require_positive(n.end_time, where, "/numerics/end_time");
+
+  check_enum(s.coupling.type, "/coupling/type");
+  require(std::isfinite(s.coupling.radius_over_dx) && s.coupling.radius_over_dx > 0.0 &&
+              s.coupling.radius_over_dx <= 2.0,
+          where, "/coupling/radius_over_dx", "be in (0, 2]", s.coupling.radius_over_dx);
+  require(s.coupling.max_iterations >= 1 && s.coupling.max_iterations <= 1000, where, "/coupling/max_iterations",
+          "be in [1, 1000]", s.coupling.max_iterations);
+
+  for (std::size_t k = 0; k < s.probes.pressure.size(); ++k) {
+    const Point& q = s.probes.pressure[k];
+    const bool in = std::isfinite(q[0]) && std::isfinite(q[1]) && q[0] >= -tol && q[0] <= s.tank.width + tol &&
+                    q[1] >= -tol && q[1] <= s.tank.height + tol;
+    require(in, where, cat("/probes/pressure/", k),
+            cat("lie inside the tank x [0, ", s.tank.width, "], y [0, ", s.tank.height, "]"),
+            cat("[", q[0], ", ", q[1], "]"));
+  }
+  require(!s.probes.plate_tip || !s.plates.empty(), where, "/probes/plate_tip", "be false when there is no plate",
+          "true");
+  for (std::size_t k = 0; k < s.probes.water_gauges.size(); ++k)
+    check_in(s.probes.water_gauges[k], 0.0, s.tank.width, cat("/probes/water_gauges/", k));
+  require_positive(s.probes.rate_hz, where, "/probes/rate_hz");
+
+  require_non_negative(s.output.frames_per_second, where, "/output/frames_per_second");
+  detail::check_relative_folder(s.output.fluid_folder, "/output/fluid_folder");
+  detail::check_relative_folder(s.output.structure_folder, "/output/structure_folder");
+  require(s.output.fluid_folder != s.output.structure_folder, where, "/output/structure_folder",
+          "differ from /output/fluid_folder", s.output.structure_folder);
+
+  if (s.quick.dx) require_positive(*s.quick.dx, where, "/quick/dx");
+  require_positive(s.quick.end_time, where, "/quick/end_time");
+}
+
+/// The `--quick` form of a scene: `dx` replaced by `quick.dx` (default 2.5 × dx)
+/// and the end time by `quick.end_time` (never longer than the full run); the
+/// plate meshes are kept. Validates the result (throws `std::invalid_argument`).
+[[nodiscard]] inline Scene quick_version(const Scene& s) {
+  Scene q = s;
+  q.dx = s.quick.dx ? *s.quick.dx : 2.5 * s.dx;
+  q.numerics.end_time = std::min(s.quick.end_time, s.numerics.end_time);
+  if (q.numerics.dt && *q.numerics.dt > q.numerics.end_time) q.numerics.dt = q.numerics.end_time;
+  validate(q);
+  return q;
+}
+
+/// Sound speed the scene asks for, m/s: `numerics.eos.c0`, or when it is empty
+/// `10·√(2 |g| H)` with `H` the highest water surface (paper: Mach ≤ 0.1).
+[[nodiscard]] inline double sound_speed(const Scene& s) {
+  if (s.numerics.eos.c0) return *s.numerics.eos.c0;
+  double h = 0.0;
+  for (const Rect& w : s.water) h = std::max(h, w.y1());
+  const double g = std::hypot(s.gravity[0], s.gravity[1]);
+  return 10.0 * std::sqrt(2.0 * g * h);
+}
+
+}  // namespace sphfem::scenes

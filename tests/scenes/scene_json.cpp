@@ -1,0 +1,293 @@
+// The JSON scene format of sphfem-run (examples/sphfem-run/scene_json.hpp):
+// good scenes round-trip, bad ones fail with the JSON path of the mistake.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "../../examples/sphfem-run/scene_json.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+namespace sc = sphfem::scenes;
+
+namespace {
+
+const fs::path scenes_dir = fs::path(SPHFEM_SOURCE_DIR) / "examples" / "scenes";
+
+json paper_json() {
+  std::ifstream is(scenes_dir / "plate_10mm_damped.json");
+  return json::parse(is);
+}
+
+// Message of the std::invalid_argument that parse_scene throws for `j`.
+std::string error_of(const json& j) {
+  try {
+    (void)sc::parse_scene(j);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+json with(json j, const char* pointer, json value) {
+  j[json::json_pointer(pointer)] = std::move(value);
+  return j;
+}
+
+json without(json j, const char* pointer) {
+  const json::json_pointer p(pointer);
+  j[p.parent_pointer()].erase(p.back());
+  return j;
+}
+
+}  // namespace
+
+TEST_CASE("the paper's 10 mm damped scene reads into the values of Table 1 and the chosen geometry") {
+  const sc::Scene s = sc::load_scene(scenes_dir / "plate_10mm_damped.json");
+  CHECK(s.name == "plate_10mm_damped");
+  CHECK(s.tank.width == 0.8);
+  CHECK(s.tank.height == 0.6);
+  CHECK(s.tank.walls == sc::Edges{.bottom = true, .right = true, .top = false, .left = true});
+  REQUIRE(s.water.size() == 1);
+  // 100 × 200 = 20 000 particles at dx = 2 mm.
+  CHECK(std::lround(s.water[0].width / s.dx) * std::lround(s.water[0].height / s.dx) == 20000);
+  REQUIRE(s.plates.size() == 1);
+  const sc::Plate& p = s.plates[0];
+  CHECK(p.shape.x0 == doctest::Approx(0.395).epsilon(1e-12));  // base form: centred at x = 0.4
+  CHECK(p.shape.width == 0.01);
+  CHECK(p.shape.height == 0.1);
+  CHECK(p.clamped == sc::Edges{.bottom = true});
+  CHECK(p.material == sc::Material{.E = 5e6, .nu = 0.45, .rho = 1300});
+  CHECK(p.damping.type == sc::DampingType::zeta);
+  CHECK(p.damping.zeta == 0.12);
+  CHECK(p.damping.mode_i == 1);
+  CHECK(p.damping.mode_j == 2);
+  CHECK(p.element == sc::ElementType::q4_eas);
+  CHECK(p.nx == 4);
+  CHECK(p.ny == 30);
+  CHECK(s.numerics.structure.type == sc::StructureIntegrator::wilson);
+  CHECK(s.numerics.structure.theta == 1.42);
+  REQUIRE(s.numerics.dt.has_value());
+  CHECK(*s.numerics.dt == 2e-5);
+  CHECK(!s.numerics.eos.c0.has_value());
+  CHECK(sc::sound_speed(s) == doctest::Approx(10.0 * std::sqrt(2.0 * 9.81 * 0.4)));
+  REQUIRE(s.probes.pressure.size() == 20);
+  CHECK(s.probes.pressure.front() == sc::Point{0.8, 0.02});
+  CHECK(s.probes.pressure.back() == sc::Point{0.8, 0.4});
+  CHECK(s.probes.plate_tip);
+  const sc::Scene q = sc::quick_version(s);
+  CHECK(q.dx == 0.005);
+  CHECK(q.numerics.end_time == 0.3);
+}
+
+TEST_CASE("every shipped scene loads, validates and round-trips through to_json") {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(scenes_dir)) {
+    if (e.path().extension() != ".json") continue;
+    ++n;
+    INFO(e.path().string());
+    const sc::Scene s = sc::load_scene(e.path());
+    CHECK(s.name == e.path().stem().string());
+    const json j = sc::to_json(s);
+    const sc::Scene back = sc::parse_scene(j);
+    CHECK(back == s);
+    CHECK(sc::to_json(back) == j);
+  }
+  CHECK(n == 8);
+}
+
+TEST_CASE("the six paper scenes differ only in the plate of Table 1 and its damping") {
+  struct Row { const char* file; double t, E, rho, zeta; sphfem::Index nx; };
+  const Row rows[] = {{"plate_05mm_damped", 0.005, 20e6, 1250, 0.25, 2}, {"plate_05mm_undamped", 0.005, 20e6, 1250, 0, 2},
+                      {"plate_10mm_damped", 0.010, 5e6, 1300, 0.12, 4},  {"plate_10mm_undamped", 0.010, 5e6, 1300, 0, 4},
+                      {"plate_15mm_damped", 0.015, 14e6, 1275, 0.37, 4}, {"plate_15mm_undamped", 0.015, 14e6, 1275, 0, 4}};
+  const sc::Scene ref = sc::load_scene(scenes_dir / "plate_10mm_damped.json");
+  for (const Row& r : rows) {
+    INFO(r.file);
+    sc::Scene s = sc::load_scene(scenes_dir / (std::string(r.file) + ".json"));
+    const sc::Plate& p = s.plates.at(0);
+    CHECK(p.shape.width == doctest::Approx(r.t).epsilon(1e-12));
+    CHECK(p.shape.x0 + 0.5 * p.shape.width == doctest::Approx(0.4).epsilon(1e-12));
+    CHECK(p.material.E == r.E);
+    CHECK(p.material.rho == r.rho);
+    CHECK(p.material.nu == 0.45);
+    CHECK(p.nx == r.nx);
+    CHECK(p.ny == 30);
+    CHECK(p.plane == sc::PlaneModel::strain);
+    if (r.zeta > 0) {
+      CHECK(p.damping.type == sc::DampingType::zeta);
+      CHECK(p.damping.zeta == r.zeta);
+    } else {
+      CHECK(p.damping.type == sc::DampingType::none);
+    }
+    // Everything but the plate, the name and the description is the same scene.
+    s.plates = ref.plates;
+    s.name = ref.name;
+    s.description = ref.description;
+    CHECK(s == ref);
+  }
+}
+
+TEST_CASE("a plate clamped at both ends (Fourey et al.) is expressible") {
+  const sc::Scene s = sc::load_scene(scenes_dir / "fourey_hydrostatic_plate.json");
+  REQUIRE(s.plates.size() == 1);
+  CHECK(s.plates[0].clamped == sc::Edges{.right = true, .left = true});
+  CHECK(s.plates[0].material.E == 67.5e9);
+  CHECK(s.water[0].y0 == s.plates[0].shape.y1());  // water rests on the plate: touching is not overlap
+}
+
+TEST_CASE("missing required keys are named by their JSON path") {
+  const json j = paper_json();
+  CHECK(error_of(without(j, "/tank")) ==
+        R"(sphfem::scene: /tank must be given (an object {"width", "height"}) (got nothing))");
+  CHECK(error_of(without(j, "/dx")) ==
+        "sphfem::scene: /dx must be given (a number > 0 in m (the particle spacing)) (got nothing)");
+  CHECK(error_of(without(j, "/plates/0/material/E")) ==
+        "sphfem::scene: /plates/0/material/E must be given (a number > 0 in Pa) (got nothing)");
+  CHECK(error_of(without(j, "/water")).find("sphfem::scene: /water must be given") == 0);
+  CHECK(error_of(without(j, "/plates/0/divisions")).find("sphfem::scene: /plates/0/divisions must be given") == 0);
+  CHECK(error_of(without(j, "/plates/0/damping/zeta")).find("sphfem::scene: /plates/0/damping/zeta must be given") ==
+        0);
+  CHECK(error_of(without(j, "/plates/0/thickness")).find("sphfem::scene: /plates/0/thickness must be given") == 0);
+}
+
+TEST_CASE("wrong types are rejected with the path and the offending value") {
+  const json j = paper_json();
+  CHECK(error_of(with(j, "/plates/0/material/E", "abc")) ==
+        R"(sphfem::scene: /plates/0/material/E must be a number > 0 in Pa (got "abc"))");
+  CHECK(error_of(with(j, "/tank", json::array({0.8, 0.6}))) ==
+        "sphfem::scene: /tank must be an object {...} (got [0.8,0.6])");
+  CHECK(error_of(with(j, "/plates/0/divisions/0", 4.5)) ==
+        "sphfem::scene: /plates/0/divisions/0 must be an integer >= 1 (got 4.5)");
+  CHECK(error_of(with(j, "/probes/plate_tip", 1)) == "sphfem::scene: /probes/plate_tip must be true or false (got 1)");
+  CHECK(error_of(with(j, "/probes/pressure/3", json::array({0.8}))) ==
+        "sphfem::scene: /probes/pressure/3 must be a point [x, y] of two numbers, m (got [0.8])");
+  CHECK(error_of(with(j, "/numerics/dt", "fast")) ==
+        R"(sphfem::scene: /numerics/dt must be a number > 0 (s) or "adaptive" (got "fast"))");
+  CHECK(error_of(with(j, "/plates/0/element", "q8")) ==
+        R"(sphfem::scene: /plates/0/element must be one of "q4", "q4_eas" (got "q8"))");
+  CHECK(error_of(with(j, "/numerics/kernel", "gaussian")) ==
+        R"(sphfem::scene: /numerics/kernel must be one of "cubic_spline", "wendland_c2", "quintic" (got "gaussian"))");
+  CHECK(error_of(with(j, "/plates/0/clamped", "bottom")).find("sphfem::scene: /plates/0/clamped must be a list") == 0);
+  CHECK(error_of(with(j, "/plates/0/clamped/1", "middle")) ==
+        R"(sphfem::scene: /plates/0/clamped/1 must be one of "bottom", "right", "top", "left" (got "middle"))");
+  CHECK(error_of(with(j, "/plates/0/clamped/1", "bottom")) ==
+        R"(sphfem::scene: /plates/0/clamped/1 must not repeat a side (got "bottom"))");
+}
+
+TEST_CASE("unknown keys and keys of another variant are rejected") {
+  const json j = paper_json();
+  json typo = j;
+  typo["plates"][0]["materail"] = typo["plates"][0]["material"];
+  CHECK(error_of(typo).find("sphfem::scene: /plates/0/materail must be a known key (one of: name, x0, y0, width, "
+                            "height, base, thickness, clamped, material, damping, element, divisions, plane) "
+                            "(got an unknown key)") == 0);
+  CHECK(error_of(with(j, "/numerics/eos/B", 1.0)).find("sphfem::scene: /numerics/eos/B must be a known key") == 0);
+  CHECK(error_of(with(j, "/resolution", 0.002)).find("sphfem::scene: /resolution must be a known key") == 0);
+  CHECK(error_of(with(j, "/plates/0/damping/alpha0", 0.1)) ==
+        R"(sphfem::scene: /plates/0/damping/alpha0 must not be given for damping type "zeta" (got 0.1))");
+  CHECK(error_of(with(j, "/plates/0/x0", 0.3)).find("sphfem::scene: /plates/0/x0 must not be given together with "
+                                                    "\"base\"") == 0);
+  CHECK(error_of(with(j, "/numerics/structure/type", "newmark")) ==
+        R"(sphfem::scene: /numerics/structure/theta must not be given for structure type "newmark" (got 1.42))");
+  // Keys are JSON-pointer escaped in messages.
+  CHECK(error_of(with(j, "/a~1b", 1)).find("sphfem::scene: /a~1b must be a known key") == 0);
+}
+
+TEST_CASE("values out of range and impossible geometry are rejected by validate with the path") {
+  const json j = paper_json();
+  CHECK(error_of(with(j, "/tank/width", -1.0)) == "sphfem::scene: /tank/width must be finite and > 0 (got -1)");
+  CHECK(error_of(with(j, "/water/0/height", 0.0)) == "sphfem::scene: /water/0/height must be finite and > 0 (got 0)");
+  CHECK(error_of(with(j, "/dx", 0.0)) == "sphfem::scene: /dx must be finite and > 0 (got 0)");
+  CHECK(error_of(with(j, "/plates/0/material/E", -5e6)) ==
+        "sphfem::scene: /plates/0/material/E must be finite and > 0 (got -5e+06)");
+  CHECK(error_of(with(j, "/plates/0/material/nu", 0.5)) ==
+        "sphfem::scene: /plates/0/material/nu must be in (-1, 0.5) (got 0.5)");
+  CHECK(error_of(with(j, "/plates/0/damping/zeta", 1.5)) ==
+        "sphfem::scene: /plates/0/damping/zeta must be in [0, 1] (got 1.5)");
+  CHECK(error_of(with(j, "/plates/0/damping/modes", json::array({2, 2}))) ==
+        "sphfem::scene: /plates/0/damping/modes/1 must be >= 1 and differ from the first mode 2 (got 2)");
+  // Plate outside the tank: centred at x = 0.79, a 10 mm plate reaches 0.795 < 0.8; at 0.8 it sticks out.
+  CHECK(error_of(with(j, "/plates/0/base", json::array({0.8, 0.0}))) ==
+        "sphfem::scene: /plates/0 must lie inside the tank x [0, 0.8], y [0, 0.6] (got x [0.795, 0.805], y [0, 0.1])");
+  CHECK(error_of(with(j, "/plates/0/height", 0.7)).find("sphfem::scene: /plates/0 must lie inside the tank") == 0);
+  CHECK(error_of(with(j, "/water/0/width", 0.9)).find("sphfem::scene: /water/0 must lie inside the tank") == 0);
+  // Water block overlapping the plate.
+  CHECK(error_of(with(j, "/water/0/width", 0.4)) ==
+        "sphfem::scene: /water/0 must not overlap the plate /plates/0 (x [0.395, 0.405], y [0, 0.1]) "
+        "(got x [0, 0.4], y [0, 0.4])");
+  // Two water blocks overlapping each other; a block touching the first is fine.
+  json two = j;
+  two["water"].push_back({{"x0", 0.1}, {"y0", 0.3}, {"width", 0.05}, {"height", 0.05}});
+  CHECK(error_of(two).find("sphfem::scene: /water/1 must not overlap /water/0") == 0);
+  two["water"][1] = {{"x0", 0.2}, {"y0", 0.0}, {"width", 0.1}, {"height", 0.05}};
+  CHECK(error_of(two) == "no error");
+  CHECK(error_of(with(j, "/plates/0/clamped", json::array())) ==
+        "sphfem::scene: /plates/0/clamped must name at least one side (bottom, right, top, left) (got [])");
+  CHECK(error_of(with(j, "/probes/pressure/0", json::array({0.81, 0.02}))) ==
+        "sphfem::scene: /probes/pressure/0 must lie inside the tank x [0, 0.8], y [0, 0.6] (got [0.81, 0.02])");
+  CHECK(error_of(with(j, "/numerics/h_over_dx", 0.5)) == "sphfem::scene: /numerics/h_over_dx must be in [1, 3] (got 0.5)");
+  CHECK(error_of(with(j, "/numerics/structure/theta", 0.9)) ==
+        "sphfem::scene: /numerics/structure/theta must be in [1, 2] (got 0.9)");
+  CHECK(error_of(with(j, "/numerics/cfl", 0.0)) == "sphfem::scene: /numerics/cfl must be in (0, 1] (got 0)");
+  CHECK(error_of(with(j, "/output/fluid_folder", "../x")) ==
+        "sphfem::scene: /output/fluid_folder must be a non-empty relative folder name without '..' (got ../x)");
+  CHECK(error_of(with(j, "/water", json::array())) == "sphfem::scene: /water must hold at least one block (got [])");
+  json no_plate = j;
+  no_plate.erase("plates");
+  CHECK(error_of(no_plate) == "sphfem::scene: /probes/plate_tip must be false when there is no plate (got true)");
+  no_plate["probes"]["plate_tip"] = false;
+  CHECK(error_of(no_plate) == "no error");
+}
+
+TEST_CASE("load_scene rejects unreadable files and broken JSON, and accepts comments") {
+  const fs::path d = fs::temp_directory_path() / "sphfem_scene_json_test";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  CHECK_THROWS_WITH_AS((void)sc::load_scene(d / "missing.json"), doctest::Contains("must be a readable JSON file"),
+                       std::invalid_argument);
+  { std::ofstream(d / "broken.json") << "{\"tank\": {\"width\": 0.8,, }"; }
+  CHECK_THROWS_WITH_AS((void)sc::load_scene(d / "broken.json"), doctest::Contains("must be valid JSON"),
+                       std::invalid_argument);
+  {
+    std::ofstream os(d / "commented.json");
+    os << "// a scene with comments\n" << paper_json().dump(2) << "\n/* end */\n";
+  }
+  CHECK(sc::load_scene(d / "commented.json").plates.size() == 1);
+  fs::remove_all(d);
+}
+
+TEST_CASE("a scene built in C++ round-trips, including the variants the paper files do not use") {
+  sc::Scene s;
+  s.name = "variants";
+  s.tank = {.width = 2.0, .height = 1.0, .walls = {.bottom = true, .right = true, .top = true, .left = true}};
+  s.water = {{.x0 = 0.0, .y0 = 0.0, .width = 0.5, .height = 0.5}, {.x0 = 1.5, .y0 = 0.0, .width = 0.5, .height = 0.2}};
+  sc::Plate a;
+  a.shape = {.x0 = 1.0, .y0 = 0.0, .width = 0.02, .height = 0.3};
+  a.damping = {.type = sc::DampingType::rayleigh, .alpha0 = 0.5, .alpha1 = 1e-4};
+  a.element = sc::ElementType::q4;
+  a.plane = sc::PlaneModel::stress;
+  sc::Plate b;
+  b.name = "lid";
+  b.shape = {.x0 = 0.6, .y0 = 0.9, .width = 0.3, .height = 0.01};
+  b.clamped = {.right = true, .left = true};
+  b.nx = 30;
+  b.ny = 1;
+  s.plates = {a, b};
+  s.numerics.kernel = sc::KernelType::wendland_c2;
+  s.numerics.eos = {.type = sc::EosType::linear, .rho0 = 998.0, .c0 = 30.0};
+  s.numerics.fluid_integrator = sc::FluidIntegrator::verlet;
+  s.numerics.structure = {.type = sc::StructureIntegrator::newmark, .gamma = 0.6, .beta = 0.3025, .substeps = 4};
+  s.numerics.dt.reset();
+  s.numerics.cfl = 0.2;
+  s.probes.water_gauges = {0.25, 1.75};
+  s.quick.dx = 0.01;
+  sc::validate(s);
+  const json j = sc::to_json(s);
+  CHECK(j["numerics"]["dt"] == "adaptive");
+  CHECK(j["numerics"]["eos"].contains("gamma") == false);
+  CHECK(sc::parse_scene(j) == s);
+}
