@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "../../examples/sphfem-run/scene_json.hpp"
@@ -290,4 +291,22 @@ TEST_CASE("a scene built in C++ round-trips, including the variants the paper fi
   CHECK(j["numerics"]["dt"] == "adaptive");
   CHECK(j["numerics"]["eos"].contains("gamma") == false);
   CHECK(sc::parse_scene(j) == s);
+}
+
+TEST_CASE("the annotated example in docs/scenes.md is a valid scene equal to the shipped one but for its probes") {
+  std::ifstream is(fs::path(SPHFEM_SOURCE_DIR) / "docs" / "scenes.md");
+  std::stringstream ss;
+  ss << is.rdbuf();
+  const std::string md = ss.str();
+  const auto begin = md.find("```jsonc\n");
+  REQUIRE(begin != std::string::npos);
+  const auto end = md.find("```", begin + 9);
+  REQUIRE(end != std::string::npos);
+  const json j = json::parse(md.substr(begin + 9, end - begin - 9), nullptr, true, /*ignore_comments=*/true);
+  sc::Scene doc = sc::parse_scene(j);
+  const sc::Scene ref = sc::load_scene(scenes_dir / "plate_10mm_damped.json");
+  CHECK(doc.probes.pressure.size() == 4);
+  doc.probes = ref.probes;
+  doc.description = ref.description;
+  CHECK(doc == ref);
 }
