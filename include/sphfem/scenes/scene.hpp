@@ -8,8 +8,8 @@
 /// Units are SI throughout (m, s, Pa, kg/m³). Coordinates: x to the right, y up,
 /// the tank occupies `[0, tank.width] × [0, tank.height]`. Each field's default is
 /// the default of its JSON key in docs/scenes.md; for keys the JSON format
-/// requires, the struct default is the paper's 10 mm damped scene (so `Scene{}`
-/// with one `Plate{}` added is that scene).
+/// requires (tank, water, dx, plate shape, material, divisions) the struct
+/// carries the values of the paper's 10 mm plate scene (examples/scenes/).
 ///
 /// Error paths in messages are JSON pointers into the scene file
 /// (`/plates/0/material/E`), so a message from `validate` names the key to fix.
