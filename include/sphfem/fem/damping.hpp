@@ -1,0 +1,30 @@
+#pragma once
+/// \file
+/// The damping family. A model with `active = false` (`NoDamping`) makes the
+/// solver compile without any damping storage or arithmetic; an active model
+/// gives the Rayleigh coefficients `C = alpha0 M + alpha1 K0` through
+/// `coefficients(omega)`, where `omega(k)` returns the k-th (1-based) natural
+/// angular frequency of the constrained structure (computed only when asked).
+/// Models: `NoDamping`, `Rayleigh`, `RayleighModal` in `damping/`.
+
+#include <concepts>
+#include <utility>
+
+namespace sphfem::fem {
+
+/// Rayleigh coefficients: `alpha0` (1/s, mass) and `alpha1` (s, stiffness).
+struct RayleighCoefficients {
+  double alpha0 = 0;  ///< mass-proportional, 1/s
+  double alpha1 = 0;  ///< stiffness-proportional, s
+};
+
+/// A damping policy: `active`, `validate()`; active ones also `coefficients(omega)`.
+template <class D>
+concept DampingModel = requires(const D& d) {
+  { D::active } -> std::convertible_to<bool>;
+  d.validate();
+} && (!D::active || requires(const D& d, double (*omega)(int)) {
+  { d.coefficients(omega) } -> std::same_as<RayleighCoefficients>;
+});
+
+}  // namespace sphfem::fem

@@ -1,0 +1,51 @@
+#pragma once
+/// \file
+/// Rayleigh damping `C = alpha0 M + alpha1 K0` (paper eq. 12-14), given directly
+/// or from one damping ratio at two modes. `K0` is the small-strain stiffness at
+/// the reference configuration, so `C` stays constant, symmetric and
+/// non-negative through a geometrically nonlinear run (dissipation >= 0).
+
+#include <sphfem/core/error.hpp>
+#include <sphfem/fem/damping.hpp>
+
+namespace sphfem::fem {
+
+/// Rayleigh damping with given coefficients `alpha0` (1/s) and `alpha1` (s), both >= 0.
+struct Rayleigh {
+  static constexpr bool active = true;
+  double alpha0 = 0;  ///< mass-proportional coefficient, 1/s (>= 0)
+  double alpha1 = 0;  ///< stiffness-proportional coefficient, s (>= 0)
+
+  /// Throws `std::invalid_argument` on a negative or non-finite coefficient.
+  void validate() const {
+    require_non_negative(alpha0, "fem::Rayleigh", "alpha0");
+    require_non_negative(alpha1, "fem::Rayleigh", "alpha1");
+  }
+  /// The given coefficients.
+  template <class Omega>
+  [[nodiscard]] RayleighCoefficients coefficients(Omega&& /*omega*/) const { return {alpha0, alpha1}; }
+};
+
+/// Rayleigh damping with ratio `zeta` at modes `mode_i` and `mode_j` (1-based,
+/// paper: 1 and 2): `alpha0 = 2 zeta w_i w_j/(w_i + w_j)`, `alpha1 = 2 zeta/(w_i + w_j)`.
+struct RayleighModal {
+  static constexpr bool active = true;
+  double zeta = 0;  ///< damping ratio at both modes (>= 0; 0.12 = 12 %)
+  int mode_i = 1;   ///< first mode (>= 1)
+  int mode_j = 2;   ///< second mode (> mode_i)
+
+  /// Throws `std::invalid_argument` on zeta < 0 or bad mode numbers.
+  void validate() const {
+    require_non_negative(zeta, "fem::RayleighModal", "zeta");
+    require(mode_i >= 1, "fem::RayleighModal", "mode_i", "be >= 1", mode_i);
+    require(mode_j > mode_i, "fem::RayleighModal", "mode_j", "be > mode_i", mode_j);
+  }
+  /// Coefficients from the natural angular frequencies `omega(k)` (rad/s).
+  template <class Omega>
+  [[nodiscard]] RayleighCoefficients coefficients(Omega&& omega) const {
+    const double wi = omega(mode_i), wj = omega(mode_j);
+    return {2 * zeta * wi * wj / (wi + wj), 2 * zeta / (wi + wj)};
+  }
+};
+
+}  // namespace sphfem::fem

@@ -1,0 +1,128 @@
+#pragma once
+/// \file
+/// Q4 with four enhanced assumed strain modes (EAS-4, the finite-strain form of
+/// Simo–Rifai's Q1/E4: the enhanced Green–Lagrange strain is added to the
+/// compatible one). The modes are condensed at element level: for St
+/// Venant–Kirchhoff the enhanced equilibrium is linear in the mode amplitudes,
+/// so they are solved exactly from the nodal displacements and the element
+/// needs no history. Free of shear locking in bending; passes the patch test.
+
+#include <algorithm>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include <sphfem/core/space.hpp>
+#include <sphfem/fem/element.hpp>
+#include <sphfem/fem/elements/quad.hpp>
+
+namespace sphfem::fem {
+
+/// Q4Eas: bilinear quad with 4 condensed enhanced strain modes (a model of `Element`).
+template <SpaceLike S>
+struct Q4Eas {
+  static_assert(S::dim == 2, "sphfem::fem::Q4Eas is a 2-D element");
+  using Space = S;
+  using Scalar = typename S::Scalar;
+  static constexpr int nodes = 4;
+  static constexpr int dofs = 8;
+  using NodeBlock = Eigen::Matrix<Scalar, 2, 4>;
+  using Result = ElementResult<Scalar, dofs>;
+  using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
+
+  /// Reference geometry plus the enhanced-strain operators `G_q` (3 x 4 per Gauss point).
+  struct Cache {
+    detail::QuadGeometry<Scalar> quad;               ///< Gauss-point geometry
+    std::array<Eigen::Matrix<Scalar, 3, 4>, 4> G;    ///< enhanced strain per mode amplitude
+  };
+
+  /// Reference geometry of the element with corners `X` and thickness `t` (m).
+  static Cache prepare(const NodeBlock& X, Scalar t) {
+    Cache c;
+    c.quad = detail::quad_geometry(X, t);
+    const Eigen::Matrix<Scalar, 2, 2> J0 = X * detail::quad_shape_derivatives(Scalar(0), Scalar(0));
+    const Scalar j0 = J0.determinant();
+    const Eigen::Matrix<Scalar, 2, 2> A = J0.inverse();  // natural -> Cartesian: E = A^T e A
+    const auto gp = detail::quad_gauss();
+    for (int q = 0; q < 4; ++q) {
+      const Scalar xi = Scalar(gp[q][0]), eta = Scalar(gp[q][1]);
+      // Natural-coordinate modes (Voigt e_11, e_22, 2e_12): xi, eta in the normal
+      // strains and both in the shear; zero mean over the element (patch test).
+      Eigen::Matrix<Scalar, 3, 4> Mn;
+      Mn << xi, 0, 0, 0, 0, eta, 0, 0, 0, 0, xi, eta;
+      for (int m = 0; m < 4; ++m) {
+        Eigen::Matrix<Scalar, 2, 2> e;
+        e << Mn(0, m), Mn(2, m) / 2, Mn(2, m) / 2, Mn(1, m);
+        const Eigen::Matrix<Scalar, 2, 2> Ec = A.transpose() * e * A;
+        c.G[q].col(m) << Ec(0, 0), Ec(1, 1), 2 * Ec(0, 1);
+        c.G[q].col(m) *= j0 / c.quad.detJ[q];
+      }
+    }
+    return c;
+  }
+
+  /// Internal force, energy, det F and (when `Tangent`) the condensed tangent at `u`.
+  template <bool Tangent>
+  static void evaluate(const Cache& c, const Mat3& C, const NodeBlock& u, bool nonlinear, Result& r) {
+    const auto& g = c.quad;
+    std::array<Eigen::Matrix<Scalar, 3, 1>, 4> E;
+    std::array<Eigen::Matrix<Scalar, 3, 8>, 4> B;
+    Eigen::Matrix<Scalar, 2, 2> F;
+    Eigen::Matrix<Scalar, 4, 4> Kaa = Eigen::Matrix<Scalar, 4, 4>::Zero();
+    Eigen::Matrix<Scalar, 4, 1> h = Eigen::Matrix<Scalar, 4, 1>::Zero();
+    r.min_det_F = 1e300;
+    for (int q = 0; q < 4; ++q) {
+      detail::quad_kinematics(g.dNdX[q], u, nonlinear, E[q], F, B[q]);
+      r.min_det_F = std::min(r.min_det_F, nonlinear ? F.determinant() : Scalar(1));
+      const Eigen::Matrix<Scalar, 4, 3> GtC = g.wJt[q] * (c.G[q].transpose() * C);
+      Kaa.noalias() += GtC * c.G[q];
+      h.noalias() += GtC * E[q];
+    }
+    // Enhanced equilibrium  h + Kaa alpha = 0  (linear in alpha for this material).
+    const Eigen::Matrix<Scalar, 4, 4> Kaa_inv = Kaa.inverse();
+    const Eigen::Matrix<Scalar, 4, 1> alpha = -Kaa_inv * h;
+    r.f.setZero();
+    r.energy = 0;
+    Eigen::Matrix<Scalar, 8, 4> Kua = Eigen::Matrix<Scalar, 8, 4>::Zero();
+    if constexpr (Tangent) r.K.setZero();
+    for (int q = 0; q < 4; ++q) {
+      const Eigen::Matrix<Scalar, 3, 1> Et = E[q] + c.G[q] * alpha;
+      const Eigen::Matrix<Scalar, 3, 1> Sv = C * Et;
+      r.f.noalias() += g.wJt[q] * (B[q].transpose() * Sv);
+      r.energy += Scalar(0.5) * g.wJt[q] * Et.dot(Sv);
+      if constexpr (Tangent) {
+        const Eigen::Matrix<Scalar, 8, 3> BtC = g.wJt[q] * (B[q].transpose() * C);
+        r.K.noalias() += BtC * B[q];
+        Kua.noalias() += BtC * c.G[q];
+        if (nonlinear) detail::add_geometric_stiffness(g.dNdX[q], Sv, g.wJt[q], r.K);
+      }
+    }
+    if constexpr (Tangent) r.K.noalias() -= Kua * Kaa_inv * Kua.transpose();
+  }
+
+  /// Second Piola–Kirchhoff stress (Voigt `S_11, S_22, S_12`, Pa) at Gauss point `q`.
+  static Eigen::Matrix<Scalar, 3, 1> stress(const Cache& c, const Mat3& C, const NodeBlock& u,
+                                            bool nonlinear, int q) {
+    const auto& g = c.quad;
+    std::array<Eigen::Matrix<Scalar, 3, 1>, 4> E;
+    Eigen::Matrix<Scalar, 3, 8> B;
+    Eigen::Matrix<Scalar, 2, 2> F;
+    Eigen::Matrix<Scalar, 4, 4> Kaa = Eigen::Matrix<Scalar, 4, 4>::Zero();
+    Eigen::Matrix<Scalar, 4, 1> h = Eigen::Matrix<Scalar, 4, 1>::Zero();
+    for (int p = 0; p < 4; ++p) {
+      detail::quad_kinematics(g.dNdX[p], u, nonlinear, E[p], F, B);
+      const Eigen::Matrix<Scalar, 4, 3> GtC = g.wJt[p] * (c.G[p].transpose() * C);
+      Kaa.noalias() += GtC * c.G[p];
+      h.noalias() += GtC * E[p];
+    }
+    const Eigen::Matrix<Scalar, 4, 1> alpha = -Kaa.inverse() * h;
+    return C * (E[q] + c.G[q] * alpha);
+  }
+
+  /// Consistent scalar mass matrix for density `rho` (kg/m³; thickness in the cache).
+  static Eigen::Matrix<Scalar, 4, 4> mass(const Cache& c, Scalar rho) { return detail::quad_mass(c.quad, rho); }
+  /// Reference area, m².
+  static Scalar area(const Cache& c) { return c.quad.area; }
+};
+
+}  // namespace sphfem::fem

@@ -1,0 +1,206 @@
+#pragma once
+/// \file
+/// Quadrilateral meshes: general node/element input, a structured rectangle
+/// mesher, and the boundary segments (with outward normals) that contact uses.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::fem {
+
+/// A boundary edge from node `a` to node `b`. Segments run counter-clockwise
+/// around the body, so the outward unit normal of `a -> b` is `(t_y, -t_x)` for
+/// the unit tangent `t = (x_b - x_a)/|x_b - x_a|` (the body lies on the left).
+struct Segment {
+  Index a = 0;  ///< first node
+  Index b = 0;  ///< second node
+};
+
+/// Edges of a structured rectangle, in its own (unrotated) axes.
+enum class Edge { bottom, right, top, left };
+
+/// A 2-D mesh of 4-node quadrilaterals. Nodes are the columns of `nodes`
+/// (reference positions, m); each element lists its 4 nodes counter-clockwise.
+/// Throws `std::invalid_argument` on a node index out of range or an element
+/// whose area is not > 0 at every corner (zero area, clockwise or bow-tie).
+template <SpaceLike S>
+class Mesh {
+ public:
+  static_assert(S::dim == 2, "sphfem::fem::Mesh: quadrilateral meshes are 2-D");
+  using Scalar = typename S::Scalar;
+  using Vector = typename S::Vector;
+  /// Node positions, `dim x n` (m).
+  using NodeMatrix = Eigen::Matrix<Scalar, S::dim, Eigen::Dynamic>;
+  /// Four node indices per element, counter-clockwise.
+  using Quad = std::array<Index, 4>;
+
+  /// Builds and validates a mesh from nodes and elements.
+  Mesh(NodeMatrix nodes, std::vector<Quad> elements)
+      : nodes_(std::move(nodes)), elements_(std::move(elements)) {
+    require(nodes_.cols() > 0, "fem::Mesh", "nodes", "be non-empty", nodes_.cols());
+    require(!elements_.empty(), "fem::Mesh", "elements", "be non-empty", elements_.size());
+    Scalar size = (nodes_.rowwise().maxCoeff() - nodes_.rowwise().minCoeff()).norm();
+    for (std::size_t e = 0; e < elements_.size(); ++e) {
+      for (Index n : elements_[e])
+        require(n >= 0 && n < nodes_.cols(), "fem::Mesh", sphfem::detail::cat("element ", e, " node"),
+                sphfem::detail::cat("be in [0, ", nodes_.cols(), ")"), n);
+      // Corner Jacobians of a bilinear quad are twice the corner triangle areas;
+      // all four > 0 means the element is convex and counter-clockwise.
+      for (int k = 0; k < 4; ++k) {
+        const Vector p = nodes_.col(elements_[e][k]);
+        const Vector q = nodes_.col(elements_[e][(k + 1) % 4]);
+        const Vector r = nodes_.col(elements_[e][(k + 3) % 4]);
+        const Vector d1 = q - p, d2 = r - p;
+        const Scalar twice_area = d1.x() * d2.y() - d1.y() * d2.x();
+        require(twice_area > Scalar(1e-12) * size * size, "fem::Mesh",
+                sphfem::detail::cat("element ", e, " corner area"),
+                "be > 0 (counter-clockwise, convex, non-degenerate)", twice_area / 2);
+      }
+    }
+    build_boundary();
+  }
+
+  /// Number of nodes.
+  [[nodiscard]] Index num_nodes() const { return nodes_.cols(); }
+  /// Number of elements.
+  [[nodiscard]] Index num_elements() const { return static_cast<Index>(elements_.size()); }
+  /// Reference position of node `n`, m.
+  [[nodiscard]] Vector node(Index n) const { return nodes_.col(n); }
+  /// All reference positions, `dim x n`, m.
+  [[nodiscard]] const NodeMatrix& nodes() const { return nodes_; }
+  /// Node indices of element `e`.
+  [[nodiscard]] const Quad& element(Index e) const { return elements_[static_cast<std::size_t>(e)]; }
+  /// All elements.
+  [[nodiscard]] const std::vector<Quad>& elements() const { return elements_; }
+  /// Boundary edges, each loop counter-clockwise and chained (`b` of one is `a` of the next).
+  [[nodiscard]] const std::vector<Segment>& boundary_segments() const { return boundary_; }
+
+  /// The node nearest to `x` in the reference configuration.
+  [[nodiscard]] Index nearest_node(const Vector& x) const {
+    Index best = 0;
+    Scalar d2 = std::numeric_limits<Scalar>::max();
+    for (Index n = 0; n < num_nodes(); ++n) {
+      const Scalar d = (nodes_.col(n) - x).squaredNorm();
+      if (d < d2) { d2 = d; best = n; }
+    }
+    return best;
+  }
+
+  /// Nodes within `tol` (m) of the line through `p` with direction `d`
+  /// (reference configuration), sorted along `d`.
+  [[nodiscard]] std::vector<Index> nodes_on_line(const Vector& p, const Vector& d, Scalar tol) const {
+    const Vector t = d.normalized();
+    std::vector<std::pair<Scalar, Index>> hits;
+    for (Index n = 0; n < num_nodes(); ++n) {
+      const Vector r = nodes_.col(n) - p;
+      if (std::abs(r.x() * t.y() - r.y() * t.x()) <= tol) hits.emplace_back(r.dot(t), n);
+    }
+    std::sort(hits.begin(), hits.end());
+    std::vector<Index> out;
+    for (const auto& h : hits) out.push_back(h.second);
+    return out;
+  }
+
+ private:
+  void build_boundary() {
+    // An edge is on the boundary when no other element uses it (in either direction).
+    std::map<std::pair<Index, Index>, int> count;
+    for (const Quad& q : elements_)
+      for (int k = 0; k < 4; ++k) {
+        Index a = q[k], b = q[(k + 1) % 4];
+        ++count[{std::min(a, b), std::max(a, b)}];
+      }
+    std::vector<Segment> open;
+    for (const Quad& q : elements_)
+      for (int k = 0; k < 4; ++k) {
+        Index a = q[k], b = q[(k + 1) % 4];
+        if (count[{std::min(a, b), std::max(a, b)}] == 1) open.push_back({a, b});
+      }
+    // Chain the segments into loops: start of each loop = lowest remaining index.
+    std::map<Index, std::size_t> from;
+    for (std::size_t i = 0; i < open.size(); ++i) from[open[i].a] = i;
+    std::vector<bool> used(open.size(), false);
+    for (std::size_t s = 0; s < open.size(); ++s) {
+      if (used[s]) continue;
+      std::size_t i = s;
+      while (!used[i]) {
+        used[i] = true;
+        boundary_.push_back(open[i]);
+        auto it = from.find(open[i].b);
+        if (it == from.end()) break;
+        i = it->second;
+      }
+    }
+  }
+
+  NodeMatrix nodes_;
+  std::vector<Quad> elements_;
+  std::vector<Segment> boundary_;
+};
+
+/// Parameters of a structured `nx x ny` rectangle of quads: corner `origin`,
+/// `width` along the rectangle's x axis and `height` along its y axis (m),
+/// rotated by `angle` (rad, counter-clockwise) about `origin`.
+template <SpaceLike S>
+struct Rectangle {
+  typename S::Vector origin = S::Vector::Zero();  ///< lower-left corner before rotation, m
+  typename S::Scalar width = 1;                   ///< extent along local x, m (> 0)
+  typename S::Scalar height = 1;                  ///< extent along local y, m (> 0)
+  Index nx = 1;                                   ///< elements along local x (>= 1)
+  Index ny = 1;                                   ///< elements along local y (>= 1)
+  typename S::Scalar angle = 0;                   ///< rotation about `origin`, rad
+
+  /// Node index of grid point `(i, j)`, `0 <= i <= nx`, `0 <= j <= ny`.
+  [[nodiscard]] Index node(Index i, Index j) const { return i + j * (nx + 1); }
+
+  /// Nodes on one edge, in increasing local coordinate.
+  [[nodiscard]] std::vector<Index> edge_nodes(Edge e) const {
+    std::vector<Index> out;
+    if (e == Edge::bottom || e == Edge::top)
+      for (Index i = 0; i <= nx; ++i) out.push_back(node(i, e == Edge::bottom ? 0 : ny));
+    else
+      for (Index j = 0; j <= ny; ++j) out.push_back(node(e == Edge::left ? 0 : nx, j));
+    return out;
+  }
+
+  /// Throws `std::invalid_argument` on a bad size or count.
+  void validate() const {
+    require_positive(width, "fem::Rectangle", "width");
+    require_positive(height, "fem::Rectangle", "height");
+    require(nx >= 1, "fem::Rectangle", "nx", "be >= 1", nx);
+    require(ny >= 1, "fem::Rectangle", "ny", "be >= 1", ny);
+  }
+};
+
+/// Meshes a rectangle with `nx x ny` counter-clockwise quads; node `(i, j)` is
+/// `i + j (nx + 1)`. Throws `std::invalid_argument` on bad parameters.
+template <SpaceLike S>
+[[nodiscard]] Mesh<S> make_rectangle(const Rectangle<S>& r) {
+  r.validate();
+  using Scalar = typename S::Scalar;
+  typename Mesh<S>::NodeMatrix x(2, (r.nx + 1) * (r.ny + 1));
+  const Scalar c = std::cos(r.angle), s = std::sin(r.angle);
+  for (Index j = 0; j <= r.ny; ++j)
+    for (Index i = 0; i <= r.nx; ++i) {
+      const Scalar lx = r.width * Scalar(i) / Scalar(r.nx), ly = r.height * Scalar(j) / Scalar(r.ny);
+      x(0, r.node(i, j)) = r.origin.x() + c * lx - s * ly;
+      x(1, r.node(i, j)) = r.origin.y() + s * lx + c * ly;
+    }
+  std::vector<typename Mesh<S>::Quad> q;
+  for (Index j = 0; j < r.ny; ++j)
+    for (Index i = 0; i < r.nx; ++i)
+      q.push_back({r.node(i, j), r.node(i + 1, j), r.node(i + 1, j + 1), r.node(i, j + 1)});
+  return Mesh<S>(std::move(x), std::move(q));
+}
+
+}  // namespace sphfem::fem

@@ -1,0 +1,407 @@
+#pragma once
+/// \file
+/// The dynamic structural solver: a `Structure` advanced in time by an
+/// integrator policy with a damping policy. One step is
+/// `begin_step(dt)` -> `solve_step(f_end)` (repeatable within the step, e.g. by
+/// the contact coupling with updated loads) -> `commit()`.
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+#include <sphfem/fem/damping.hpp>
+#include <sphfem/fem/damping/no_damping.hpp>
+#include <sphfem/fem/energy.hpp>
+#include <sphfem/fem/integrator.hpp>
+#include <sphfem/fem/integrators/wilson_theta.hpp>
+#include <sphfem/fem/newton.hpp>
+#include <sphfem/fem/structure.hpp>
+
+namespace sphfem::fem {
+
+/// Solver options. The dynamic default is modified Newton (the step's first
+/// tangent; small steps converge in one or two corrections), switching to full
+/// Newton when that is slow.
+struct SolverOptions {
+  Newton newton{.full = false};  ///< equilibrium iterations of each step
+};
+
+namespace detail {
+/// Damping matrix storage of an active damping model.
+template <class Scalar>
+struct DampingData {
+  Eigen::SparseMatrix<Scalar> C;   ///< reduced damping matrix, N s/m
+  RayleighCoefficients coefficients;
+};
+/// Nothing: what `NoDamping` stores (0 bytes with [[no_unique_address]]).
+struct NoDampingData {};
+}  // namespace detail
+
+/// Time integration of a structure. `S` space, `E` element, `I` integrator
+/// (`WilsonTheta`, `Newmark`, `CentralDifference`), `D` damping (`NoDamping`,
+/// `Rayleigh`, `RayleighModal`). Full dof vectors (size `dim * num_nodes`) carry
+/// the state; constrained dofs hold their prescribed values (u) or zero (v, a, loads are ignored there).
+template <SpaceLike S, Element E, TimeIntegrator I = WilsonTheta, DampingModel D = NoDamping>
+class Solver {
+ public:
+  using Scalar = typename S::Scalar;
+  using Vector = typename S::Vector;
+  using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using SparseMatrix = Eigen::SparseMatrix<Scalar>;
+  using DampingStorage = std::conditional_t<D::active, detail::DampingData<Scalar>, detail::NoDampingData>;
+
+  /// Starts at rest in the prescribed configuration with zero committed load.
+  /// Throws `std::invalid_argument` on bad integrator, damping or Newton settings.
+  explicit Solver(Structure<S, E> structure, I integrator = {}, D damping = {}, SolverOptions options = {})
+      : structure_(std::move(structure)), integrator_(integrator), damping_model_(damping), options_(options) {
+    integrator_.validate();
+    damping_model_.validate();
+    options_.newton.validate();
+    const Index nf = structure_.num_free();
+    u_ = VectorX::Zero(nf);
+    v_ = VectorX::Zero(nf);
+    a_ = VectorX::Zero(nf);
+    us_ = u_;
+    u1_ = u_;
+    v1_ = v_;
+    a1_ = a_;
+    f_n_ = VectorX::Zero(structure_.num_dofs());
+    f_end_ = f_n_;
+    u_full_ = structure_.prescribed();
+    u1_full_ = u_full_;
+    if constexpr (D::active) {
+      auto omega = [this](int k) {
+        if (omega_.size() < k) omega_ = structure_.natural_frequencies(std::min<Index>(std::max(k, 6), structure_.num_free()));
+        return double(omega_[k - 1]);
+      };
+      damping_.coefficients = damping_model_.coefficients(omega);
+      damping_.C = structure_.pattern();
+      for (Index i = 0; i < damping_.C.nonZeros(); ++i)
+        damping_.C.valuePtr()[i] = Scalar(damping_.coefficients.alpha0) * structure_.mass().valuePtr()[i] +
+                                   Scalar(damping_.coefficients.alpha1) * structure_.initial_stiffness().valuePtr()[i];
+    }
+    Khat_ = structure_.pattern();
+    KT_ = structure_.initial_stiffness();
+    ldlt_.analyzePattern(Khat_);
+  }
+
+  // ---- state ------------------------------------------------------------------
+  /// The structure.
+  [[nodiscard]] const Structure<S, E>& structure() const { return structure_; }
+  /// The integrator policy.
+  [[nodiscard]] const I& integrator() const { return integrator_; }
+  /// Committed time, s.
+  [[nodiscard]] double time() const { return t_; }
+  /// Number of committed steps.
+  [[nodiscard]] long long step_count() const { return step_; }
+  /// Number of nodes.
+  [[nodiscard]] Index num_nodes() const { return structure_.mesh().num_nodes(); }
+  /// Number of dofs (size of every full vector).
+  [[nodiscard]] Index num_dofs() const { return structure_.num_dofs(); }
+  /// Committed displacement (full), m.
+  [[nodiscard]] const VectorX& displacement() const { return u_full_; }
+  /// Trial displacement at the end of the current step (full; = committed outside a step), m.
+  [[nodiscard]] const VectorX& trial_displacement() const { return u1_full_; }
+  /// Committed velocity (full), m/s.
+  [[nodiscard]] VectorX velocity() const { return structure_.expand(v_, VectorX::Zero(num_dofs())); }
+  /// Committed acceleration (full), m/s².
+  [[nodiscard]] VectorX acceleration() const { return structure_.expand(a_, VectorX::Zero(num_dofs())); }
+  /// Committed external load (full), N.
+  [[nodiscard]] const VectorX& load() const { return f_n_; }
+  /// Current position of node `n`: reference + trial displacement, m.
+  [[nodiscard]] Vector node_position(Index n) const {
+    return structure_.mesh().node(n) + u1_full_.template segment<S::dim>(S::dim * n);
+  }
+  /// Trial displacement of node `n`, m.
+  [[nodiscard]] Vector node_displacement(Index n) const { return u1_full_.template segment<S::dim>(S::dim * n); }
+  /// The node nearest to `x` in the reference configuration.
+  [[nodiscard]] Index nearest_node(const Vector& x) const { return structure_.mesh().nearest_node(x); }
+  /// Boundary segments, counter-clockwise (outward normal of a -> b is (t_y, -t_x)).
+  [[nodiscard]] const std::vector<Segment>& boundary_segments() const { return structure_.mesh().boundary_segments(); }
+  /// The `k` lowest natural angular frequencies (rad/s) of the constrained structure.
+  [[nodiscard]] VectorX natural_frequencies(Index k) const { return structure_.natural_frequencies(k); }
+  /// Rayleigh coefficients in use (zero for `NoDamping`).
+  [[nodiscard]] RayleighCoefficients damping_coefficients() const {
+    if constexpr (D::active) return damping_.coefficients;
+    else return {};
+  }
+  /// Energies of the committed state, J.
+  [[nodiscard]] Energy energy() const {
+    Energy e = energy_;
+    e.kinetic = 0.5 * double(v_.dot(structure_.mass() * v_));
+    if (strain_step_ != step_ || !strain_valid_) {
+      strain_ = double(structure_.strain_energy(u_full_));
+      strain_step_ = step_;
+      strain_valid_ = true;
+    }
+    e.strain = strain_;
+    return e;
+  }
+
+  /// Replaces the committed external load (full, N), e.g. gravity or a load
+  /// present from t = 0. Does not change the state.
+  void set_load(const VectorX& f) {
+    check_size(f, "set_load", "f");
+    f_n_ = f;
+  }
+  /// Sets the committed state (full vectors; constrained entries are ignored).
+  void set_state(const VectorX& u, const VectorX& v, const VectorX& a) {
+    check_size(u, "set_state", "u");
+    check_size(v, "set_state", "v");
+    check_size(a, "set_state", "a");
+    u_ = structure_.restrict(u);
+    v_ = structure_.restrict(v);
+    a_ = structure_.restrict(a);
+    u_full_ = structure_.expand(u_, structure_.prescribed());
+    u1_full_ = u_full_;
+    strain_valid_ = false;
+    in_step_ = solved_ = false;
+  }
+  /// Sets displacement and velocity; the acceleration follows from equilibrium
+  /// with the committed load: `M a = f - C v - f_int(u)`.
+  void set_state(const VectorX& u, const VectorX& v) {
+    set_state(u, v, VectorX::Zero(num_dofs()));
+    VectorX rhs = structure_.restrict(f_n_ - structure_.internal_force(u_full_));
+    if constexpr (D::active) rhs -= damping_.C * v_;
+    Eigen::SimplicialLDLT<SparseMatrix> m(structure_.mass());
+    a_ = m.solve(rhs);
+  }
+
+  // ---- one step ---------------------------------------------------------------
+  /// Starts a step of `dt` (s, > 0) from the committed state: the predictor, and
+  /// the effective stiffness `K^` at the committed configuration, factorised
+  /// (numerically; the symbolic analysis is done once). Linear structures
+  /// refactorise only when `dt` changes.
+  void begin_step(double dt) {
+    require_positive(dt, "fem::Solver::begin_step", "dt");
+    dt_ = dt;
+    us_ = u_;
+    u1_ = u_;
+    v1_ = v_;
+    a1_ = a_;
+    u1_full_ = u_full_;
+    if constexpr (I::explicit_scheme) {
+      u1_ = u_ + dt * v_ + (dt * dt / 2) * a_;
+      u1_full_ = structure_.expand(u1_, structure_.prescribed());
+      fi_ = internal_force_at(u1_full_, u1_, false);
+      if (dt != factor_dt_) {
+        Khat_ = structure_.mass();
+        if constexpr (D::active) {
+          const Scalar* c = damping_.C.valuePtr();
+          for (Index i = 0; i < Khat_.nonZeros(); ++i) Khat_.valuePtr()[i] += Scalar(dt / 2) * c[i];
+        }
+        factorize();
+        factor_dt_ = dt;
+      }
+    } else {
+      coef_ = integrator_.coefficients(dt);
+      if (structure_.options().nonlinear) {
+        fi_ = internal_force_at(u_full_, u_, true);
+        build_khat();
+        factorize();
+        factor_dt_ = -1;
+      } else {
+        fi_ = structure_.initial_stiffness() * u_;
+        if (dt != factor_dt_) {
+          KT_ = structure_.initial_stiffness();
+          build_khat();
+          factorize();
+          factor_dt_ = dt;
+        }
+      }
+    }
+    in_step_ = true;
+    solved_ = false;
+  }
+
+  /// Solves the current step for the full external load `f_end` (N) at the end of
+  /// the step (Wilson-θ extrapolates to `t + theta dt` from the committed load)
+  /// and returns the trial end-of-step displacement (full, m). May be called again
+  /// with other loads within the same step; each call starts from the committed
+  /// state (Newton restarts from the latest trial, which only saves iterations).
+  /// Throws `std::runtime_error` naming step and time when an element inverts,
+  /// Newton fails or the state is not finite.
+  const VectorX& solve_step(const VectorX& f_end) {
+    require(in_step_, "fem::Solver::solve_step", "begin_step", "be called first", "no step begun");
+    check_size(f_end, "solve_step", "f_end");
+    f_end_ = f_end;
+    if constexpr (I::explicit_scheme) {
+      VectorX rhs = structure_.restrict(f_end) - fi_;
+      if constexpr (D::active) rhs -= damping_.C * (v_ + (dt_ / 2) * a_);
+      a1_ = ldlt_.solve(rhs);
+      v1_ = v_ + (dt_ / 2) * (a_ + a1_);
+    } else {
+      solve_implicit();
+    }
+    if (!u1_.allFinite() || !v1_.allFinite() || !a1_.allFinite())
+      fail("the state is not finite (unstable step?)");
+    u1_full_ = structure_.expand(u1_, structure_.prescribed());
+    solved_ = true;
+    return u1_full_;
+  }
+
+  /// Linearised change of the end-of-step displacement per change `df` of the
+  /// end-of-step load (full vectors), with the latest factorisation:
+  /// Wilson-θ `K^-1 df / theta²`, Newmark `K^-1 df`, central difference zero (the
+  /// explicit end-of-step displacement does not depend on the end-of-step load).
+  /// Constrained dofs return 0.
+  [[nodiscard]] VectorX compliance(const VectorX& df) const {
+    check_size(df, "compliance", "df");
+    const VectorX zero = VectorX::Zero(num_dofs());
+    if constexpr (I::explicit_scheme) return zero;
+    else {
+      const VectorX x = ldlt_.solve(structure_.restrict(df)) * (coef_.theta * coef_.end_per_point);
+      VectorX out = structure_.expand(x, zero);
+      return out;
+    }
+  }
+
+  /// Accepts the trial state: advances time and the energy bookkeeping (external
+  /// work with the committed loads at both ends of the step).
+  void commit() {
+    require(solved_, "fem::Solver::commit", "solve_step", "be called first", "no solved step");
+    const VectorX du = u1_ - u_;
+    const VectorX du_full = u1_full_ - u_full_;
+    energy_.step_external_work = 0.5 * double(du_full.dot(f_n_ + f_end_));
+    energy_.external_work += energy_.step_external_work;
+    energy_.step_dissipated = 0;
+    if constexpr (D::active) {
+      energy_.step_dissipated = 0.5 * double(du.dot(damping_.C * (v_ + v1_)));
+      energy_.dissipated += energy_.step_dissipated;
+    }
+    u_ = u1_;
+    v_ = v1_;
+    a_ = a1_;
+    u_full_ = u1_full_;
+    f_n_ = f_end_;
+    t_ += dt_;
+    ++step_;
+    in_step_ = solved_ = false;
+  }
+
+  /// Convenience: `begin_step(dt)`, `solve_step(f_end)`, `commit()`.
+  void step(double dt, const VectorX& f_end) {
+    begin_step(dt);
+    solve_step(f_end);
+    commit();
+  }
+
+  /// Equilibrium iterations used by the last `solve_step`.
+  [[nodiscard]] int last_iterations() const { return iterations_; }
+  /// The current effective stiffness `K^` (reduced; the last one factorised).
+  [[nodiscard]] const SparseMatrix& effective_stiffness() const { return Khat_; }
+  /// Residual of the equation of motion at the solution point after the last solve (reduced), N.
+  [[nodiscard]] const VectorX& residual() const { return r_; }
+
+ private:
+  void check_size(const VectorX& x, const char* fn, const char* name) const {
+    require(x.size() == num_dofs(), sphfem::detail::cat("fem::Solver::", fn), name,
+            sphfem::detail::cat("have num_dofs() = ", num_dofs(), " entries"), x.size());
+  }
+  [[noreturn]] void fail(const std::string& what) const { run_failure("fem::Solver", step_ + 1, t_ + dt_, what); }
+
+  // Reduced internal force at `full`; with `tangent`, also the tangent into KT_.
+  VectorX internal_force_at(const VectorX& full, const VectorX& reduced, bool tangent) {
+    if (!structure_.options().nonlinear) return structure_.initial_stiffness() * reduced;
+    VectorX f;
+    Scalar w;
+    const Inversion bad = tangent ? structure_.template assemble<true>(full, f, w, &KT_)
+                                  : structure_.template assemble<false>(full, f, w, nullptr);
+    if (bad) fail(sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F, ")"));
+    return structure_.restrict(f);
+  }
+  void build_khat() {
+    const Scalar* k = KT_.valuePtr();
+    const Scalar* m = structure_.mass().valuePtr();
+    Scalar* h = Khat_.valuePtr();
+    const Index nnz = Khat_.nonZeros();
+    const Scalar ca = Scalar(coef_.a_u);
+    for (Index i = 0; i < nnz; ++i) h[i] = k[i] + ca * m[i];
+    if constexpr (D::active) {
+      // M, K0 and C are copies of one pattern, so their value arrays line up.
+      const Scalar* c = damping_.C.valuePtr();
+      const Scalar cv = Scalar(coef_.v_u);
+      for (Index i = 0; i < nnz; ++i) h[i] += cv * c[i];
+    }
+  }
+  void factorize() {
+    ldlt_.factorize(Khat_);
+    if (ldlt_.info() != Eigen::Success) fail("effective stiffness could not be factorised");
+  }
+  void solve_implicit() {
+    const Newton& nw = options_.newton;
+    const bool nonlinear = structure_.options().nonlinear;
+    const VectorX fs = structure_.restrict(f_n_ + Scalar(coef_.theta) * (f_end_ - f_n_));
+    const Scalar fs_max = fs.size() ? fs.cwiseAbs().maxCoeff() : Scalar(0);
+    const Scalar dtol = Scalar(nw.displacement_tol) * structure_.size();
+    const auto& M = structure_.mass();
+    VectorX as, vs;
+    Scalar last = 0;
+    iterations_ = 0;
+    for (int it = 0;; ++it) {
+      const bool tangent = nonlinear && (nw.full || it >= nw.modified_iterations);
+      if (it > 0) {
+        const VectorX us_full = structure_.expand(us_, structure_.prescribed());
+        fi_ = internal_force_at(us_full, us_, tangent);
+      }
+      const VectorX du = us_ - u_;
+      as = Scalar(coef_.a_u) * du + Scalar(coef_.a_v) * v_ + Scalar(coef_.a_a) * a_;
+      vs = Scalar(coef_.v_u) * du + Scalar(coef_.v_v) * v_ + Scalar(coef_.v_a) * a_;
+      const VectorX Ma = M * as;
+      r_ = fs - Ma - fi_;
+      if constexpr (D::active) r_ -= damping_.C * vs;
+      if (!nonlinear && it == 1) break;  // linear: one correction is exact
+      if (nonlinear && r_.size()) {
+        const Scalar scale = std::max({fs_max, fi_.cwiseAbs().maxCoeff(), Ma.cwiseAbs().maxCoeff()});
+        if (r_.cwiseAbs().maxCoeff() <= Scalar(nw.force_tol) * scale && last <= dtol) break;
+      }
+      if (!r_.size()) break;
+      if (it >= nw.max_iterations)
+        fail(sphfem::detail::cat("Newton did not converge in ", nw.max_iterations, " iterations (residual ",
+                         r_.cwiseAbs().maxCoeff(), " N)"));
+      if (it > 0 && tangent) {
+        build_khat();
+        factorize();
+      }
+      const VectorX d = ldlt_.solve(r_);
+      last = d.cwiseAbs().maxCoeff();
+      us_ += d;
+      if (!us_.allFinite()) fail("the displacement is not finite");
+      ++iterations_;
+    }
+    integrator_.finish(dt_, u_, v_, a_, us_, as, u1_, v1_, a1_);
+  }
+
+  Structure<S, E> structure_;
+  I integrator_;
+  [[no_unique_address]] D damping_model_;
+  SolverOptions options_;
+  [[no_unique_address]] DampingStorage damping_;
+  ImplicitCoefficients coef_;
+  SparseMatrix Khat_, KT_;
+  Eigen::SimplicialLDLT<SparseMatrix> ldlt_;
+  VectorX u_, v_, a_;           // committed, reduced
+  VectorX us_, u1_, v1_, a1_;   // trial: solution point and end of step, reduced
+  VectorX fi_, r_;              // internal force at us_ (reduced), residual
+  VectorX f_n_, f_end_;         // committed and trial end loads, full
+  VectorX u_full_, u1_full_;    // committed and trial displacement, full
+  mutable VectorX omega_;
+  Energy energy_;
+  mutable double strain_ = 0;
+  mutable long long strain_step_ = -1;
+  mutable bool strain_valid_ = false;
+  double t_ = 0, dt_ = 0, factor_dt_ = -1;
+  long long step_ = 0;
+  int iterations_ = 0;
+  bool in_step_ = false, solved_ = false;
+};
+
+}  // namespace sphfem::fem

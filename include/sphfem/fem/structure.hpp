@@ -1,0 +1,377 @@
+#pragma once
+/// \file
+/// A structure: mesh + material + constraints + element policy. Owns the dof
+/// numbering, the sparse pattern (built once; the symbolic factorisation is
+/// reused while it is unchanged), element assembly, mass, loads, static Newton
+/// solves and the modal analysis of the constrained structure.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+#include <sphfem/fem/constraints.hpp>
+#include <sphfem/fem/element.hpp>
+#include <sphfem/fem/material.hpp>
+#include <sphfem/fem/mesh.hpp>
+#include <sphfem/fem/newton.hpp>
+
+namespace sphfem::fem {
+
+/// Model options: `nonlinear` = total Lagrangian with Green–Lagrange strain (the
+/// default) or small-strain linear elasticity; `lumped_mass` = row-sum lumped
+/// (diagonal) instead of consistent mass.
+struct StructureOptions {
+  bool nonlinear = true;     ///< geometric nonlinearity (TL, Green–Lagrange)
+  bool lumped_mass = false;  ///< diagonal (row-sum) mass
+};
+
+/// The first element found inverted by an assembly (`element < 0`: none).
+struct Inversion {
+  Index element = -1;   ///< element index, or -1
+  double det_F = 1;     ///< its smallest det F
+  /// True when an element inverted.
+  explicit operator bool() const { return element >= 0; }
+};
+
+/// The structural model, generic in the element policy `E` (`Q4`, `Q4Eas`).
+/// Dofs are numbered `dim * node + component` ("full" vectors, size `num_dofs()`);
+/// matrices live on the free dofs only ("reduced", size `num_free()`).
+/// Throws `std::invalid_argument` on a bad material, an empty or out-of-range
+/// constraint set, or constraints that leave a rigid-body motion (singular stiffness).
+template <SpaceLike S, Element E>
+class Structure {
+ public:
+  using Scalar = typename S::Scalar;
+  using Vector = typename S::Vector;
+  using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using SparseMatrix = Eigen::SparseMatrix<Scalar>;
+  using NodeBlock = typename E::NodeBlock;
+  static constexpr int dim = S::dim;
+  static constexpr int edofs = dim * E::nodes;
+
+  /// Builds the model; see the class comment for what throws.
+  Structure(Mesh<S> mesh, StVenantKirchhoff<S> material, Constraints<S> constraints,
+            StructureOptions options = {})
+      : mesh_(std::move(mesh)), material_(material), constraints_(std::move(constraints)), options_(options) {
+    material_.validate();
+    require(!constraints_.empty(), "fem::Structure", "constraints",
+            "be non-empty (an unconstrained body has a singular stiffness)", 0);
+    const Index n = num_dofs();
+    free_.assign(static_cast<std::size_t>(n), 0);
+    u_prescribed_ = VectorX::Zero(n);
+    for (std::size_t k = 0; k < constraints_.dofs().size(); ++k) {
+      const Index d = constraints_.dofs()[k];
+      require(d >= 0 && d < n, "fem::Structure", "constrained dof", sphfem::detail::cat("be in [0, ", n, ")"), d);
+      free_[static_cast<std::size_t>(d)] = -1;
+      u_prescribed_[d] = constraints_.values()[k];
+    }
+    num_free_ = 0;
+    for (auto& f : free_)
+      if (f == 0) f = num_free_++;
+    C_ = material_.voigt();
+    size_ = (mesh_.nodes().rowwise().maxCoeff() - mesh_.nodes().rowwise().minCoeff()).norm();
+    build_elements();
+    build_pattern();
+    build_mass();
+    check_constraints();
+  }
+
+  /// The mesh.
+  [[nodiscard]] const Mesh<S>& mesh() const { return mesh_; }
+  /// The material.
+  [[nodiscard]] const StVenantKirchhoff<S>& material() const { return material_; }
+  /// The options.
+  [[nodiscard]] const StructureOptions& options() const { return options_; }
+  /// The constraints.
+  [[nodiscard]] const Constraints<S>& constraints() const { return constraints_; }
+  /// Number of dofs, `dim * num_nodes`.
+  [[nodiscard]] Index num_dofs() const { return dim * mesh_.num_nodes(); }
+  /// Number of unconstrained dofs.
+  [[nodiscard]] Index num_free() const { return num_free_; }
+  /// Reduced index of a dof, or -1 when it is constrained.
+  [[nodiscard]] Index free_index(Index dof) const { return free_[static_cast<std::size_t>(dof)]; }
+  /// Diagonal of the mesh's bounding box, m (the length scale of tolerances).
+  [[nodiscard]] Scalar size() const { return size_; }
+  /// Full displacement vector with the prescribed values and zeros elsewhere, m.
+  [[nodiscard]] const VectorX& prescribed() const { return u_prescribed_; }
+
+  /// Free part of a full vector.
+  [[nodiscard]] VectorX restrict(const VectorX& full) const {
+    VectorX r(num_free_);
+    for (Index d = 0; d < num_dofs(); ++d)
+      if (free_[static_cast<std::size_t>(d)] >= 0) r[free_[static_cast<std::size_t>(d)]] = full[d];
+    return r;
+  }
+  /// Full vector with `reduced` on the free dofs and `fill` on the constrained ones.
+  [[nodiscard]] VectorX expand(const VectorX& reduced, const VectorX& fill) const {
+    VectorX f = fill;
+    for (Index d = 0; d < num_dofs(); ++d)
+      if (free_[static_cast<std::size_t>(d)] >= 0) f[d] = reduced[free_[static_cast<std::size_t>(d)]];
+    return f;
+  }
+
+  /// An empty matrix with the reduced sparse pattern (values zero).
+  [[nodiscard]] const SparseMatrix& pattern() const { return pattern_; }
+  /// Reduced mass matrix (consistent or lumped), kg.
+  [[nodiscard]] const SparseMatrix& mass() const { return M_; }
+  /// Reduced small-strain stiffness at the reference configuration, N/m.
+  [[nodiscard]] const SparseMatrix& initial_stiffness() const { return K0_; }
+  /// Full-dof (lumped, row-sum) nodal mass, kg; for the probes and diagnostics.
+  [[nodiscard]] const VectorX& lumped_mass() const { return m_lumped_; }
+
+  /// Assembles the full internal force `f` (N; reactions on constrained dofs) and
+  /// the strain energy (J) at full displacement `u`, and when `K` is non-null the
+  /// reduced tangent values into `K` (same pattern). Returns the first inverted element.
+  template <bool Tangent>
+  Inversion assemble(const VectorX& u, VectorX& f, Scalar& energy, SparseMatrix* K) const {
+    f.setZero(num_dofs());
+    energy = 0;
+    if constexpr (Tangent) std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), Scalar(0));
+    Inversion bad;
+    typename E::Result r;
+    for (Index e = 0; e < mesh_.num_elements(); ++e) {
+      const auto& q = mesh_.element(e);
+      NodeBlock ue;
+      for (int a = 0; a < E::nodes; ++a) ue.col(a) = u.template segment<dim>(dim * q[a]);
+      E::template evaluate<Tangent>(cache_[static_cast<std::size_t>(e)], C_, ue, options_.nonlinear, r);
+      if (!(r.min_det_F > 0) && !bad) bad = {e, double(r.min_det_F)};
+      energy += r.energy;
+      for (int a = 0; a < E::nodes; ++a) f.template segment<dim>(dim * q[a]) += r.f.template segment<dim>(dim * a);
+      if constexpr (Tangent) {
+        const auto& slot = slot_[static_cast<std::size_t>(e)];
+        Scalar* v = K->valuePtr();
+        for (int j = 0; j < edofs; ++j)
+          for (int i = 0; i < edofs; ++i) {
+            const Index s = slot[static_cast<std::size_t>(j * edofs + i)];
+            if (s >= 0) v[s] += r.K(i, j);
+          }
+      }
+    }
+    return bad;
+  }
+
+  /// Full internal force at `u` (N); small strain uses `K0 u`.
+  [[nodiscard]] VectorX internal_force(const VectorX& u) const {
+    VectorX f;
+    Scalar w;
+    assemble<false>(u, f, w, nullptr);
+    return f;
+  }
+  /// Strain energy at full displacement `u`, J.
+  [[nodiscard]] Scalar strain_energy(const VectorX& u) const {
+    VectorX f;
+    Scalar w;
+    assemble<false>(u, f, w, nullptr);
+    return w;
+  }
+  /// Second Piola–Kirchhoff stress (Voigt `S_11, S_22, S_12`, Pa) of element `e`
+  /// at its Gauss point `q` (0..3) for full displacement `u`.
+  [[nodiscard]] Eigen::Matrix<Scalar, 3, 1> stress(const VectorX& u, Index e, int q) const {
+    const auto& nodes = mesh_.element(e);
+    NodeBlock ue;
+    for (int a = 0; a < E::nodes; ++a) ue.col(a) = u.template segment<dim>(dim * nodes[a]);
+    return E::stress(cache_[static_cast<std::size_t>(e)], C_, ue, options_.nonlinear, q);
+  }
+
+  /// Full nodal load vector of a force `F` (N) at `node`, added to `f`.
+  void add_point_load(VectorX& f, Index node, const Vector& F) const { f.template segment<dim>(dim * node) += F; }
+  /// Full consistent nodal load of a body acceleration `g` (m/s², e.g. gravity): `∫ N rho g dV`.
+  [[nodiscard]] VectorX body_force(const Vector& g) const {
+    VectorX f = VectorX::Zero(num_dofs());
+    for (Index e = 0; e < mesh_.num_elements(); ++e) {
+      const auto Me = E::mass(cache_[static_cast<std::size_t>(e)], material_.rho);
+      const auto& q = mesh_.element(e);
+      for (int a = 0; a < E::nodes; ++a) f.template segment<dim>(dim * q[a]) += Me.row(a).sum() * g;
+    }
+    return f;
+  }
+  /// Adds the consistent nodal load of a traction `t(x)` (Pa, a callable of the
+  /// reference position returning a vector) along the polyline of `nodes`
+  /// (reference configuration, 2-point Gauss per edge, times the thickness).
+  template <class Traction>
+  void add_edge_traction(VectorX& f, const std::vector<Index>& nodes, Traction&& t) const {
+    const Scalar g = Scalar(1) / std::sqrt(Scalar(3));
+    for (std::size_t k = 0; k + 1 < nodes.size(); ++k) {
+      const Vector xa = mesh_.node(nodes[k]), xb = mesh_.node(nodes[k + 1]);
+      const Scalar half = (xb - xa).norm() / 2 * material_.thickness;
+      for (Scalar s : {-g, g}) {
+        const Scalar Na = (1 - s) / 2, Nb = (1 + s) / 2;
+        const Vector tx = t(Vector(Na * xa + Nb * xb));
+        f.template segment<dim>(dim * nodes[k]) += half * Na * tx;
+        f.template segment<dim>(dim * nodes[k + 1]) += half * Nb * tx;
+      }
+    }
+  }
+
+  /// Static equilibrium `f_int(u) = f_ext` by full Newton in `increments` equal
+  /// load steps, from the prescribed state. Returns the full displacement, m.
+  /// Throws `std::runtime_error` when Newton fails or an element inverts.
+  [[nodiscard]] VectorX solve_static(const VectorX& f_ext, int increments = 1, Newton newton = {}) const {
+    require(increments >= 1, "fem::Structure::solve_static", "increments", "be >= 1", increments);
+    require(f_ext.size() == num_dofs(), "fem::Structure::solve_static", "f_ext size",
+            sphfem::detail::cat("equal num_dofs() = ", num_dofs()), f_ext.size());
+    newton.validate();
+    VectorX u = u_prescribed_;
+    SparseMatrix K = pattern_;
+    Eigen::SimplicialLDLT<SparseMatrix> ldlt;
+    ldlt.analyzePattern(K);
+    VectorX fi;
+    Scalar w;
+    for (int inc = 1; inc <= increments; ++inc) {
+      const VectorX f = f_ext * (Scalar(inc) / Scalar(increments));
+      Scalar last = std::numeric_limits<Scalar>::infinity();
+      bool done = false;
+      for (int it = 0; it <= newton.max_iterations && !done; ++it) {
+        const Inversion bad = assemble<true>(u, fi, w, &K);
+        if (bad) run_failure("fem::Structure::solve_static", inc, 0,
+                             sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F, ")"));
+        const VectorX r = restrict(f - fi);
+        const Scalar scale = std::max(restrict(f).cwiseAbs().maxCoeff(), restrict(fi).cwiseAbs().maxCoeff());
+        if (r.cwiseAbs().maxCoeff() <= newton.force_tol * scale && last <= newton.displacement_tol * size_) {
+          done = true;
+          break;
+        }
+        if (it == newton.max_iterations) break;
+        ldlt.factorize(K);
+        if (ldlt.info() != Eigen::Success)
+          run_failure("fem::Structure::solve_static", inc, 0, "tangent stiffness is singular");
+        const VectorX du = ldlt.solve(r);
+        last = du.cwiseAbs().maxCoeff();
+        u = expand(restrict(u) + du, u);
+      }
+      if (!done) run_failure("fem::Structure::solve_static", inc, 0,
+                             sphfem::detail::cat("Newton did not converge in ", newton.max_iterations, " iterations"));
+    }
+    return u;
+  }
+
+  /// The `k` lowest natural angular frequencies (rad/s) of the constrained
+  /// structure at the reference configuration: `K0 phi = omega² M phi` (dense;
+  /// meant for small meshes). With `modes`, also the mode shapes (reduced, M-normalised).
+  [[nodiscard]] VectorX natural_frequencies(Index k, Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* modes = nullptr) const {
+    require(k >= 1 && k <= num_free_, "fem::Structure::natural_frequencies", "k",
+            sphfem::detail::cat("be in [1, ", num_free_, "]"), k);
+    const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> K(K0_), M(M_);
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> es(K, M);
+    if (es.info() != Eigen::Success) run_failure("fem::Structure::natural_frequencies", 0, 0, "eigen solver failed");
+    if (modes) *modes = es.eigenvectors().leftCols(k);
+    return es.eigenvalues().head(k).cwiseMax(Scalar(0)).cwiseSqrt();
+  }
+
+  /// Largest natural angular frequency (rad/s): the explicit stability limit is `2 / omega_max`.
+  [[nodiscard]] Scalar max_frequency() const {
+    const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> K(K0_), M(M_);
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> es(K, M, Eigen::EigenvaluesOnly);
+    return std::sqrt(es.eigenvalues().maxCoeff());
+  }
+
+ private:
+  void build_elements() {
+    cache_.reserve(static_cast<std::size_t>(mesh_.num_elements()));
+    for (Index e = 0; e < mesh_.num_elements(); ++e) {
+      NodeBlock X;
+      for (int a = 0; a < E::nodes; ++a) X.col(a) = mesh_.node(mesh_.element(e)[a]);
+      cache_.push_back(E::prepare(X, material_.thickness));
+      require(E::area(cache_.back()) > 0, "fem::Structure", sphfem::detail::cat("element ", e, " area"), "be > 0",
+              E::area(cache_.back()));
+    }
+  }
+  std::array<Index, edofs> element_free(Index e) const {
+    std::array<Index, edofs> r{};
+    const auto& q = mesh_.element(e);
+    for (int a = 0; a < E::nodes; ++a)
+      for (int c = 0; c < dim; ++c) r[static_cast<std::size_t>(dim * a + c)] = free_[static_cast<std::size_t>(dim * q[a] + c)];
+    return r;
+  }
+  void build_pattern() {
+    std::vector<Eigen::Triplet<Scalar>> t;
+    for (Index e = 0; e < mesh_.num_elements(); ++e) {
+      const auto r = element_free(e);
+      for (Index i : r)
+        for (Index j : r)
+          if (i >= 0 && j >= 0) t.emplace_back(i, j, Scalar(0));
+    }
+    pattern_.resize(num_free_, num_free_);
+    pattern_.setFromTriplets(t.begin(), t.end());
+    pattern_.makeCompressed();
+    slot_.resize(static_cast<std::size_t>(mesh_.num_elements()));
+    for (Index e = 0; e < mesh_.num_elements(); ++e) {
+      const auto r = element_free(e);
+      for (int j = 0; j < edofs; ++j)
+        for (int i = 0; i < edofs; ++i) {
+          Index s = -1;
+          if (r[static_cast<std::size_t>(i)] >= 0 && r[static_cast<std::size_t>(j)] >= 0) {
+            const Index col = r[static_cast<std::size_t>(j)], row = r[static_cast<std::size_t>(i)];
+            const auto* begin = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col];
+            const auto* end = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col + 1];
+            s = (std::lower_bound(begin, end, row) - pattern_.innerIndexPtr());
+          }
+          slot_[static_cast<std::size_t>(e)][static_cast<std::size_t>(j * edofs + i)] = s;
+        }
+    }
+  }
+  void build_mass() {
+    M_ = pattern_;
+    m_lumped_ = VectorX::Zero(num_dofs());
+    std::fill(M_.valuePtr(), M_.valuePtr() + M_.nonZeros(), Scalar(0));
+    for (Index e = 0; e < mesh_.num_elements(); ++e) {
+      const auto Me = E::mass(cache_[static_cast<std::size_t>(e)], material_.rho);
+      const auto& q = mesh_.element(e);
+      const auto& slot = slot_[static_cast<std::size_t>(e)];
+      for (int a = 0; a < E::nodes; ++a)
+        for (int c = 0; c < dim; ++c) m_lumped_[dim * q[a] + c] += Me.row(a).sum();
+      for (int a = 0; a < E::nodes; ++a)
+        for (int b = 0; b < E::nodes; ++b)
+          for (int c = 0; c < dim; ++c) {
+            const int i = dim * a + c, j = dim * b + c;
+            const Index s = slot[static_cast<std::size_t>(j * edofs + i)];
+            if (s < 0) continue;
+            if (!options_.lumped_mass) M_.valuePtr()[s] += Me(a, b);
+            else if (a == b) M_.valuePtr()[s] += Me.row(a).sum();
+          }
+    }
+    K0_ = pattern_;
+    VectorX f;
+    Scalar w;
+    StructureOptions keep = options_;
+    options_.nonlinear = false;
+    assemble<true>(VectorX::Zero(num_dofs()), f, w, &K0_);
+    options_ = keep;
+  }
+  void check_constraints() {
+    if (num_free_ == 0) return;
+    Eigen::SimplicialLDLT<SparseMatrix> ldlt(K0_);
+    const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
+    const Scalar dmin = ldlt.vectorD().minCoeff();
+    require(ldlt.info() == Eigen::Success && dmin > Scalar(1e-10) * dmax, "fem::Structure", "constraints",
+            "remove every rigid-body motion (the stiffness is singular)",
+            sphfem::detail::cat(constraints_.dofs().size(), " constrained dofs, smallest pivot ratio ", dmin / dmax));
+  }
+
+  Mesh<S> mesh_;
+  StVenantKirchhoff<S> material_;
+  Constraints<S> constraints_;
+  StructureOptions options_;
+  Eigen::Matrix<Scalar, 3, 3> C_;
+  Scalar size_ = 1;
+  std::vector<Index> free_;
+  Index num_free_ = 0;
+  VectorX u_prescribed_;
+  std::vector<typename E::Cache> cache_;
+  std::vector<std::array<Index, edofs * edofs>> slot_;
+  SparseMatrix pattern_, M_, K0_;
+  VectorX m_lumped_;
+};
+
+}  // namespace sphfem::fem
