@@ -237,7 +237,9 @@ class Structure {
         if (bad) run_failure("fem::Structure::solve_static", inc, 0,
                              sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F, ")"));
         const VectorX r = restrict(f - fi);
-        const Scalar scale = std::max(restrict(f).cwiseAbs().maxCoeff(), restrict(fi).cwiseAbs().maxCoeff());
+        // Reactions (internal force on constrained dofs) count in the force scale:
+        // a displacement-driven problem has no external load at all.
+        const Scalar scale = std::max(restrict(f).cwiseAbs().maxCoeff(), fi.cwiseAbs().maxCoeff());
         if (r.cwiseAbs().maxCoeff() <= newton.force_tol * scale && last <= newton.displacement_tol * size_) {
           done = true;
           break;
