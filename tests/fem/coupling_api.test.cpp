@@ -23,7 +23,7 @@ fem::Structure<S, fem::Q4Eas<S>> plate(bool nonlinear = true) {
 
 TEST_CASE_TEMPLATE("compliance equals the finite difference of solve_step", I, fem::WilsonTheta, fem::Newmark) {
   fem::Solver<S, fem::Q4Eas<S>, I, fem::RayleighModal> solver(plate(), I{}, fem::RayleighModal{.zeta = 0.12},
-                                                               {.newton = {.force_tol = 1e-12, .displacement_tol = 1e-15}});
+                                                               {.newton = {.force_tol = 1e-12, .displacement_tol = 1e-12}});
   const Index tip = solver.nearest_node({0.01, 0.1});
   VectorX f = VectorX::Zero(solver.num_dofs());
   f[2 * tip] = 20;  // N per metre depth

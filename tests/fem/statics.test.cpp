@@ -69,7 +69,7 @@ std::pair<double, double> patch(const Eigen::Matrix2d& F, bool nonlinear) {
   }
   const fem::StVenantKirchhoff<S> mat{.E = 1e6, .nu = 0.25, .rho = 1};
   fem::Structure<S, E> s(mesh, mat, c, {.nonlinear = nonlinear});
-  const VectorX u = s.solve_static(VectorX::Zero(s.num_dofs()), 1, {.force_tol = 1e-13, .displacement_tol = 1e-15});
+  const VectorX u = s.solve_static(VectorX::Zero(s.num_dofs()), 1, {.force_tol = 1e-13, .displacement_tol = 1e-12});
   double err = 0;
   for (Index n = 4; n < 8; ++n)
     err = std::max(err, (u.segment<2>(2 * n) - (F - Eigen::Matrix2d::Identity()) * mesh.node(n)).cwiseAbs().maxCoeff());

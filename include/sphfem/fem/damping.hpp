@@ -2,7 +2,7 @@
 /// \file
 /// The damping family. A model with `active = false` (`NoDamping`) makes the
 /// solver compile without any damping storage or arithmetic; an active model
-/// gives the Rayleigh coefficients `C = alpha0 M + alpha1 K0` through
+/// gives the Rayleigh coefficients of `C = alpha0 M + alpha1 K` through
 /// `coefficients(omega)`, where `omega(k)` returns the k-th (1-based) natural
 /// angular frequency of the constrained structure (computed only when asked).
 /// Models: `NoDamping`, `Rayleigh`, `RayleighModal` in `damping/`.

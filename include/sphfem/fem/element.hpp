@@ -11,26 +11,29 @@
 
 namespace sphfem::fem {
 
-/// What one element evaluation returns: tangent `K` (material + geometric), the
-/// internal force `f` (N, dof order `dim * local_node + component`), the strain
-/// energy (J) and the smallest `det F` over the quadrature points (<= 0: inverted).
-template <class Scalar, int Dofs>
+/// What one element evaluation returns: the material tangent `K` and the
+/// geometric tangent `G` (per node pair; it acts as `G_ab I` on the dof block),
+/// so the full tangent is `K + G ⊗ I`; the internal force `f` (N, dof order
+/// `dim * local_node + component`), the strain energy (J) and the smallest
+/// `det F` over the quadrature points (<= 0: inverted).
+template <class Scalar, int Dofs, int Nodes>
 struct ElementResult {
-  Eigen::Matrix<Scalar, Dofs, Dofs> K;  ///< tangent stiffness, N/m
+  Eigen::Matrix<Scalar, Dofs, Dofs> K;    ///< material tangent stiffness, N/m
+  Eigen::Matrix<Scalar, Nodes, Nodes> G;  ///< geometric (initial-stress) stiffness per node pair, N/m
   Eigen::Matrix<Scalar, Dofs, 1> f;     ///< internal force, N
   Scalar energy = 0;                    ///< strain energy, J
   Scalar min_det_F = 1;                 ///< smallest Jacobian of the deformation
 };
 
 /// An element policy: a stateless type with a per-element `Cache` (reference
-/// geometry, precomputed once) and static functions that assembly calls.
-/// `evaluate<true>` fills `K` and `f`; `evaluate<false>` only `f`, energy and det F.
+/// geometry and material constants, precomputed once by `prepare(X, C, thickness)`) and static functions that assembly calls.
+/// `evaluate<true>` fills `K`, `G` and `f`; `evaluate<false>` only `f`, energy and det F.
 template <class E>
 concept Element = requires(const typename E::Cache& c, const typename E::NodeBlock& x,
                            const Eigen::Matrix<typename E::Scalar, 3, 3>& C,
                            typename E::Result& r, typename E::Scalar s) {
   { E::nodes } -> std::convertible_to<int>;
-  { E::prepare(x, s) } -> std::same_as<typename E::Cache>;
+  { E::prepare(x, C, s) } -> std::same_as<typename E::Cache>;
   E::template evaluate<true>(c, C, x, true, r);
   { E::mass(c, s) } -> std::same_as<Eigen::Matrix<typename E::Scalar, E::nodes, E::nodes>>;
   { E::area(c) } -> std::same_as<typename E::Scalar>;

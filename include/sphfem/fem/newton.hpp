@@ -7,14 +7,15 @@
 namespace sphfem::fem {
 
 /// Equilibrium iterations stop when both hold: the largest residual force is at
-/// most `force_tol` times the largest of the external, internal and inertial
-/// forces, and the last correction is at most `displacement_tol` times the
-/// mesh's diagonal. `full = true` refactorises the tangent at every iteration
+/// most `force_tol` times the largest of the external, internal (reactions
+/// included, statics) and inertial forces, and the last correction is at most
+/// `displacement_tol` times the largest displacement increment of the step (or
+/// load increment), with a floor of 1e-15 x the mesh's diagonal. `full = true` refactorises the tangent at every iteration
 /// (Newton–Raphson); `false` keeps the step's first tangent (modified Newton) and
 /// switches to full Newton after `modified_iterations` iterations without convergence.
 struct Newton {
   double force_tol = 1e-8;          ///< relative residual force (> 0)
-  double displacement_tol = 1e-12;  ///< correction / mesh size (> 0)
+  double displacement_tol = 1e-8;   ///< correction / step increment (> 0)
   int max_iterations = 40;          ///< give up (std::runtime_error) after this many (>= 1)
   bool full = true;                 ///< refactorise every iteration
   int modified_iterations = 6;      ///< modified-Newton iterations before switching to full

@@ -38,7 +38,8 @@ namespace detail {
 /// Damping matrix storage of an active damping model.
 template <class Scalar>
 struct DampingData {
-  Eigen::SparseMatrix<Scalar> C;   ///< reduced damping matrix, N s/m
+  Eigen::SparseMatrix<Scalar> C;     ///< reduced damping matrix, N s/m
+  Eigen::SparseMatrix<Scalar> Kmat;  ///< material tangent it is built from (nonlinear runs), N/m
   RayleighCoefficients coefficients;
 };
 /// Nothing: what `NoDamping` stores (0 bytes with [[no_unique_address]]).
@@ -84,9 +85,8 @@ class Solver {
       };
       damping_.coefficients = damping_model_.coefficients(omega);
       damping_.C = structure_.pattern();
-      for (Index i = 0; i < damping_.C.nonZeros(); ++i)
-        damping_.C.valuePtr()[i] = Scalar(damping_.coefficients.alpha0) * structure_.mass().valuePtr()[i] +
-                                   Scalar(damping_.coefficients.alpha1) * structure_.initial_stiffness().valuePtr()[i];
+      damping_.Kmat = structure_.initial_stiffness();
+      build_damping();
     }
     Khat_ = structure_.pattern();
     KT_ = structure_.initial_stiffness();
@@ -169,7 +169,7 @@ class Solver {
   /// with the committed load: `M a = f - C v - f_int(u)`.
   void set_state(const VectorX& u, const VectorX& v) {
     set_state(u, v, VectorX::Zero(num_dofs()));
-    VectorX rhs = structure_.restrict(f_n_ - structure_.internal_force(u_full_));
+    VectorX rhs = structure_.restrict(f_n_) - internal_force_at(u_full_, u_, D::active, true);
     if constexpr (D::active) rhs -= damping_.C * v_;
     Eigen::SimplicialLDLT<SparseMatrix> m(structure_.mass());
     a_ = m.solve(rhs);
@@ -191,8 +191,9 @@ class Solver {
     if constexpr (I::explicit_scheme) {
       u1_ = u_ + dt * v_ + (dt * dt / 2) * a_;
       u1_full_ = structure_.expand(u1_, structure_.prescribed());
-      fi_ = internal_force_at(u1_full_, u1_, false);
-      if (dt != factor_dt_) {
+      const bool rebuild = D::active && structure_.options().nonlinear;  // C follows the configuration
+      fi_ = internal_force_at(u1_full_, u1_, rebuild, rebuild);
+      if (dt != factor_dt_ || rebuild) {
         Khat_ = structure_.mass();
         if constexpr (D::active) {
           const Scalar* c = damping_.C.valuePtr();
@@ -204,7 +205,7 @@ class Solver {
     } else {
       coef_ = integrator_.coefficients(dt);
       if (structure_.options().nonlinear) {
-        fi_ = internal_force_at(u_full_, u_, true);
+        fi_ = internal_force_at(u_full_, u_, true, true);
         build_khat();
         factorize();
         factor_dt_ = -1;
@@ -308,15 +309,31 @@ class Solver {
   }
   [[noreturn]] void fail(const std::string& what) const { run_failure("fem::Solver", step_ + 1, t_ + dt_, what); }
 
-  // Reduced internal force at `full`; with `tangent`, also the tangent into KT_.
-  VectorX internal_force_at(const VectorX& full, const VectorX& reduced, bool tangent) {
+  // Reduced internal force at `full`; with `tangent`, also the tangent into KT_;
+  // with `damping` (nonlinear, active damping), the damping matrix at `full` too.
+  VectorX internal_force_at(const VectorX& full, const VectorX& reduced, bool tangent, bool damping = false) {
     if (!structure_.options().nonlinear) return structure_.initial_stiffness() * reduced;
     VectorX f;
     Scalar w;
-    const Inversion bad = tangent ? structure_.template assemble<true>(full, f, w, &KT_)
+    SparseMatrix* Kmat = nullptr;
+    if constexpr (D::active) Kmat = damping ? &damping_.Kmat : nullptr;
+    else (void)damping;
+    const Inversion bad = tangent ? structure_.template assemble<true>(full, f, w, &KT_, Kmat)
                                   : structure_.template assemble<false>(full, f, w, nullptr);
     if (bad) fail(sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F, ")"));
+    if constexpr (D::active)
+      if (tangent && damping) build_damping();
     return structure_.restrict(f);
+  }
+  // C = alpha0 M + alpha1 Kmat on the shared pattern.
+  void build_damping() {
+    if constexpr (D::active) {
+      const Scalar a0 = Scalar(damping_.coefficients.alpha0), a1 = Scalar(damping_.coefficients.alpha1);
+      const Scalar* m = structure_.mass().valuePtr();
+      const Scalar* k = damping_.Kmat.valuePtr();
+      Scalar* c = damping_.C.valuePtr();
+      for (Index i = 0; i < damping_.C.nonZeros(); ++i) c[i] = a0 * m[i] + a1 * k[i];
+    }
   }
   void build_khat() {
     const Scalar* k = KT_.valuePtr();
@@ -341,7 +358,6 @@ class Solver {
     const bool nonlinear = structure_.options().nonlinear;
     const VectorX fs = structure_.restrict(f_n_ + Scalar(coef_.theta) * (f_end_ - f_n_));
     const Scalar fs_max = fs.size() ? fs.cwiseAbs().maxCoeff() : Scalar(0);
-    const Scalar dtol = Scalar(nw.displacement_tol) * structure_.size();
     const auto& M = structure_.mass();
     VectorX as, vs;
     Scalar last = 0;
@@ -361,6 +377,8 @@ class Solver {
       if (!nonlinear && it == 1) break;  // linear: one correction is exact
       if (nonlinear && r_.size()) {
         const Scalar scale = std::max({fs_max, fi_.cwiseAbs().maxCoeff(), Ma.cwiseAbs().maxCoeff()});
+        const Scalar dtol = std::max(Scalar(nw.displacement_tol) * du.cwiseAbs().maxCoeff(),
+                                     Scalar(1e-15) * structure_.size());
         if (r_.cwiseAbs().maxCoeff() <= Scalar(nw.force_tol) * scale && last <= dtol) break;
       }
       if (!r_.size()) break;

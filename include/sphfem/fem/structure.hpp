@@ -131,13 +131,18 @@ class Structure {
   [[nodiscard]] const VectorX& lumped_mass() const { return m_lumped_; }
 
   /// Assembles the full internal force `f` (N; reactions on constrained dofs) and
-  /// the strain energy (J) at full displacement `u`, and when `K` is non-null the
-  /// reduced tangent values into `K` (same pattern). Returns the first inverted element.
+  /// the strain energy (J) at full displacement `u`; with `Tangent`, the reduced
+  /// tangent (material + geometric) into `K` and, when `Kmat` is non-null, the
+  /// material part alone into `Kmat` (both with the pattern of `pattern()`).
+  /// Returns the first inverted element.
   template <bool Tangent>
-  Inversion assemble(const VectorX& u, VectorX& f, Scalar& energy, SparseMatrix* K) const {
+  Inversion assemble(const VectorX& u, VectorX& f, Scalar& energy, SparseMatrix* K, SparseMatrix* Kmat = nullptr) const {
     f.setZero(num_dofs());
     energy = 0;
-    if constexpr (Tangent) std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), Scalar(0));
+    if constexpr (Tangent) {
+      std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), Scalar(0));
+      if (Kmat) std::fill(Kmat->valuePtr(), Kmat->valuePtr() + Kmat->nonZeros(), Scalar(0));
+    }
     Inversion bad;
     typename E::Result r;
     for (Index e = 0; e < mesh_.num_elements(); ++e) {
@@ -151,10 +156,13 @@ class Structure {
       if constexpr (Tangent) {
         const auto& slot = slot_[static_cast<std::size_t>(e)];
         Scalar* v = K->valuePtr();
+        Scalar* vm = Kmat ? Kmat->valuePtr() : nullptr;
         for (int j = 0; j < edofs; ++j)
           for (int i = 0; i < edofs; ++i) {
             const Index s = slot[static_cast<std::size_t>(j * edofs + i)];
-            if (s >= 0) v[s] += r.K(i, j);
+            if (s < 0) continue;
+            v[s] += r.K(i, j) + (i % dim == j % dim ? r.G(i / dim, j / dim) : Scalar(0));
+            if (vm) vm[s] += r.K(i, j);
           }
       }
     }
@@ -231,6 +239,7 @@ class Structure {
     for (int inc = 1; inc <= increments; ++inc) {
       const VectorX f = f_ext * (Scalar(inc) / Scalar(increments));
       Scalar last = std::numeric_limits<Scalar>::infinity();
+      const VectorX u_start = restrict(u);
       bool done = false;
       for (int it = 0; it <= newton.max_iterations && !done; ++it) {
         const Inversion bad = assemble<true>(u, fi, w, &K);
@@ -240,7 +249,9 @@ class Structure {
         // Reactions (internal force on constrained dofs) count in the force scale:
         // a displacement-driven problem has no external load at all.
         const Scalar scale = std::max(restrict(f).cwiseAbs().maxCoeff(), fi.cwiseAbs().maxCoeff());
-        if (r.cwiseAbs().maxCoeff() <= newton.force_tol * scale && last <= newton.displacement_tol * size_) {
+        const Scalar inc_max = (restrict(u) - u_start).cwiseAbs().maxCoeff();
+        const Scalar dtol = std::max(Scalar(newton.displacement_tol) * inc_max, Scalar(1e-15) * size_);
+        if (r.cwiseAbs().maxCoeff() <= newton.force_tol * scale && last <= dtol) {
           done = true;
           break;
         }
@@ -284,7 +295,7 @@ class Structure {
     for (Index e = 0; e < mesh_.num_elements(); ++e) {
       NodeBlock X;
       for (int a = 0; a < E::nodes; ++a) X.col(a) = mesh_.node(mesh_.element(e)[a]);
-      cache_.push_back(E::prepare(X, material_.thickness));
+      cache_.push_back(E::prepare(X, C_, material_.thickness));
       require(E::area(cache_.back()) > 0, "fem::Structure", sphfem::detail::cat("element ", e, " area"), "be > 0",
               E::area(cache_.back()));
     }

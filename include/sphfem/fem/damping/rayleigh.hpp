@@ -1,9 +1,12 @@
 #pragma once
 /// \file
-/// Rayleigh damping `C = alpha0 M + alpha1 K0` (paper eq. 12-14), given directly
-/// or from one damping ratio at two modes. `K0` is the small-strain stiffness at
-/// the reference configuration, so `C` stays constant, symmetric and
-/// non-negative through a geometrically nonlinear run (dissipation >= 0).
+/// Rayleigh damping `C = alpha0 M + alpha1 K` (paper eq. 12-14), given directly
+/// or from one damping ratio at two modes. On a linear structure `K = K0`. On a
+/// geometrically nonlinear one `K` is the material tangent `∫ B(u)ᵀ C B(u) dV`
+/// at the start of each step (frozen over the step): it damps the
+/// Green–Lagrange strain rate, so a rigid rotation is not damped (with `K0` a
+/// plate bent through 0.5 rad creeps as if overdamped), and it is positive
+/// semi-definite, so the dissipation is >= 0.
 
 #include <sphfem/core/error.hpp>
 #include <sphfem/fem/damping.hpp>

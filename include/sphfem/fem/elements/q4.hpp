@@ -23,18 +23,23 @@ struct Q4 {
   static constexpr int nodes = 4;
   static constexpr int dofs = 8;
   using NodeBlock = Eigen::Matrix<Scalar, 2, 4>;
-  using Result = ElementResult<Scalar, dofs>;
+  using Result = ElementResult<Scalar, dofs, nodes>;
   using Cache = detail::QuadGeometry<Scalar>;
 
-  /// Reference geometry of the element with corners `X` and thickness `t` (m).
-  static Cache prepare(const NodeBlock& X, Scalar t) { return detail::quad_geometry(X, t); }
+  /// Reference geometry of the element with corners `X` and thickness `t` (m); `C` unused.
+  static Cache prepare(const NodeBlock& X, const Eigen::Matrix<Scalar, 3, 3>& /*C*/, Scalar t) {
+    return detail::quad_geometry(X, t);
+  }
 
-  /// Internal force, energy, det F and (when `Tangent`) the tangent at nodal displacements `u`.
+  /// Internal force, energy, det F and (when `Tangent`) the material and geometric tangents at nodal displacements `u`.
   template <bool Tangent>
   static void evaluate(const Cache& g, const Eigen::Matrix<Scalar, 3, 3>& C, const NodeBlock& u,
                        bool nonlinear, Result& r) {
     r.f.setZero();
-    if constexpr (Tangent) r.K.setZero();
+    if constexpr (Tangent) {
+      r.K.setZero();
+      r.G.setZero();
+    }
     r.energy = 0;
     r.min_det_F = 1e300;
     Eigen::Matrix<Scalar, 3, 1> E;
@@ -48,7 +53,7 @@ struct Q4 {
       r.energy += Scalar(0.5) * g.wJt[q] * E.dot(Sv);
       if constexpr (Tangent) {
         r.K.noalias() += g.wJt[q] * (B.transpose() * C * B);
-        if (nonlinear) detail::add_geometric_stiffness(g.dNdX[q], Sv, g.wJt[q], r.K);
+        if (nonlinear) detail::add_geometric_stiffness(g.dNdX[q], Sv, g.wJt[q], r.G);
       }
     }
   }

@@ -27,17 +27,21 @@ struct Q4Eas {
   static constexpr int nodes = 4;
   static constexpr int dofs = 8;
   using NodeBlock = Eigen::Matrix<Scalar, 2, 4>;
-  using Result = ElementResult<Scalar, dofs>;
+  using Result = ElementResult<Scalar, dofs, nodes>;
   using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
 
-  /// Reference geometry plus the enhanced-strain operators `G_q` (3 x 4 per Gauss point).
+  /// Reference geometry plus the enhanced-strain operators `G_q` (3 x 4 per
+  /// Gauss point) and, as they do not depend on the displacement, the weighted
+  /// `G_q^T C` and the inverse of the enhanced stiffness `K_aa`.
   struct Cache {
     detail::QuadGeometry<Scalar> quad;               ///< Gauss-point geometry
     std::array<Eigen::Matrix<Scalar, 3, 4>, 4> G;    ///< enhanced strain per mode amplitude
+    std::array<Eigen::Matrix<Scalar, 4, 3>, 4> GtC;  ///< w det J t G^T C per Gauss point
+    Eigen::Matrix<Scalar, 4, 4> Kaa_inv;             ///< (sum G^T C G w det J t)^-1
   };
 
-  /// Reference geometry of the element with corners `X` and thickness `t` (m).
-  static Cache prepare(const NodeBlock& X, Scalar t) {
+  /// Reference geometry of the element with corners `X`, elasticity `C` (Voigt, Pa) and thickness `t` (m).
+  static Cache prepare(const NodeBlock& X, const Mat3& C, Scalar t) {
     Cache c;
     c.quad = detail::quad_geometry(X, t);
     const Eigen::Matrix<Scalar, 2, 2> J0 = X * detail::quad_shape_derivatives(Scalar(0), Scalar(0));
@@ -58,33 +62,39 @@ struct Q4Eas {
         c.G[q].col(m) *= j0 / c.quad.detJ[q];
       }
     }
+    Eigen::Matrix<Scalar, 4, 4> Kaa = Eigen::Matrix<Scalar, 4, 4>::Zero();
+    for (int q = 0; q < 4; ++q) {
+      c.GtC[q] = c.quad.wJt[q] * (c.G[q].transpose() * C);
+      Kaa.noalias() += c.GtC[q] * c.G[q];
+    }
+    c.Kaa_inv = Kaa.inverse();
     return c;
   }
 
-  /// Internal force, energy, det F and (when `Tangent`) the condensed tangent at `u`.
+  /// Internal force, energy, det F and (when `Tangent`) the condensed material and the geometric tangents at `u`.
   template <bool Tangent>
   static void evaluate(const Cache& c, const Mat3& C, const NodeBlock& u, bool nonlinear, Result& r) {
     const auto& g = c.quad;
     std::array<Eigen::Matrix<Scalar, 3, 1>, 4> E;
     std::array<Eigen::Matrix<Scalar, 3, 8>, 4> B;
     Eigen::Matrix<Scalar, 2, 2> F;
-    Eigen::Matrix<Scalar, 4, 4> Kaa = Eigen::Matrix<Scalar, 4, 4>::Zero();
     Eigen::Matrix<Scalar, 4, 1> h = Eigen::Matrix<Scalar, 4, 1>::Zero();
     r.min_det_F = 1e300;
     for (int q = 0; q < 4; ++q) {
       detail::quad_kinematics(g.dNdX[q], u, nonlinear, E[q], F, B[q]);
       r.min_det_F = std::min(r.min_det_F, nonlinear ? F.determinant() : Scalar(1));
-      const Eigen::Matrix<Scalar, 4, 3> GtC = g.wJt[q] * (c.G[q].transpose() * C);
-      Kaa.noalias() += GtC * c.G[q];
-      h.noalias() += GtC * E[q];
+      h.noalias() += c.GtC[q] * E[q];
     }
-    // Enhanced equilibrium  h + Kaa alpha = 0  (linear in alpha for this material).
-    const Eigen::Matrix<Scalar, 4, 4> Kaa_inv = Kaa.inverse();
+    // Enhanced equilibrium  h + K_aa alpha = 0  (linear in alpha for this material).
+    const Eigen::Matrix<Scalar, 4, 4>& Kaa_inv = c.Kaa_inv;
     const Eigen::Matrix<Scalar, 4, 1> alpha = -Kaa_inv * h;
     r.f.setZero();
     r.energy = 0;
     Eigen::Matrix<Scalar, 8, 4> Kua = Eigen::Matrix<Scalar, 8, 4>::Zero();
-    if constexpr (Tangent) r.K.setZero();
+    if constexpr (Tangent) {
+      r.K.setZero();
+      r.G.setZero();
+    }
     for (int q = 0; q < 4; ++q) {
       const Eigen::Matrix<Scalar, 3, 1> Et = E[q] + c.G[q] * alpha;
       const Eigen::Matrix<Scalar, 3, 1> Sv = C * Et;
@@ -93,8 +103,8 @@ struct Q4Eas {
       if constexpr (Tangent) {
         const Eigen::Matrix<Scalar, 8, 3> BtC = g.wJt[q] * (B[q].transpose() * C);
         r.K.noalias() += BtC * B[q];
-        Kua.noalias() += BtC * c.G[q];
-        if (nonlinear) detail::add_geometric_stiffness(g.dNdX[q], Sv, g.wJt[q], r.K);
+        Kua.noalias() += B[q].transpose() * c.GtC[q].transpose();
+        if (nonlinear) detail::add_geometric_stiffness(g.dNdX[q], Sv, g.wJt[q], r.G);
       }
     }
     if constexpr (Tangent) r.K.noalias() -= Kua * Kaa_inv * Kua.transpose();
@@ -107,15 +117,12 @@ struct Q4Eas {
     std::array<Eigen::Matrix<Scalar, 3, 1>, 4> E;
     Eigen::Matrix<Scalar, 3, 8> B;
     Eigen::Matrix<Scalar, 2, 2> F;
-    Eigen::Matrix<Scalar, 4, 4> Kaa = Eigen::Matrix<Scalar, 4, 4>::Zero();
     Eigen::Matrix<Scalar, 4, 1> h = Eigen::Matrix<Scalar, 4, 1>::Zero();
     for (int p = 0; p < 4; ++p) {
       detail::quad_kinematics(g.dNdX[p], u, nonlinear, E[p], F, B);
-      const Eigen::Matrix<Scalar, 4, 3> GtC = g.wJt[p] * (c.G[p].transpose() * C);
-      Kaa.noalias() += GtC * c.G[p];
-      h.noalias() += GtC * E[p];
+      h.noalias() += c.GtC[p] * E[p];
     }
-    const Eigen::Matrix<Scalar, 4, 1> alpha = -Kaa.inverse() * h;
+    const Eigen::Matrix<Scalar, 4, 1> alpha = -c.Kaa_inv * h;
     return C * (E[q] + c.G[q] * alpha);
   }
 

@@ -94,18 +94,13 @@ void quad_kinematics(const Eigen::Matrix<Scalar, 4, 2>& dNdX, const Eigen::Matri
     }
 }
 
-/// Adds the geometric stiffness `w (dN_a . S . dN_b) I` of one point to `K`.
+/// Adds the geometric stiffness `w dN_a . S . dN_b` of one point to the node-pair matrix `G`.
 template <class Scalar>
 void add_geometric_stiffness(const Eigen::Matrix<Scalar, 4, 2>& dNdX, const Eigen::Matrix<Scalar, 3, 1>& S,
-                             Scalar w, Eigen::Matrix<Scalar, 8, 8>& K) {
+                             Scalar w, Eigen::Matrix<Scalar, 4, 4>& G) {
   Eigen::Matrix<Scalar, 2, 2> Sm;
   Sm << S[0], S[2], S[2], S[1];
-  const Eigen::Matrix<Scalar, 4, 4> G = w * (dNdX * Sm * dNdX.transpose());
-  for (int a = 0; a < 4; ++a)
-    for (int b = 0; b < 4; ++b) {
-      K(2 * a, 2 * b) += G(a, b);
-      K(2 * a + 1, 2 * b + 1) += G(a, b);
-    }
+  G.noalias() += w * (dNdX * Sm * dNdX.transpose());
 }
 
 /// Consistent scalar mass `rho t ∫ N_a N_b dA` (4 x 4) of a quad, kg.

@@ -1,0 +1,214 @@
+// Example 03: the paper's Fig. 12-13 case. A constant 50 N force is suddenly
+// applied at the tip of the 10 mm rubber plate (E = 5 MPa, rho = 1300 kg/m³),
+// clamped at its base; the plate is run damped (Rayleigh, zeta = 12 % at modes
+// 1 and 2) and undamped with nonlinear Wilson-θ (θ = 1.42). Writes the tip
+// displacement and the energy histories as CSV (and PNG through plot.py when
+// /usr/bin/python3 with matplotlib is there), and measures the damping ratio
+// back from the damped record with the paper's eq. 23.
+//
+// Usage: 03_rubber_plate_step_load [--out DIR] [--quick] [--end-time T] [--dt DT]
+//                                  [--height H] [--nu NU]
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <sphfem/fem.hpp>
+#include <sphfem/io/csv.hpp>
+
+using S = sphfem::Space2d;
+using sphfem::Index;
+namespace fem = sphfem::fem;
+using VectorX = Eigen::VectorXd;
+using Eas = fem::Q4Eas<S>;
+
+namespace {
+
+struct Options {
+  std::filesystem::path out = "out/03_rubber_plate_step_load";
+  bool quick = false;
+  double end_time = 0.5;  // s, about 5.6 periods of the first mode
+  double dt = 2e-5;       // s, the paper's step
+  double height = 0.1;    // m, the plate's height (the FSI scene's default)
+  double nu = 0.45;       // rubber; the paper does not give it
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  bool end_given = false, dt_given = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      sphfem::require(i + 1 < argc, "examples::03", a, "be followed by a value", "end of arguments");
+      return argv[++i];
+    };
+    if (a == "--out") o.out = value();
+    else if (a == "--quick") o.quick = true;
+    else if (a == "--end-time") { o.end_time = std::stod(value()); end_given = true; }
+    else if (a == "--dt") { o.dt = std::stod(value()); dt_given = true; }
+    else if (a == "--height") o.height = std::stod(value());
+    else if (a == "--nu") o.nu = std::stod(value());
+    else sphfem::invalid("examples::03", "option", "be one of --out --quick --end-time --dt --height --nu", a);
+  }
+  if (o.quick) {
+    if (!end_given) o.end_time = 0.3;
+    if (!dt_given) o.dt = 2e-4;
+  }
+  sphfem::require_positive(o.end_time, "examples::03", "--end-time");
+  sphfem::require_positive(o.dt, "examples::03", "--dt");
+  sphfem::require_positive(o.height, "examples::03", "--height");
+  return o;
+}
+
+struct Record {
+  std::vector<double> t, ux, uy, kinetic, strain, dissipated, work, step_work;
+};
+
+template <class D>
+Record run(const fem::Structure<S, Eas>& st, D damping, const VectorX& f, const Options& o, Index tip,
+           fem::RayleighCoefficients* coef = nullptr) {
+  fem::Solver<S, Eas, fem::WilsonTheta, D> s(st, {}, damping);
+  if (coef) *coef = s.damping_coefficients();
+  // "Suddenly applied": the load is present from t = 0 (committed), so the
+  // first step starts from the equilibrium acceleration M a = f.
+  s.set_load(f);
+  s.set_state(VectorX::Zero(s.num_dofs()), VectorX::Zero(s.num_dofs()));
+  Record r;
+  auto sample = [&] {
+    const fem::Energy e = s.energy();
+    r.t.push_back(s.time());
+    r.ux.push_back(s.displacement()[2 * tip]);
+    r.uy.push_back(s.displacement()[2 * tip + 1]);
+    r.kinetic.push_back(e.kinetic);
+    r.strain.push_back(e.strain);
+    r.dissipated.push_back(e.dissipated);
+    r.work.push_back(e.external_work);
+    r.step_work.push_back(e.step_external_work);
+  };
+  sample();
+  const long long steps = std::llround(o.end_time / o.dt);
+  for (long long n = 0; n < steps; ++n) {
+    s.step(o.dt, f);
+    sample();
+  }
+  return r;
+}
+
+// Successive maxima of x - x_eq and their times (parabolic interpolation).
+std::vector<double> peaks(const std::vector<double>& t, const std::vector<double>& x, double x_eq,
+                          std::vector<double>& times) {
+  std::vector<double> p;
+  for (std::size_t i = 1; i + 1 < x.size(); ++i)
+    if (x[i] > x[i - 1] && x[i] >= x[i + 1] && x[i] > x_eq) {
+      const double a = x[i - 1] - x_eq, b = x[i] - x_eq, c = x[i + 1] - x_eq;
+      const double den = a - 2 * b + c;
+      p.push_back(den != 0 ? b - (a - c) * (a - c) / (8 * den) : b);
+      times.push_back(den != 0 ? t[i] + (t[i + 1] - t[i]) * (a - c) / (2 * den) : t[i]);
+    }
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Options o = parse(argc, argv);
+    const double thickness = 0.01, force = 50;  // m, N (per metre of depth, plane strain)
+    fem::Rectangle<S> r{.origin = {0, 0}, .width = thickness, .height = o.height, .nx = 4, .ny = 30};
+    fem::Constraints<S> c;
+    c.clamp(r.edge_nodes(fem::Edge::bottom));
+    const fem::Structure<S, Eas> st(fem::make_rectangle(r), {.E = 5e6, .nu = o.nu, .rho = 1300}, c);
+    const Index tip = st.mesh().nearest_node({thickness / 2, o.height});
+    // 50 N horizontal, spread uniformly over the tip edge (a point load on one
+    // node of a continuum would dent it locally).
+    VectorX f = VectorX::Zero(st.num_dofs());
+    st.add_edge_traction(f, r.edge_nodes(fem::Edge::top),
+                         [&](const S::Vector&) { return S::Vector(force / thickness, 0); });
+
+    const VectorX w = st.natural_frequencies(3);
+    std::cout << "plate " << thickness * 1e3 << " mm x " << o.height << " m, 4 x 30 Q4Eas, plane strain, nu = " << o.nu
+              << "\nnatural frequencies: " << w[0] / (2 * std::numbers::pi) << ", " << w[1] / (2 * std::numbers::pi)
+              << ", " << w[2] / (2 * std::numbers::pi) << " Hz\n";
+    const VectorX u_static = st.solve_static(f, 5);
+    const double ux_static = u_static[2 * tip];
+    std::cout << "static tip deflection under 50 N: " << ux_static * 1e3 << " mm (linear beam theory: "
+              << force * std::pow(o.height, 3) / (3 * st.material().bending_modulus() * std::pow(thickness, 3) / 12) * 1e3
+              << " mm)\n";
+
+    fem::RayleighCoefficients coef;
+    const Record damped = run(st, fem::RayleighModal{.zeta = 0.12}, f, o, tip, &coef);
+    const Record undamped = run(st, fem::NoDamping{}, f, o, tip);
+    std::cout << "Rayleigh alpha0 = " << coef.alpha0 << " 1/s, alpha1 = " << coef.alpha1 << " s\n";
+
+    sphfem::io::CsvSeries tip_csv({"t_s", "ux_damped_m", "uy_damped_m", "ux_undamped_m", "uy_undamped_m"});
+    sphfem::io::CsvSeries energy_csv({"t_s", "kinetic_damped_J", "strain_damped_J", "dissipated_damped_J",
+                                      "work_damped_J", "step_work_damped_J", "kinetic_undamped_J",
+                                      "strain_undamped_J", "work_undamped_J", "step_work_undamped_J"});
+    for (std::size_t i = 0; i < damped.t.size(); ++i) {
+      tip_csv.add_row({damped.t[i], damped.ux[i], damped.uy[i], undamped.ux[i], undamped.uy[i]});
+      energy_csv.add_row({damped.t[i], damped.kinetic[i], damped.strain[i], damped.dissipated[i], damped.work[i],
+                          damped.step_work[i], undamped.kinetic[i], undamped.strain[i], undamped.work[i],
+                          undamped.step_work[i]});
+    }
+    tip_csv.write(o.out / "tip_displacement.csv");
+    energy_csv.write(o.out / "energy.csv");
+
+    // Damping ratio back from the damped record (eq. 23) about the static deflection.
+    std::vector<double> tp;
+    const std::vector<double> p = peaks(damped.t, damped.ux, ux_static, tp);
+    auto eq23 = [](double x0, double x1) {
+      const double eta = std::log(x0 / x1);
+      return eta / std::sqrt(4 * std::numbers::pi * std::numbers::pi + eta * eta);
+    };
+    const double zeta = p.size() >= 2 ? eq23(p[0], p[1]) : std::nan("");
+    std::cout << "peaks of the damped tip deflection above the static one (mm):";
+    for (double x : p) std::cout << ' ' << x * 1e3;
+    std::cout << "\nzeta from successive peaks (eq. 23):";
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) std::cout << ' ' << eq23(p[i], p[i + 1]);
+    std::cout << "\n";
+    // Rayleigh damping is frequency dependent: zeta(w) = alpha0/(2w) + alpha1 w/2.
+    // The loaded plate oscillates about its deflected shape, whose tangent
+    // frequency differs from the unloaded w1 the coefficients were fitted to.
+    double zeta_expected = std::nan(""), zeta_late = std::nan("");
+    if (p.size() >= 3) {
+      const double Td = (tp.back() - tp.front()) / double(tp.size() - 1);
+      zeta_late = eq23(p[p.size() - 2], p.back());
+      const double wn = 2 * std::numbers::pi / Td / std::sqrt(1 - zeta_late * zeta_late);
+      zeta_expected = coef.alpha0 / (2 * wn) + coef.alpha1 * wn / 2;
+      std::cout << "damped period about the loaded state " << Td << " s (unloaded T1 = " << 2 * std::numbers::pi / w[0]
+                << " s): Rayleigh zeta at that frequency " << zeta_expected << ", measured (last peaks) " << zeta_late
+                << "\n";
+    }
+    double max_d = 0, max_u = 0, wmax_d = 0, wmax_u = 0;
+    for (double x : damped.ux) max_d = std::max(max_d, x);
+    for (double x : undamped.ux) max_u = std::max(max_u, x);
+    for (double x : damped.work) wmax_d = std::max(wmax_d, x);
+    for (double x : undamped.work) wmax_u = std::max(wmax_u, x);
+    std::cout << "max tip deflection: damped " << max_d * 1e3 << " mm, undamped " << max_u * 1e3 << " mm\n"
+              << "largest energy transferred: damped " << wmax_d << " J, undamped " << wmax_u << " J\n"
+              << "damping ratio measured back (eq. 23, first two peaks about the static deflection): " << zeta
+              << " (set 0.12)\n"
+              << "wrote " << (o.out / "tip_displacement.csv").string() << ", " << (o.out / "energy.csv").string() << "\n";
+
+    const std::string script = std::string(SPHFEM_SOURCE_DIR) + "/examples/03_rubber_plate_step_load/plot.py";
+    const std::string cmd = "/usr/bin/python3 \"" + script + "\" \"" + o.out.string() + "\"";
+    if (std::system(cmd.c_str()) != 0)
+      std::cerr << "warning: plotting failed (" << cmd << "); the CSV files are complete\n";
+
+    // Regression checks (this example runs under ctest with --quick).
+    const bool ok = max_d < max_u && wmax_d < wmax_u && std::abs(zeta / 0.12 - 1) < 0.15 &&
+                    std::abs(zeta_late / zeta_expected - 1) < 0.03;
+    if (!ok) {
+      std::cerr << "regression check failed: expected damped < undamped, zeta within 15 % of 0.12 and the late"
+                   " decay within 3 % of Rayleigh's zeta at the measured frequency\n";
+      return 1;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  }
+}
