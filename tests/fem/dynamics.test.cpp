@@ -192,3 +192,36 @@ TEST_CASE("an element that inverts stops the run with a runtime_error naming ele
     CHECK(what.find("t = 1.001 s") != std::string::npos);
   }
 }
+
+TEST_CASE("the nonlinear Rayleigh stiffness term does not damp a rigid rotation of a deformed plate") {
+  // At u = R X - X (60 degrees) the velocity of a further rigid spin, v = W x,
+  // has zero Green–Lagrange strain rate: the material tangent used for damping
+  // gives no force, while the small-strain K0 would.
+  fem::Rectangle<S> r{.width = 0.01, .height = 0.1, .nx = 4, .ny = 30};
+  fem::Constraints<S> c;
+  c.fix(0, 0);  // keeps the model valid; this dof is left out of the check
+  c.fix(0, 1).fix(1, 1);
+  const fem::Structure<S, Eas> st(fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, c);
+  const double phi = std::numbers::pi / 3;
+  Eigen::Matrix2d R, W;
+  R << std::cos(phi), -std::sin(phi), std::sin(phi), std::cos(phi);
+  W << 0, -1, 1, 0;
+  VectorX u(st.num_dofs()), v(st.num_dofs());
+  for (Index n = 0; n < st.mesh().num_nodes(); ++n) {
+    u.segment<2>(2 * n) = R * st.mesh().node(n) - st.mesh().node(n);
+    v.segment<2>(2 * n) = W * R * st.mesh().node(n);
+  }
+  Eigen::SparseMatrix<double> K = st.pattern(), Kmat = st.pattern();
+  VectorX f;
+  double w;
+  st.assemble<true>(u, f, w, &K, &Kmat);
+  const VectorX vr = st.restrict(v);
+  // Rows of nodes away from the constrained ones (whose velocity the reduced product misses).
+  VectorX a = st.expand(Kmat * vr, VectorX::Zero(st.num_dofs()));
+  VectorX b = st.expand(st.initial_stiffness() * vr, VectorX::Zero(st.num_dofs()));
+  a.head(2 * 2 * (r.nx + 1)).setZero();
+  b.head(2 * 2 * (r.nx + 1)).setZero();
+  const double objective = a.norm(), small_strain = b.norm();
+  MESSAGE("|K_mat(u) v| = ", objective, ", |K0 v| = ", small_strain);
+  CHECK(objective < 1e-10 * small_strain);
+}
