@@ -62,6 +62,14 @@ TEST_CASE("bad integrator and damping parameters are rejected") {
             .find("max_iterations must be >= 1") != std::string::npos);
   CHECK(message_of([&] {
           fem::Solver<S, fem::Q4<S>> s(St(square(), m, base()));
+          (void)s.compliance(VectorX::Zero(8));
+        }).find("begin_step must be called first") != std::string::npos);
+  CHECK(message_of([&] {
+          fem::Solver<S, fem::Q4<S>> s(St(square(), m, base()));
+          s.commit();
+        }).find("solve_step must be called first") != std::string::npos);
+  CHECK(message_of([&] {
+          fem::Solver<S, fem::Q4<S>> s(St(square(), m, base()));
           s.begin_step(0);
         }) == "sphfem::fem::Solver::begin_step: dt must be finite and > 0 (got 0)");
   CHECK(message_of([&] {

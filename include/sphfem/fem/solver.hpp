@@ -259,6 +259,7 @@ class Solver {
     const VectorX zero = VectorX::Zero(num_dofs());
     if constexpr (I::explicit_scheme) return zero;
     else {
+      require(factorized_, "fem::Solver::compliance", "begin_step", "be called first", "no factorisation yet");
       const VectorX x = ldlt_.solve(structure_.restrict(df)) * (coef_.theta * coef_.end_per_point);
       VectorX out = structure_.expand(x, zero);
       return out;
@@ -352,6 +353,7 @@ class Solver {
   void factorize() {
     ldlt_.factorize(Khat_);
     if (ldlt_.info() != Eigen::Success) fail("effective stiffness could not be factorised");
+    factorized_ = true;
   }
   void solve_implicit() {
     const Newton& nw = options_.newton;
@@ -419,7 +421,7 @@ class Solver {
   double t_ = 0, dt_ = 0, factor_dt_ = -1;
   long long step_ = 0;
   int iterations_ = 0;
-  bool in_step_ = false, solved_ = false;
+  bool in_step_ = false, solved_ = false, factorized_ = false;
 };
 
 }  // namespace sphfem::fem
