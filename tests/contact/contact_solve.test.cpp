@@ -1,0 +1,162 @@
+#include <doctest/doctest.h>
+
+#include <random>
+#include <vector>
+
+#include <sphfem/contact/contact_solve.hpp>
+
+namespace {
+using S = sphfem::Space2d;
+using sphfem::Index;
+using Vec = S::Vector;
+using VecX = Eigen::VectorXd;
+namespace ct = sphfem::contact;
+
+// A mock structure: du = C df with a fixed symmetric positive semi-definite C.
+struct MatrixCompliance {
+  Eigen::MatrixXd C;
+  VecX operator()(const VecX& f) const { return C * f; }
+};
+
+// Contact of particle `p` on the segment node 0 -> node 1 at xi, normal +y, gap g.
+ct::Contact<S> contact(Index p, double xi, double g, Index a = 0, Index b = 1) {
+  ct::Contact<S> c;
+  c.particle = p;
+  c.node_a = a;
+  c.node_b = b;
+  c.xi = xi;
+  c.normal = Vec(0, 1);
+  c.gap = g;
+  return c;
+}
+}  // namespace
+
+TEST_CASE("A particle pressed into a spring-supported segment gets the analytic force and closes the gap") {
+  // Both nodes of the segment rest on vertical springs of stiffness k: compliance 1/k on the y dofs.
+  const double k = 2.0e4, m = 0.01, dt = 1e-3, xi = 0.3, g0 = -1e-4;
+  MatrixCompliance mock{Eigen::MatrixXd::Zero(4, 4)};
+  mock.C(1, 1) = mock.C(3, 3) = 1 / k;
+  ct::ComplianceColumns<double, MatrixCompliance> cols(mock, 4);
+  const std::vector<ct::Contact<S>> cs{contact(0, xi, g0)};
+  VecX mass = VecX::Constant(1, m);
+  const auto sol = ct::solve_contacts<S>(cs, mass, cols, {.dt = dt});
+  // g0 + λ (Δt²/(2m) + ((1-ξ)² + ξ²)/k) = 0
+  const double lambda = -g0 / (dt * dt / (2 * m) + ((1 - xi) * (1 - xi) + xi * xi) / k);
+  CHECK(sol.converged);
+  CHECK(sol.lambda[0] == doctest::Approx(lambda).epsilon(1e-12));
+  CHECK(std::abs(sol.gap[0]) < 1e-15);
+  CHECK(sol.acceleration.col(0).isApprox(Vec(0, lambda / m)));
+  CHECK(sol.nodal_force[1] == doctest::Approx(-(1 - xi) * lambda));
+  CHECK(sol.nodal_force[3] == doctest::Approx(-xi * lambda));
+  // The springs really move by f/k, and the particle by Δt²/(2m) λ: the gap closes.
+  const double du_a = sol.nodal_force[1] / k, du_b = sol.nodal_force[3] / k;
+  const double dx_p = dt * dt / (2 * m) * lambda;
+  CHECK(g0 + dx_p - (1 - xi) * du_a - xi * du_b == doctest::Approx(0).scale(1e-4).epsilon(1e-10));
+  CHECK(cols.calls() == 2);  // one compliance call per involved dof (the two y dofs)
+}
+
+TEST_CASE("A rigid segment pushes the particle exactly to zero gap") {
+  const double m = 0.004, dt = 2e-5, g0 = -3e-4;
+  MatrixCompliance rigid{Eigen::MatrixXd::Zero(4, 4)};
+  ct::ComplianceColumns<double, MatrixCompliance> cols(rigid, 4);
+  const std::vector<ct::Contact<S>> cs{contact(3, 0.5, g0)};
+  VecX mass = VecX::Constant(5, m);
+  const auto sol = ct::solve_contacts<S>(cs, mass, cols, {.dt = dt});
+  CHECK(sol.lambda[0] == doctest::Approx(-g0 * 2 * m / (dt * dt)).epsilon(1e-13));
+  // Δx = Δt²/2 · a moves the particle by -g0 along n.
+  CHECK(dt * dt / 2 * sol.acceleration(1, 0) == doctest::Approx(-g0).epsilon(1e-13));
+  CHECK(std::abs(sol.gap[0]) < 1e-18);
+}
+
+TEST_CASE("A tensile contact is dropped and a newly violated one is added") {
+  const double m = 0.01, dt = 1e-3;
+  // Node 0 and node 1 on soft springs (1/k = 1e-3 m/N).
+  MatrixCompliance soft{Eigen::MatrixXd::Zero(4, 4)};
+  soft.C(1, 1) = soft.C(3, 3) = 1e-3;
+  SUBCASE("tensile") {
+    // Particle 0 deep in near node 0 pushes the segment away; particle 1 just touching
+    // near node 0 would need a pull to stay at zero gap.
+    ct::ComplianceColumns<double, MatrixCompliance> cols(soft, 4);
+    const std::vector<ct::Contact<S>> cs{contact(0, 0.1, -1e-3), contact(1, 0.15, -1e-6)};
+    VecX mass = VecX::Constant(2, m);
+    const auto sol = ct::solve_contacts<S>(cs, mass, cols, {.dt = dt});
+    CHECK(sol.converged);
+    CHECK(sol.lambda[0] > 0);
+    CHECK(sol.lambda[1] == 0.0);
+    CHECK(sol.gap[1] > 0);
+    CHECK(std::abs(sol.gap[0]) < 1e-15);
+    CHECK(sol.n_active == 1);
+  }
+  SUBCASE("newly violated") {
+    // A lever: pushing node 0 down lifts node 1 (negative coupling, C still positive definite).
+    MatrixCompliance lever = soft;
+    lever.C(1, 3) = lever.C(3, 1) = -0.9e-3;
+    ct::ComplianceColumns<double, MatrixCompliance> cols(lever, 4);
+    const std::vector<ct::Contact<S>> cs{contact(0, 0.0, -1e-3), contact(1, 1.0, 1e-5)};
+    VecX mass = VecX::Constant(2, m);
+    const auto sol = ct::solve_contacts<S>(cs, mass, cols, {.dt = dt});
+    CHECK(sol.converged);
+    CHECK(sol.iterations >= 2);
+    CHECK(sol.lambda[0] > 0);
+    CHECK(sol.lambda[1] > 0);
+    CHECK(std::abs(sol.gap[0]) < 1e-15);
+    CHECK(std::abs(sol.gap[1]) < 1e-15);
+  }
+}
+
+TEST_CASE("Action equals reaction and complementarity holds for many random contacts") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Index n_nodes = 40, n_dofs = 2 * n_nodes;
+  // Random SPD compliance with realistic scale (1e-6 m/N) and coupling.
+  Eigen::MatrixXd A = Eigen::MatrixXd::NullaryExpr(n_dofs, n_dofs, [&] { return u(rng); });
+  MatrixCompliance mock{1e-7 * (A * A.transpose() / double(n_dofs) + Eigen::MatrixXd::Identity(n_dofs, n_dofs))};
+  ct::ComplianceColumns<double, MatrixCompliance> cols(mock, n_dofs);
+  std::vector<ct::Contact<S>> cs;
+  const Index n_particles = 300;
+  VecX mass(n_particles);
+  for (Index p = 0; p < n_particles; ++p) {
+    mass[p] = 0.01 * (1.5 + u(rng));
+    if (p % 2) continue;
+    const Index a = std::uniform_int_distribution<Index>(0, n_nodes - 2)(rng);
+    ct::Contact<S> c = contact(p, 0.5 + 0.5 * u(rng), 1e-4 * u(rng), a, a + 1);
+    const double phi = 0.3 * u(rng);
+    c.normal = Vec(std::sin(phi), std::cos(phi));
+    cs.push_back(c);
+  }
+  const auto sol = ct::solve_contacts<S>(cs, mass, cols, {.dt = 2e-4, .gap_tolerance = 1e-14});
+  CHECK(sol.converged);
+  CHECK(sol.n_active > 0);
+  CHECK(sol.n_active < static_cast<Index>(cs.size()));
+  double scale = 0;
+  for (std::size_t k = 0; k < cs.size(); ++k) {
+    CHECK(sol.lambda[k] >= 0);
+    CHECK(sol.gap[k] > -1e-13);
+    if (sol.lambda[k] > 0) CHECK(std::abs(sol.gap[k]) < 1e-13);
+    scale = std::max(scale, sol.lambda[k]);
+  }
+  Vec nodal = Vec::Zero();
+  for (Index n = 0; n < n_nodes; ++n) nodal += sol.nodal_force.segment<2>(2 * n);
+  CHECK((sol.force_on_fluid + nodal).norm() < 1e-13 * scale * double(cs.size()));
+  CHECK((sol.force_on_fluid + sol.force_on_structure).norm() < 1e-13 * scale * double(cs.size()));
+  Vec particles = Vec::Zero();
+  for (std::size_t k = 0; k < cs.size(); ++k) particles += mass[cs[k].particle] * sol.acceleration.col(static_cast<Index>(k));
+  CHECK((particles - sol.force_on_fluid).norm() < 1e-12 * scale);
+  // Only the involved dofs were asked for, never the whole structure.
+  CHECK(cols.calls() <= n_dofs);
+}
+
+TEST_CASE("Bad contact input is rejected before any work") {
+  MatrixCompliance mock{Eigen::MatrixXd::Identity(4, 4)};
+  ct::ComplianceColumns<double, MatrixCompliance> cols(mock, 4);
+  VecX mass = VecX::Constant(2, 1.0);
+  const std::vector<ct::Contact<S>> unordered{contact(1, 0.5, -1), contact(0, 0.5, -1)};
+  CHECK_THROWS_AS((void)ct::solve_contacts<S>(unordered, mass, cols, {.dt = 1}), std::invalid_argument);
+  const std::vector<ct::Contact<S>> one{contact(0, 0.5, -1)};
+  CHECK_THROWS_AS((void)ct::solve_contacts<S>(one, mass, cols, {.dt = 0}), std::invalid_argument);
+  VecX zero_mass = VecX::Zero(2);
+  CHECK_THROWS_AS((void)ct::solve_contacts<S>(one, zero_mass, cols, {.dt = 1}), std::invalid_argument);
+  const std::vector<ct::Contact<S>> far{contact(0, 0.5, -1, 0, 7)};
+  CHECK_THROWS_AS((void)ct::solve_contacts<S>(far, mass, cols, {.dt = 1}), std::invalid_argument);
+  CHECK(cols.calls() == 0);
+}
