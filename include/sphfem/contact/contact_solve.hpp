@@ -151,8 +151,8 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
   const Index n_dofs = columns.size();
   for (Index k = 0; k < nc; ++k) {
     const Contact<S>& c = contacts[static_cast<std::size_t>(k)];
-    require(c.particle >= 0 && c.particle < mass.size(), "contact::solve_contacts", "particle index",
-            detail::cat("lie in [0, ", mass.size(), ")"), c.particle);
+    if (!(c.particle >= 0 && c.particle < mass.size()))
+      invalid("contact::solve_contacts", "particle index", detail::cat("lie in [0, ", mass.size(), ")"), c.particle);
     require(k == 0 || c.particle > contacts[static_cast<std::size_t>(k - 1)].particle, "contact::solve_contacts",
             "contacts", "be in strictly ascending particle order (one per particle)", c.particle);
     require_positive(mass[c.particle], "contact::solve_contacts", "particle mass");
@@ -161,7 +161,8 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
     for (Index node : {c.node_a, c.node_b})
       for (int d = 0; d < D; ++d) {
         const Index dof = dofs(node, d);
-        require(dof >= 0 && dof < n_dofs, "contact::solve_contacts", "node dof", detail::cat("lie in [0, ", n_dofs, ")"), dof);
+        if (!(dof >= 0 && dof < n_dofs))
+          invalid("contact::solve_contacts", "node dof", detail::cat("lie in [0, ", n_dofs, ")"), dof);
       }
   }
 

@@ -106,12 +106,13 @@ class SegmentGeometry {
     std::vector<Index> incoming(static_cast<std::size_t>(nodes.cols()), -1);
     for (Index s = 0; s < m; ++s) {
       const Segment& e = segments_[static_cast<std::size_t>(s)];
-      require(e.a >= 0 && e.a < nodes.cols() && e.b >= 0 && e.b < nodes.cols(), "contact::SegmentGeometry",
-              "segment nodes", detail::cat("lie in [0, ", nodes.cols(), ")"), detail::cat("segment ", s, ": ", e.a, ", ", e.b));
+      if (!(e.a >= 0 && e.a < nodes.cols() && e.b >= 0 && e.b < nodes.cols()))
+        invalid("contact::SegmentGeometry", "segment nodes", detail::cat("lie in [0, ", nodes.cols(), ")"),
+                detail::cat("segment ", s, ": ", e.a, ", ", e.b));
       const Vector d = nodes.col(e.b) - nodes.col(e.a);
       const Scalar l = d.norm();
-      require(l > Scalar(0) && std::isfinite(l), "contact::SegmentGeometry", "segment length", "be finite and > 0",
-              detail::cat("segment ", s, ": ", l));
+      if (!(l > Scalar(0) && std::isfinite(l)))
+        invalid("contact::SegmentGeometry", "segment length", "be finite and > 0", detail::cat("segment ", s, ": ", l));
       xa_.col(s) = nodes.col(e.a);
       t_.col(s) = d / l;
       len_[s] = l;
@@ -272,15 +273,21 @@ class SegmentSearch {
   }
 
   /// Contacts of all particles (D × n positions, m): at most one per particle,
-  /// in ascending particle order. Deterministic for any thread count.
+  /// in ascending particle order. Deterministic for any thread count. Reuses
+  /// scratch buffers, so one object must not run `find` from two threads at once.
   [[nodiscard]] std::vector<Contact<S>> find(const Eigen::Ref<const Positions>& x) const {
     const Index n = x.cols();
-    std::vector<std::optional<Contact<S>>> hits(static_cast<std::size_t>(n));
+    hit_.resize(static_cast<std::size_t>(n));
+    if (static_cast<Index>(scratch_.size()) < n) scratch_.resize(static_cast<std::size_t>(n));
     SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) hits[static_cast<std::size_t>(i)] = query(x.col(i), i);
+    for (Index i = 0; i < n; ++i) {
+      auto c = query(x.col(i), i);
+      hit_[static_cast<std::size_t>(i)] = c.has_value();
+      if (c) scratch_[static_cast<std::size_t>(i)] = *c;
+    }
     std::vector<Contact<S>> out;
     for (Index i = 0; i < n; ++i)
-      if (hits[static_cast<std::size_t>(i)]) out.push_back(*hits[static_cast<std::size_t>(i)]);
+      if (hit_[static_cast<std::size_t>(i)]) out.push_back(scratch_[static_cast<std::size_t>(i)]);
     return out;
   }
 
@@ -300,6 +307,8 @@ class SegmentSearch {
   IVec n_cells_ = IVec::Zero();
   std::vector<Index> cell_start_{0};
   std::vector<Index> cell_segments_;
+  mutable std::vector<char> hit_;
+  mutable std::vector<Contact<S>> scratch_;
 };
 
 /// Reference for tests: every particle against every segment, same feature rule.
