@@ -1,4 +1,21 @@
 #pragma once
 /// \file
-/// The sph module (filled in as it lands).
+/// The sph module: weakly compressible SPH fluid (paper §2.1, METHOD.md §1).
 #include <sphfem/core.hpp>
+#include <sphfem/sph/cell_list.hpp>
+#include <sphfem/sph/diffusion.hpp>
+#include <sphfem/sph/eos.hpp>
+#include <sphfem/sph/eos/linear.hpp>
+#include <sphfem/sph/eos/tait.hpp>
+#include <sphfem/sph/fluid.hpp>
+#include <sphfem/sph/integrator.hpp>
+#include <sphfem/sph/kernel.hpp>
+#include <sphfem/sph/kernels/cubic_spline.hpp>
+#include <sphfem/sph/kernels/quintic_spline.hpp>
+#include <sphfem/sph/kernels/wendland_c2.hpp>
+#include <sphfem/sph/particles.hpp>
+#include <sphfem/sph/probes.hpp>
+#include <sphfem/sph/setup.hpp>
+#include <sphfem/sph/viscosity.hpp>
+#include <sphfem/sph/walls.hpp>
+#include <sphfem/sph/xsph.hpp>

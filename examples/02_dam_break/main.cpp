@@ -1,0 +1,167 @@
+// Example 02: the Martin & Moyce dam break (column a × 2a released at t = 0).
+// Run `02_dam_break --help` for the options.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sphfem/io/atomic_file.hpp>
+#include <sphfem/io/csv.hpp>
+#include <sphfem/sph.hpp>
+
+namespace fs = std::filesystem;
+using namespace sphfem;
+using S = Space2d;
+using V = S::Vector;
+
+namespace {
+
+struct Options {
+  fs::path out = "out/02_dam_break";
+  bool quick = false;
+  double dx = 0.01;        // m
+  double end_time = -1;    // s; default: T = 3 (0.68 s for a = 1 m), quick: T = 2.6
+  double dt = 0;           // s; 0 = adaptive CFL
+  int threads = 0;         // 0 = OpenMP default
+  double a = 1.0;          // column width, m
+  double fps = 20;         // frames per simulated second (0 = none)
+};
+
+void usage() {
+  std::cout << "02_dam_break [--out DIR] [--quick] [--dx M] [--end-time S] [--dt S] [--threads N]\n"
+               "             [--width A] [--frames-per-second F]\n"
+               "  Martin & Moyce dam break: water column A x 2A (default A = 1 m) in a 4A x 3A tank.\n"
+               "  --quick: dx = A/50, until T = 2.6; checks the front against Martin & Moyce (10 %).\n";
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  bool dx_set = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument("02_dam_break: " + s + " needs a value");
+      return argv[++i];
+    };
+    if (s == "--out") o.out = next();
+    else if (s == "--quick") o.quick = true;
+    else if (s == "--dx") o.dx = std::stod(next()), dx_set = true;
+    else if (s == "--end-time") o.end_time = std::stod(next());
+    else if (s == "--dt") o.dt = std::stod(next());
+    else if (s == "--threads") o.threads = std::stoi(next());
+    else if (s == "--width") o.a = std::stod(next());
+    else if (s == "--frames-per-second") o.fps = std::stod(next());
+    else if (s == "--help" || s == "-h") usage(), std::exit(0);
+    else throw std::invalid_argument("02_dam_break: unknown option " + s);
+  }
+  if (o.quick && !dx_set) o.dx = o.a / 50;
+  if (o.quick && o.fps == 20) o.fps = 5;
+  return o;
+}
+
+/// Martin & Moyce (1952) front, columns T, Z.
+std::vector<std::pair<double, double>> martin_moyce() {
+  std::ifstream in(fs::path(SPHFEM_DATA_DIR) / "martin_moyce_1952_front.csv");
+  if (!in) throw std::runtime_error("02_dam_break: cannot read martin_moyce_1952_front.csv from " SPHFEM_DATA_DIR);
+  std::vector<std::pair<double, double>> d;
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    double t, z;
+    char comma;
+    if (ls >> t >> comma >> z) d.emplace_back(t, z);
+  }
+  return d;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const Options o = parse(argc, argv);
+  if (o.threads > 0) set_num_threads(o.threads);
+  const double g = 9.81, a = o.a;
+  const double t_scale = std::sqrt(2 * g / a);  // T = t · √(2g/a)
+  const double end_time = o.end_time > 0 ? o.end_time : (o.quick ? 2.6 : 3.0) / t_scale;
+
+  // Scene: column a × 2a at the left of a 4a × 3a tank with an open top.
+  const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, 2 * a), .gamma = 7};
+  const Box<S> column{V(0, 0), V(a, 2 * a)};
+  sph::FluidParams<S> params{.h = 1.33 * o.dx, .dx = o.dx, .gravity = V(0, -g),
+                             .tank = {.box = Box<S>{V(0, 0), V(4 * a, 3 * a)}}};
+  sph::Fluid<S> fluid(sph::water_block(column, o.dx, eos, g), params, eos, sph::Monaghan{.alpha = 1, .beta = 0.2},
+                      sph::XSPH{.eps = 0.05});
+  const Index n = fluid.particles().size();
+  std::cout << "02_dam_break: " << n << " particles, dx = " << o.dx << " m, h = " << params.h << " m, c0 = " << eos.c0
+            << " m/s, " << num_threads() << " thread(s), until t = " << end_time << " s (T = " << end_time * t_scale
+            << ")" << (o.dt > 0 ? ", fixed dt" : ", adaptive dt") << "\n";
+  fs::create_directories(o.out);
+
+  io::CsvSeries front({"t_s", "front_m", "T", "Z"});
+  const double sample = 0.005;  // s between front samples
+  double next_sample = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  double last_report = 0;
+  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto record = [&] {
+    const sph::Probes probes(fluid);
+    const double x = probes.surge_front(0.0, 2 * o.dx);
+    front.add_row({fluid.time(), x, fluid.time() * t_scale, x / a});
+  };
+  while (fluid.time() < end_time) {
+    if (fluid.time() >= next_sample) {
+      record();
+      next_sample += sample;
+    }
+    if (o.dt > 0) fluid.step(o.dt);
+    else fluid.step_adaptive();
+    if (wall() - last_report > 5) {
+      last_report = wall();
+      std::printf("  step %lld, t = %.4f s, wall %.1f s, %.3g particle-steps/s\n", fluid.step_count(), fluid.time(),
+                  last_report, static_cast<double>(n) * static_cast<double>(fluid.step_count()) / last_report);
+      std::fflush(stdout);
+    }
+  }
+  record();
+  const double wall_s = wall();
+  const double rate = static_cast<double>(n) * static_cast<double>(fluid.step_count()) / wall_s;
+  std::printf("done: %lld steps, t = %.4f s, wall %.2f s, %.4g particle-steps/s\n", fluid.step_count(), fluid.time(),
+              wall_s, rate);
+  front.write(o.out / "front.csv");
+
+  // Compare with Martin & Moyce for T <= 2.5: linear interpolation of our Z(T).
+  double worst = 0, worst_T = 0;
+  for (const auto& [T, Z] : martin_moyce()) {
+    if (T > 2.5 || T > fluid.time() * t_scale) continue;
+    for (std::size_t r = 1; r < front.rows(); ++r)
+      if (front.at(r, 2) >= T) {
+        const double T0 = front.at(r - 1, 2), T1 = front.at(r, 2);
+        const double z = front.at(r - 1, 3) + (front.at(r, 3) - front.at(r - 1, 3)) * (T - T0) / (T1 - T0);
+        const double dev = std::abs(z - Z) / Z;
+        if (dev > worst) worst = dev, worst_T = T;
+        break;
+      }
+  }
+  std::printf("front vs Martin & Moyce (T <= 2.5): largest deviation %.1f %% at T = %.2f\n", 100 * worst, worst_T);
+
+  io::write_atomically(o.out / "summary.json", [&](std::ostream& os) {
+    os << "{\n  \"particles\": " << n << ",\n  \"steps\": " << fluid.step_count() << ",\n  \"simulated_time_s\": "
+       << fluid.time() << ",\n  \"wall_time_s\": " << wall_s << ",\n  \"particle_steps_per_second\": " << rate
+       << ",\n  \"threads\": " << num_threads() << ",\n  \"dx_m\": " << o.dx
+       << ",\n  \"front_max_deviation_T_le_2_5\": " << worst << "\n}\n";
+  });
+  if (o.quick && worst > 0.10) {
+    std::cerr << "02_dam_break: front deviates from Martin & Moyce by " << 100 * worst << " % (> 10 %)\n";
+    return 1;
+  }
+  return 0;
+} catch (const std::exception& e) {
+  std::cerr << e.what() << '\n';
+  return 1;
+}

@@ -1,0 +1,141 @@
+#pragma once
+/// \file
+/// Uniform-grid cell list built by a counting sort.
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <sphfem/core/box.hpp>
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::sph {
+
+/// Bins points into cubic cells of edge `cell_size` covering `domain`. Points outside
+/// the domain are clamped into the border cells, which keeps every pair closer than
+/// `cell_size` in the same or adjacent cells (clamping never increases cell distance).
+/// Build is a stable counting sort, so the order is deterministic.
+template <SpaceLike S>
+class CellList {
+ public:
+  using Scalar = typename S::Scalar;
+  using Vector = typename S::Vector;
+  using IVector = typename S::IVector;
+  static constexpr int dim = S::dim;
+
+  /// Grid over `domain` (validated) with cells of edge `cell_size` (> 0, m).
+  /// Throws `std::invalid_argument` on a bad domain or cell size, or a grid over 2^31 cells.
+  CellList(const Box<S>& domain, Scalar cell_size) : lo_(domain.lo), cell_(cell_size) {
+    domain.validate("sph::CellList", "domain");
+    require_positive(cell_size, "sph::CellList", "cell_size");
+    inv_cell_ = Scalar(1) / cell_size;
+    double total = 1;
+    for (int k = 0; k < dim; ++k) {
+      n_[k] = std::max<Index>(1, static_cast<Index>(std::ceil((domain.hi[k] - domain.lo[k]) * inv_cell_)));
+      total *= static_cast<double>(n_[k]);
+    }
+    require(total < 2147483648.0, "sph::CellList", "number of cells", "be < 2^31", total);
+    stride_[0] = 1;
+    for (int k = 1; k < dim; ++k) stride_[k] = stride_[k - 1] * n_[k - 1];
+    cell_start_.assign(static_cast<std::size_t>(total) + 1, 0);
+  }
+
+  /// Cell coordinates of `x`, clamped into the grid.
+  [[nodiscard]] IVector cell_coords(const Vector& x) const {
+    IVector c;
+    for (int k = 0; k < dim; ++k) {
+      const Scalar f = std::floor((x[k] - lo_[k]) * inv_cell_);
+      // Compare in floating point first so huge or NaN coordinates cannot overflow.
+      c[k] = !(f > Scalar(0)) ? 0 : (f >= static_cast<Scalar>(n_[k] - 1) ? n_[k] - 1 : static_cast<Index>(f));
+    }
+    return c;
+  }
+  /// Linear index of cell coordinates `c` (axis 0 fastest).
+  [[nodiscard]] Index linear(const IVector& c) const { return c.dot(stride_); }
+  /// Linear cell index of `x` (clamped).
+  [[nodiscard]] Index cell_index(const Vector& x) const { return linear(cell_coords(x)); }
+
+  /// Bins `n` points given by `pos(k)` (k = 0..n-1): afterwards `order()` lists the
+  /// point indices cell by cell, and cell c holds `order()[cell_start()[c] .. cell_start()[c+1])`.
+  template <class Pos>
+  void build(Index n, Pos&& pos) {
+    cell_of_.resize(static_cast<std::size_t>(n));
+    order_.resize(static_cast<std::size_t>(n));
+    std::fill(cell_start_.begin(), cell_start_.end(), 0);
+    for (Index k = 0; k < n; ++k) {
+      const Index c = cell_index(pos(k));
+      cell_of_[static_cast<std::size_t>(k)] = c;
+      ++cell_start_[static_cast<std::size_t>(c) + 1];
+    }
+    for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (Index k = 0; k < n; ++k) order_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)])]++)] = k;
+  }
+  /// Bins the columns of a `D × n` matrix of positions.
+  template <class Derived>
+  void build(const Eigen::MatrixBase<Derived>& x) {
+    build(x.cols(), [&](Index k) -> Vector { return x.col(k); });
+  }
+
+  /// Point indices sorted by cell.
+  [[nodiscard]] std::span<const Index> order() const { return order_; }
+  /// Start of each cell in `order()`, one more entry than cells.
+  [[nodiscard]] std::span<const Index> cell_start() const { return cell_start_; }
+  /// Cell of each point, as binned by the last `build`.
+  [[nodiscard]] std::span<const Index> cell_of() const { return cell_of_; }
+  /// Cells along each axis.
+  [[nodiscard]] const IVector& cells() const { return n_; }
+  /// Total number of cells.
+  [[nodiscard]] Index cell_count() const { return static_cast<Index>(cell_start_.size()) - 1; }
+  /// Cell edge, m.
+  [[nodiscard]] Scalar cell_size() const { return cell_; }
+  /// Lower corner of the grid, m.
+  [[nodiscard]] const Vector& origin() const { return lo_; }
+
+  /// Calls `f(begin, end)` with the ranges of sorted positions (into `order()`) of the
+  /// cells with coordinates in `[clo, chi]` (clamped into the grid). Axis-0 neighbours
+  /// are contiguous, so there is one range per row.
+  template <class F>
+  void for_each_range(IVector clo, IVector chi, F&& f) const {
+    for (int k = 0; k < dim; ++k) {
+      clo[k] = std::max<Index>(clo[k], 0);
+      chi[k] = std::min<Index>(chi[k], n_[k] - 1);
+      if (clo[k] > chi[k]) return;
+    }
+    if constexpr (dim == 2) {
+      for (Index y = clo[1]; y <= chi[1]; ++y) {
+        const Index row = y * stride_[1];
+        f(cell_start_[static_cast<std::size_t>(row + clo[0])], cell_start_[static_cast<std::size_t>(row + chi[0] + 1)]);
+      }
+    } else {
+      for (Index z = clo[2]; z <= chi[2]; ++z)
+        for (Index y = clo[1]; y <= chi[1]; ++y) {
+          const Index row = z * stride_[2] + y * stride_[1];
+          f(cell_start_[static_cast<std::size_t>(row + clo[0])], cell_start_[static_cast<std::size_t>(row + chi[0] + 1)]);
+        }
+    }
+  }
+  /// Calls `f(j)` for every binned point j in the 3^D cells around `x`: a superset of
+  /// the points within `cell_size()` of `x`.
+  template <class F>
+  void for_each_candidate(const Vector& x, F&& f) const {
+    const IVector c = cell_coords(x);
+    for_each_range(c - IVector::Ones(), c + IVector::Ones(), [&](Index b, Index e) {
+      for (Index s = b; s < e; ++s) f(order_[static_cast<std::size_t>(s)]);
+    });
+  }
+
+ private:
+  Vector lo_;
+  Scalar cell_;
+  Scalar inv_cell_ = 0;
+  IVector n_ = IVector::Ones();
+  IVector stride_ = IVector::Zero();
+  std::vector<Index> cell_start_, cell_of_, order_, fill_;
+};
+
+}  // namespace sphfem::sph

@@ -1,0 +1,139 @@
+#pragma once
+/// \file
+/// Fluid time integrators. An integrator advances the particles over one step
+/// through the operations a fluid offers (`Ops`: `particles()`, `xsph(i)`,
+/// `positions_moved()`), and permutes any per-particle state it keeps when the fluid
+/// reorders its particles. Both models here use one force evaluation per step, at the
+/// end of the step, so the accelerations at the current configuration are known
+/// when the next step begins (the coupling seam of `Fluid::step`).
+
+#include <concepts>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::sph {
+
+/// A fluid time integrator: a name, parameter validation and a permutation hook for
+/// the per-particle state it keeps (`advance(ops, dt)` is a member template).
+template <class I>
+concept FluidIntegrator = requires(I& i, const I& ci, std::span<const Index> order) {
+  { I::name } -> std::convertible_to<std::string_view>;
+  ci.validate();
+  i.permute(order);
+};
+
+/// Leap-frog kick-drift-kick (velocity Verlet form), second order, symplectic:
+/// `v += dt/2 (a + a_ext)`, `ρ += dt/2 dρ/dt`, `x += dt (v + δv_xsph)`, forces at the
+/// new positions, then `v += dt/2 (a + a_ext)`, `ρ += dt/2 dρ/dt`. Keeps no state.
+struct LeapFrog {
+  static constexpr std::string_view name = "leap-frog (kick-drift-kick)";
+  /// Nothing to check.
+  void validate() const {}
+  /// No per-particle state.
+  void permute(std::span<const Index>) {}
+
+  /// One step of length `dt`; `a_ext` acts on both half kicks.
+  template <class Ops, class Scalar>
+  void advance(Ops& ops, Scalar dt) {
+    auto& pa = ops.particles();
+    const Index n = pa.size();
+    const Scalar half = dt / 2;
+    {
+      auto x = pa.x();
+      auto v = pa.v();
+      const auto a = pa.a();
+      const auto a_ext = pa.a_ext();
+      auto rho = pa.rho();
+      const auto drho = pa.drho();
+      SPHFEM_OMP_FOR
+      for (Index i = 0; i < n; ++i) {
+        v.col(i) += half * (a.col(i) + a_ext.col(i));
+        rho[i] += half * drho[i];
+        x.col(i) += dt * (v.col(i) + ops.xsph(i));
+      }
+    }
+    ops.positions_moved();
+    auto v = pa.v();
+    const auto a = pa.a();
+    const auto a_ext = pa.a_ext();
+    auto rho = pa.rho();
+    const auto drho = pa.drho();
+    SPHFEM_OMP_FOR
+    for (Index i = 0; i < n; ++i) {
+      v.col(i) += half * (a.col(i) + a_ext.col(i));
+      rho[i] += half * drho[i];
+    }
+  }
+};
+
+/// Verlet (the DualSPHysics scheme): `x += dt (v + δv_xsph) + dt²/2 (a + a_ext)`,
+/// `v⁺ = v⁻ + 2dt (a + a_ext)`, `ρ⁺ = ρ⁻ + 2dt dρ/dt`, with a first-order (Euler) step
+/// every `euler_every` steps to bind the odd and even sequences. Keeps `v⁻`, `ρ⁻`.
+template <SpaceLike S>
+struct Verlet {
+  using Scalar = typename S::Scalar;
+  static constexpr std::string_view name = "Verlet (Euler every N steps)";
+  int euler_every = 40;  ///< Euler step period (>= 1)
+
+  /// Throws `std::invalid_argument` unless euler_every >= 1.
+  void validate() const { require(euler_every >= 1, "sph::Verlet", "euler_every", "be >= 1", euler_every); }
+  /// Follows the fluid's reorder.
+  void permute(std::span<const Index> order) {
+    if (static_cast<std::size_t>(rho_old_.size()) != order.size()) return;
+    std::vector<Scalar> v(v_old_.size()), r(rho_old_.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const std::size_t s = static_cast<std::size_t>(order[k]);
+      r[k] = rho_old_[s];
+      for (int c = 0; c < S::dim; ++c) v[k * S::dim + c] = v_old_[s * S::dim + c];
+    }
+    v_old_.swap(v);
+    rho_old_.swap(r);
+  }
+
+  /// One step of length `dt`.
+  template <class Ops>
+  void advance(Ops& ops, Scalar dt) {
+    auto& pa = ops.particles();
+    const Index n = pa.size();
+    const bool euler = count_ % euler_every == 0 || static_cast<Index>(rho_old_.size()) != n;
+    v_old_.resize(static_cast<std::size_t>(n * S::dim));
+    rho_old_.resize(static_cast<std::size_t>(n));
+    auto x = pa.x();
+    auto v = pa.v();
+    const auto a = pa.a();
+    const auto a_ext = pa.a_ext();
+    auto rho = pa.rho();
+    const auto drho = pa.drho();
+    Eigen::Map<Eigen::Matrix<Scalar, S::dim, Eigen::Dynamic>> v_old(v_old_.data(), S::dim, n);
+    Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> rho_old(rho_old_.data(), n);
+    SPHFEM_OMP_FOR
+    for (Index i = 0; i < n; ++i) {
+      const typename S::Vector acc = a.col(i) + a_ext.col(i);
+      const typename S::Vector vn = v.col(i);
+      const Scalar rn = rho[i];
+      x.col(i) += dt * (vn + ops.xsph(i)) + (dt * dt / 2) * acc;
+      if (euler) {
+        v.col(i) = vn + dt * acc;
+        rho[i] = rn + dt * drho[i];
+      } else {
+        v.col(i) = v_old.col(i) + (2 * dt) * acc;
+        rho[i] = rho_old[i] + (2 * dt) * drho[i];
+      }
+      v_old.col(i) = vn;
+      rho_old[i] = rn;
+    }
+    ++count_;
+    ops.positions_moved();
+  }
+
+ private:
+  long long count_ = 0;
+  std::vector<Scalar> v_old_, rho_old_;
+};
+
+}  // namespace sphfem::sph

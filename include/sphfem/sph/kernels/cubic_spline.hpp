@@ -1,0 +1,47 @@
+#pragma once
+/// \file
+/// The paper's kernel: the M4 cubic B-spline, support 2h.
+
+#include <numbers>
+
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::sph {
+
+/// Cubic spline `W = σ(1 - 1.5q² + 0.75q³)` for `q < 1`, `σ/4 (2-q)³` for `1 ≤ q < 2`,
+/// else 0, `q = r/h`; `σ = 10/(7πh²)` in 2-D, `1/(πh³)` in 3-D (METHOD.md §1).
+template <SpaceLike S>
+struct CubicSpline {
+  using Space = S;
+  using Scalar = typename S::Scalar;
+  /// Support radius in units of h.
+  static constexpr Scalar support = 2;
+
+  /// Normalisation σ(h), 1/m^D.
+  [[nodiscard]] static constexpr Scalar sigma(Scalar h) {
+    if constexpr (S::dim == 2) return Scalar(10) / (Scalar(7) * std::numbers::pi_v<Scalar> * h * h);
+    else return Scalar(1) / (std::numbers::pi_v<Scalar> * h * h * h);
+  }
+  /// W(r, h), 1/m^D.
+  [[nodiscard]] Scalar value(Scalar r, Scalar h) const {
+    const Scalar q = r / h;
+    if (q < Scalar(1)) return sigma(h) * (Scalar(1) - Scalar(1.5) * q * q + Scalar(0.75) * q * q * q);
+    if (q < Scalar(2)) {
+      const Scalar t = Scalar(2) - q;
+      return sigma(h) * Scalar(0.25) * t * t * t;
+    }
+    return Scalar(0);
+  }
+  /// dW/dr (r, h), 1/m^(D+1).
+  [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
+    const Scalar q = r / h;
+    if (q < Scalar(1)) return sigma(h) / h * (Scalar(-3) * q + Scalar(2.25) * q * q);
+    if (q < Scalar(2)) {
+      const Scalar t = Scalar(2) - q;
+      return sigma(h) / h * Scalar(-0.75) * t * t;
+    }
+    return Scalar(0);
+  }
+};
+
+}  // namespace sphfem::sph

@@ -1,0 +1,49 @@
+#pragma once
+/// \file
+/// Quintic (M6) spline kernel, support 3h.
+
+#include <numbers>
+
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::sph {
+
+/// Quintic spline `W = σ[(3-q)⁵ - 6(2-q)⁵ + 15(1-q)⁵]` (each term only while its
+/// bracket is positive), `q = r/h`; `σ = 7/(478πh²)` in 2-D, `1/(120πh³)` in 3-D.
+template <SpaceLike S>
+struct QuinticSpline {
+  using Space = S;
+  using Scalar = typename S::Scalar;
+  /// Support radius in units of h.
+  static constexpr Scalar support = 3;
+
+  /// Normalisation σ(h), 1/m^D.
+  [[nodiscard]] static constexpr Scalar sigma(Scalar h) {
+    if constexpr (S::dim == 2) return Scalar(7) / (Scalar(478) * std::numbers::pi_v<Scalar> * h * h);
+    else return Scalar(1) / (Scalar(120) * std::numbers::pi_v<Scalar> * h * h * h);
+  }
+  /// W(r, h), 1/m^D.
+  [[nodiscard]] Scalar value(Scalar r, Scalar h) const {
+    const Scalar q = r / h;
+    if (q >= Scalar(3)) return Scalar(0);
+    Scalar w = pow5(Scalar(3) - q);
+    if (q < Scalar(2)) w -= Scalar(6) * pow5(Scalar(2) - q);
+    if (q < Scalar(1)) w += Scalar(15) * pow5(Scalar(1) - q);
+    return sigma(h) * w;
+  }
+  /// dW/dr (r, h), 1/m^(D+1).
+  [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
+    const Scalar q = r / h;
+    if (q >= Scalar(3)) return Scalar(0);
+    Scalar d = Scalar(-5) * pow4(Scalar(3) - q);
+    if (q < Scalar(2)) d += Scalar(30) * pow4(Scalar(2) - q);
+    if (q < Scalar(1)) d -= Scalar(75) * pow4(Scalar(1) - q);
+    return sigma(h) / h * d;
+  }
+
+ private:
+  static constexpr Scalar pow4(Scalar t) { const Scalar t2 = t * t; return t2 * t2; }
+  static constexpr Scalar pow5(Scalar t) { return pow4(t) * t; }
+};
+
+}  // namespace sphfem::sph

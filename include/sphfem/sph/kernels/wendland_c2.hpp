@@ -1,0 +1,42 @@
+#pragma once
+/// \file
+/// Wendland C2 kernel, support 2h.
+
+#include <numbers>
+
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::sph {
+
+/// Wendland C2 `W = σ (1 - q/2)⁴ (2q + 1)` for `q < 2`, `q = r/h`;
+/// `σ = 7/(4πh²)` in 2-D, `21/(16πh³)` in 3-D.
+template <SpaceLike S>
+struct WendlandC2 {
+  using Space = S;
+  using Scalar = typename S::Scalar;
+  /// Support radius in units of h.
+  static constexpr Scalar support = 2;
+
+  /// Normalisation σ(h), 1/m^D.
+  [[nodiscard]] static constexpr Scalar sigma(Scalar h) {
+    if constexpr (S::dim == 2) return Scalar(7) / (Scalar(4) * std::numbers::pi_v<Scalar> * h * h);
+    else return Scalar(21) / (Scalar(16) * std::numbers::pi_v<Scalar> * h * h * h);
+  }
+  /// W(r, h), 1/m^D.
+  [[nodiscard]] Scalar value(Scalar r, Scalar h) const {
+    const Scalar q = r / h;
+    if (q >= Scalar(2)) return Scalar(0);
+    const Scalar t = Scalar(1) - Scalar(0.5) * q;
+    const Scalar t2 = t * t;
+    return sigma(h) * t2 * t2 * (Scalar(2) * q + Scalar(1));
+  }
+  /// dW/dr (r, h) = -5σ q (1 - q/2)³ / h, 1/m^(D+1).
+  [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
+    const Scalar q = r / h;
+    if (q >= Scalar(2)) return Scalar(0);
+    const Scalar t = Scalar(1) - Scalar(0.5) * q;
+    return Scalar(-5) * sigma(h) / h * q * t * t * t;
+  }
+};
+
+}  // namespace sphfem::sph

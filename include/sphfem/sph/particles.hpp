@@ -1,0 +1,139 @@
+#pragma once
+/// \file
+/// Struct-of-arrays particle storage viewed through Eigen maps.
+
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::sph {
+
+/// Fluid particles, one contiguous array per field. Vector fields are column-major
+/// `D × N` blocks, so `x().col(i)` is particle i's position. SI units throughout.
+/// `id` is the particle's original index; it follows the particle through reorders.
+template <SpaceLike S>
+class Particles {
+ public:
+  using Space = S;
+  using Scalar = typename S::Scalar;
+  using Vector = typename S::Vector;
+  static constexpr int dim = S::dim;
+  /// Mutable view of a vector field (D × N).
+  using VectorField = Eigen::Map<Eigen::Matrix<Scalar, dim, Eigen::Dynamic>>;
+  /// Read-only view of a vector field (D × N).
+  using ConstVectorField = Eigen::Map<const Eigen::Matrix<Scalar, dim, Eigen::Dynamic>>;
+  /// Mutable view of a scalar field (N).
+  using ScalarField = Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>;
+  /// Read-only view of a scalar field (N).
+  using ConstScalarField = Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>;
+  /// Mutable view of the ids.
+  using IdField = Eigen::Map<Eigen::Matrix<Index, Eigen::Dynamic, 1>>;
+  /// Read-only view of the ids.
+  using ConstIdField = Eigen::Map<const Eigen::Matrix<Index, Eigen::Dynamic, 1>>;
+
+  /// `n` particles, every field zero, `id = 0, 1, ..., n-1`.
+  explicit Particles(Index n = 0) { resize(n); }
+
+  /// Number of particles.
+  [[nodiscard]] Index size() const { return n_; }
+
+  /// Resizes every field; new particles get zero fields and ids continuing the count.
+  void resize(Index n) {
+    require(n >= 0, "sph::Particles", "n", "be >= 0", n);
+    const Index old = n_;
+    n_ = n;
+    for_each_field([&](auto& f, int width) { f.resize(static_cast<std::size_t>(n * width)); });
+    for (Index i = old; i < n; ++i) id_[static_cast<std::size_t>(i)] = i;
+  }
+
+  /// Appends one particle at rest (zero acceleration, rates and pressure).
+  void push_back(const Vector& x, const Vector& v, Scalar rho, Scalar m) {
+    const Index i = n_;
+    resize(n_ + 1);
+    this->x().col(i) = x;
+    this->v().col(i) = v;
+    this->rho()[i] = rho;
+    this->m()[i] = m;
+  }
+
+  /// Position, m.
+  VectorField x() { return vec(x_); }
+  ConstVectorField x() const { return cvec(x_); }
+  /// Velocity, m/s.
+  VectorField v() { return vec(v_); }
+  ConstVectorField v() const { return cvec(v_); }
+  /// Acceleration from SPH forces and gravity (not including `a_ext`), m/s².
+  VectorField a() { return vec(a_); }
+  ConstVectorField a() const { return cvec(a_); }
+  /// External acceleration set by users or the coupling, m/s²; never reset by the fluid.
+  VectorField a_ext() { return vec(a_ext_); }
+  ConstVectorField a_ext() const { return cvec(a_ext_); }
+  /// Density, kg/m³.
+  ScalarField rho() { return sca(rho_); }
+  ConstScalarField rho() const { return csca(rho_); }
+  /// Density rate dρ/dt, kg/(m³ s).
+  ScalarField drho() { return sca(drho_); }
+  ConstScalarField drho() const { return csca(drho_); }
+  /// Pressure, Pa.
+  ScalarField p() { return sca(p_); }
+  ConstScalarField p() const { return csca(p_); }
+  /// Mass, kg.
+  ScalarField m() { return sca(m_); }
+  ConstScalarField m() const { return csca(m_); }
+  /// Original index, stable across reorders.
+  IdField id() { return IdField(id_.data(), n_); }
+  ConstIdField id() const { return ConstIdField(id_.data(), n_); }
+
+  /// Permutes every field: particle k after the call is particle `order[k]` before it.
+  /// `order` must be a permutation of 0..size()-1.
+  void reorder(std::span<const Index> order) {
+    SPHFEM_ASSERT(static_cast<Index>(order.size()) == n_);
+    for_each_field([&](auto& f, int width) {
+      using T = typename std::remove_reference_t<decltype(f)>::value_type;
+      auto& tmp = scratch<T>();
+      tmp.resize(f.size());
+      const std::size_t w = static_cast<std::size_t>(width);
+      for (std::size_t k = 0; k < order.size(); ++k) {
+        const std::size_t src = static_cast<std::size_t>(order[k]) * w;
+        for (std::size_t c = 0; c < w; ++c) tmp[k * w + c] = f[src + c];
+      }
+      f.swap(tmp);
+    });
+  }
+
+ private:
+  /// The one list of fields (with their width): resize and reorder go through it.
+  template <class F>
+  void for_each_field(F&& f) {
+    f(x_, dim);
+    f(v_, dim);
+    f(a_, dim);
+    f(a_ext_, dim);
+    f(rho_, 1);
+    f(drho_, 1);
+    f(p_, 1);
+    f(m_, 1);
+    f(id_, 1);
+  }
+  template <class T>
+  std::vector<T>& scratch() {
+    if constexpr (std::is_same_v<T, Index>) return scratch_id_;
+    else return scratch_;
+  }
+  VectorField vec(std::vector<Scalar>& f) { return VectorField(f.data(), dim, n_); }
+  ConstVectorField cvec(const std::vector<Scalar>& f) const { return ConstVectorField(f.data(), dim, n_); }
+  ScalarField sca(std::vector<Scalar>& f) { return ScalarField(f.data(), n_); }
+  ConstScalarField csca(const std::vector<Scalar>& f) const { return ConstScalarField(f.data(), n_); }
+
+  Index n_ = 0;
+  std::vector<Scalar> x_, v_, a_, a_ext_, rho_, drho_, p_, m_;
+  std::vector<Index> id_;
+  std::vector<Scalar> scratch_;
+  std::vector<Index> scratch_id_;
+};
+
+}  // namespace sphfem::sph

@@ -1,0 +1,153 @@
+#pragma once
+/// \file
+/// Free-slip planar walls of an axis-aligned tank, by mirror (ghost) particles
+/// (METHOD.md §1): regenerated each step; a ghost has the reflected position, the
+/// reflected normal velocity, the same tangential velocity and the same ρ, P, m as
+/// its source; near a corner a particle is mirrored across each wall and across both.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <sphfem/core/box.hpp>
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+#include <sphfem/sph/particles.hpp>
+
+namespace sphfem::sph {
+
+/// An axis-aligned tank. Wall `2k` is the plane `x_k = box.lo[k]`, wall `2k+1` the
+/// plane `x_k = box.hi[k]`; each may be on or off. The last axis points up; by default
+/// every wall is on except the top (`2(D-1)+1`).
+template <SpaceLike S>
+struct Tank {
+  /// Inside of the tank, m.
+  Box<S> box;
+  /// Which of the 2·D walls are solid (default: all but the top).
+  std::array<bool, 2 * S::dim> walls = open_top();
+
+  /// Every wall on except the top.
+  [[nodiscard]] static constexpr std::array<bool, 2 * S::dim> open_top() {
+    std::array<bool, 2 * S::dim> w{};
+    w.fill(true);
+    w[2 * S::dim - 1] = false;
+    return w;
+  }
+  /// Every wall on.
+  [[nodiscard]] static constexpr std::array<bool, 2 * S::dim> closed() {
+    std::array<bool, 2 * S::dim> w{};
+    w.fill(true);
+    return w;
+  }
+  /// No walls (a wall-free box: particles may leave it).
+  [[nodiscard]] static constexpr std::array<bool, 2 * S::dim> none() { return {}; }
+  /// Is wall `side` (0 = lower, 1 = upper) of axis `axis` solid?
+  [[nodiscard]] bool wall(int axis, int side) const { return walls[static_cast<std::size_t>(2 * axis + side)]; }
+  /// Throws `std::invalid_argument` unless the box has positive extent.
+  void validate() const { box.validate("sph::Tank", "box"); }
+};
+
+/// The ghost particles of one step. Ghost g mirrors fluid particle `source(g)` across
+/// the walls in `mask(g)` (bit 2k: lower wall of axis k, bit 2k+1: upper wall).
+template <SpaceLike S>
+class MirrorGhosts {
+ public:
+  using Scalar = typename S::Scalar;
+  using Vector = typename S::Vector;
+  static constexpr int dim = S::dim;
+
+  /// Regenerates the ghosts of every particle closer than `radius` to an active wall.
+  void generate(const Tank<S>& tank, const Particles<S>& particles, Scalar radius) {
+    source_.clear();
+    mask_.clear();
+    x_.clear();
+    const auto x = particles.x();
+    const Vector lo = tank.box.lo, hi = tank.box.hi;
+    for (Index i = 0; i < particles.size(); ++i) {
+      // Per axis: which wall (if any) the particle is near; at most one per axis
+      // unless the tank is narrower than 2·radius.
+      std::array<std::uint32_t, dim> options{};
+      std::array<int, dim> count{};
+      int total = 1;
+      for (int k = 0; k < dim; ++k) {
+        count[k] = 1;
+        options[k] = 0;
+        if (tank.wall(k, 0) && x(k, i) - lo[k] < radius) options[k] |= 1u << (2 * k), ++count[k];
+        if (tank.wall(k, 1) && hi[k] - x(k, i) < radius) options[k] |= 1u << (2 * k + 1), ++count[k];
+        total *= count[k];
+      }
+      if (total == 1) continue;
+      // Enumerate every non-empty combination of one choice per axis (none/lower/upper).
+      for (int combo = 1; combo < total; ++combo) {
+        int rest = combo;
+        std::uint32_t m = 0;
+        for (int k = 0; k < dim; ++k) {
+          const int choice = rest % count[k];
+          rest /= count[k];
+          if (choice == 0) continue;
+          // choice 1 = first set bit of options[k], choice 2 = second.
+          std::uint32_t bits = options[k];
+          if (choice == 2) bits &= bits - 1;
+          m |= bits & (~bits + 1);
+        }
+        Vector g = x.col(i);
+        for (int k = 0; k < dim; ++k) {
+          if (m & (1u << (2 * k))) g[k] = 2 * lo[k] - g[k];
+          else if (m & (1u << (2 * k + 1))) g[k] = 2 * hi[k] - g[k];
+        }
+        source_.push_back(i);
+        mask_.push_back(m);
+        for (int k = 0; k < dim; ++k) x_.push_back(g[k]);
+      }
+    }
+  }
+
+  /// Number of ghosts.
+  [[nodiscard]] Index size() const { return static_cast<Index>(source_.size()); }
+  /// Fluid particle that ghost g mirrors.
+  [[nodiscard]] Index source(Index g) const { return source_[static_cast<std::size_t>(g)]; }
+  /// Walls ghost g is mirrored across (bit 2k: lower wall of axis k, 2k+1: upper).
+  [[nodiscard]] std::uint32_t mask(Index g) const { return mask_[static_cast<std::size_t>(g)]; }
+  /// Position of ghost g, m.
+  [[nodiscard]] Vector position(Index g) const {
+    return Eigen::Map<const Vector>(x_.data() + static_cast<std::size_t>(g) * dim);
+  }
+  /// Velocity `v` of a source seen by a ghost with `mask`: normal components reversed.
+  [[nodiscard]] static Vector reflect_velocity(Vector v, std::uint32_t mask) {
+    for (int k = 0; k < dim; ++k)
+      if (mask & (3u << (2 * k))) v[k] = -v[k];
+    return v;
+  }
+
+ private:
+  std::vector<Index> source_;
+  std::vector<std::uint32_t> mask_;
+  std::vector<Scalar> x_;
+};
+
+/// Keeps particles inside the tank: a particle that crossed a solid wall during a
+/// drift is reflected back (position mirrored, normal velocity reversed), which is
+/// the free-slip wall acting on a point. Returns the number of reflections.
+template <SpaceLike S>
+Index reflect_into_tank(const Tank<S>& tank, Particles<S>& particles) {
+  auto x = particles.x();
+  auto v = particles.v();
+  Index hits = 0;
+  const Index n = particles.size();
+  for (Index i = 0; i < n; ++i)
+    for (int k = 0; k < S::dim; ++k) {
+      if (tank.wall(k, 0) && x(k, i) < tank.box.lo[k]) {
+        x(k, i) = 2 * tank.box.lo[k] - x(k, i);
+        if (v(k, i) < 0) v(k, i) = -v(k, i);
+        ++hits;
+      }
+      if (tank.wall(k, 1) && x(k, i) > tank.box.hi[k]) {
+        x(k, i) = 2 * tank.box.hi[k] - x(k, i);
+        if (v(k, i) > 0) v(k, i) = -v(k, i);
+        ++hits;
+      }
+    }
+  return hits;
+}
+
+}  // namespace sphfem::sph
