@@ -1,7 +1,10 @@
 #pragma once
 /// \file
 /// The contact module: particle-segment search, the contact solve (Schur
-/// complement of the paper's eq. 22) and the coupling policies.
+/// complement of the paper's eq. 22), the coupling policies and the coupled driver.
 #include <sphfem/core.hpp>
 #include <sphfem/contact/segment_search.hpp>
 #include <sphfem/contact/contact_solve.hpp>
+#include <sphfem/contact/coupling.hpp>
+#include <sphfem/contact/contact_mechanics.hpp>
+#include <sphfem/contact/coupled.hpp>

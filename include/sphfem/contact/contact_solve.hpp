@@ -171,7 +171,10 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
   out.gap.resize(static_cast<std::size_t>(nc));
   out.acceleration.setZero(D, nc);
   out.nodal_force.setZero(n_dofs);
-  if (nc == 0) {
+  bool any_active = false;
+  for (const Contact<S>& c : contacts) any_active = any_active || c.gap < Scalar(0);
+  if (!any_active) {  // λ = 0 already satisfies complementarity: no compliance needed
+    for (Index k = 0; k < nc; ++k) out.gap[static_cast<std::size_t>(k)] = contacts[static_cast<std::size_t>(k)].gap;
     out.converged = true;
     return out;
   }

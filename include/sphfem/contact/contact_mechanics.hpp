@@ -1,0 +1,199 @@
+#pragma once
+/// \file
+/// The paper's coupling (§3, METHOD.md §3): contact mechanics between fluid
+/// particles (contactors) and the structure's boundary segments (targets). One
+/// exchange, inside the fluid's step hook, after `structure.begin_step(dt)`:
+///
+/// 1. solve the structure with the previous step's contact forces as the guess;
+/// 2. a_ext = 0 for every particle; predict the end-of-step positions (SPH moves
+///    the particles over [t, t + δt], paper §3);
+/// 3. search the predicted positions against the end-of-step segments;
+/// 4. solve eq. 22 for λ ≥ 0 (Schur complement, active set; the gaps are shifted
+///    by the loads already on both sides, so λ is the total force);
+/// 5. a_ext = λ n / m on the contact particles (eq. 2's Δλ term: the contact takes
+///    them out over the pseudo interval [t + δt, t + Δt]); re-solve the structure
+///    under load + nodal forces (eq. 16-17);
+/// 6. re-search with the updated structure and the loaded predictions; repeat 4-5
+///    while a predicted gap is below −tolerance (at most `max_passes` solves).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <sphfem/contact/contact_solve.hpp>
+#include <sphfem/contact/coupling.hpp>
+#include <sphfem/contact/segment_search.hpp>
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::contact {
+
+/// Contact-mechanics parameters, as multiples of the fluid's spacing dx (so one
+/// set fits every resolution).
+struct ContactParams {
+  double contact_radius = 0.5;    ///< r_c / dx (> 0; METHOD.md: 1/2)
+  double margin = 0.25;           ///< candidates with g < margin·dx join the active-set solve (≥ 0)
+  double max_depth = 2.0;         ///< particles deeper than max_depth·dx behind a face are ignored (> 0)
+  double pass_tolerance = 0.01;   ///< accept a pass when every predicted gap ≥ −pass_tolerance·dx (≥ 0)
+  int max_passes = 3;             ///< contact solves per step (≥ 1)
+  int max_solver_iterations = 50; ///< active-set iterations per solve (≥ 1)
+
+  /// Throws `std::invalid_argument` on a value outside its range.
+  void validate() const {
+    const char* w = "contact::ContactParams";
+    require_positive(contact_radius, w, "contact_radius");
+    require_non_negative(margin, w, "margin");
+    require_positive(max_depth, w, "max_depth");
+    require_non_negative(pass_tolerance, w, "pass_tolerance");
+    require(max_passes >= 1, w, "max_passes", "be >= 1", max_passes);
+    require(max_solver_iterations >= 1, w, "max_solver_iterations", "be >= 1", max_solver_iterations);
+  }
+};
+
+/// Adapts a structure's `compliance(df)` to `ComplianceColumns`.
+template <class Structure, class VectorX>
+struct StructureCompliance {
+  const Structure* structure = nullptr;
+  /// The structure's end-of-step displacement response to `df`.
+  [[nodiscard]] VectorX operator()(const VectorX& df) const { return structure->compliance(df); }
+};
+
+/// The paper's coupling policy (a model of `Coupling`). Keeps the last step's
+/// nodal contact forces as the next step's first guess.
+template <SpaceLike S>
+class ContactMechanics {
+ public:
+  using Scalar = typename S::Scalar;
+  using Vector = typename S::Vector;
+  using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using Positions = Eigen::Matrix<Scalar, S::dim, Eigen::Dynamic>;
+  static constexpr std::string_view name = "contact mechanics (paper §3)";
+
+  /// Validates `params` (throws `std::invalid_argument`).
+  explicit ContactMechanics(ContactParams params = {}) : params_(params) { params_.validate(); }
+
+  /// The parameters.
+  [[nodiscard]] const ContactParams& params() const { return params_; }
+  /// Nodal contact force of the last exchange (full dofs, N); empty before the first.
+  [[nodiscard]] const VectorX& last_nodal_force() const { return f_last_; }
+
+  /// One exchange (see the file comment). `load` is every other end-of-step load
+  /// on the structure (full dofs, N). Throws `std::invalid_argument` when `load`
+  /// has the wrong size, `std::runtime_error` (from the structure) on a failed solve.
+  template <class Fluid, class Structure>
+  ExchangeRecord<S> exchange(Fluid& fluid, Structure& structure, Scalar dt, const VectorX& load) {
+    const Index n_dofs = structure.num_dofs();
+    require(load.size() == n_dofs, "contact::ContactMechanics", "load.size()", detail::cat("equal num_dofs() = ", n_dofs),
+            load.size());
+    const Scalar dx = fluid.spacing();
+    const SearchParams<Scalar> sp{.contact_radius = Scalar(params_.contact_radius) * dx,
+                                  .margin = Scalar(params_.margin) * dx,
+                                  .max_depth = Scalar(params_.max_depth) * dx};
+    if (!search_ || search_->params().contact_radius != sp.contact_radius || search_->params().margin != sp.margin ||
+        search_->params().max_depth != sp.max_depth)
+      search_.emplace(sp);
+    const SolveParams<Scalar> solve_params{.dt = dt, .max_iterations = params_.max_solver_iterations,
+                                           .gap_tolerance = Scalar(1e-9) * dx};
+    const Scalar pass_tol = Scalar(params_.pass_tolerance) * dx;
+    if (f_last_.size() != n_dofs) f_last_ = VectorX::Zero(n_dofs);
+
+    auto& pa = fluid.particles();
+    const Index n = pa.size();
+    auto a_ext = pa.a_ext();
+    const auto mass = pa.m();
+
+    ExchangeRecord<S> rec;
+    VectorX f_used = f_last_;
+    rec.displacement = structure.solve_step(load + f_used);
+
+    // Predictions without any contact acceleration.
+    a_ext.setZero();
+    touched_.clear();
+    xp_.resize(S::dim, n);
+    SPHFEM_OMP_FOR
+    for (Index i = 0; i < n; ++i) xp_.col(i) = fluid.predicted_position(i, dt);
+
+    const Index n_nodes = structure.num_nodes();
+    const auto& segments = structure.boundary_segments();
+    segments_.resize(segments.size());
+    for (std::size_t s = 0; s < segments.size(); ++s) segments_[s] = Segment{segments[s].a, segments[s].b};
+    nodes_.resize(S::dim, n_nodes);
+    auto search_now = [&] {
+      for (Index k = 0; k < n_nodes; ++k) nodes_.col(k) = structure.node_position(k);
+      search_->build(nodes_, segments_);
+      return search_->find(xp_);
+    };
+
+    ComplianceColumns<Scalar, StructureCompliance<Structure, VectorX>> columns(
+        StructureCompliance<Structure, VectorX>{&structure}, n_dofs);
+    std::vector<Contact<S>> contacts = search_now();
+    ContactSolution<S> sol;
+    bool solves_ok = true;
+    for (;;) {
+      Scalar min_gap = 0;
+      for (const auto& c : contacts) min_gap = std::min(min_gap, c.gap);
+      rec.predicted_min_gap = min_gap;
+      rec.candidates = static_cast<Index>(contacts.size());
+      const bool gaps_ok = min_gap >= -pass_tol;
+      if ((rec.passes > 0 && gaps_ok) || (rec.passes == 0 && contacts.empty() && f_used.isZero(0)) ||
+          rec.passes >= params_.max_passes) {
+        rec.converged = gaps_ok && solves_ok;
+        break;
+      }
+      // Shift the gaps by what is already applied, so that λ is the total force:
+      // the particles' a_ext moved them by Δt²/2 a_ext, the structure carries f_used.
+      const bool loaded = !f_used.isZero(0);
+      VectorX cf;
+      if (loaded) cf = columns.apply(f_used);
+      for (auto& c : contacts) {
+        Scalar shift = (dt * dt / 2) * c.normal.dot(a_ext.col(c.particle));
+        if (loaded) {
+          const Vector ua = cf.template segment<S::dim>(S::dim * c.node_a);
+          const Vector ub = cf.template segment<S::dim>(S::dim * c.node_b);
+          shift -= c.normal.dot((Scalar(1) - c.xi) * ua + c.xi * ub);  // wᵀ C f_used
+        }
+        c.gap -= shift;
+      }
+      sol = solve_contacts<S>(contacts, mass, columns, solve_params);
+      solves_ok = solves_ok && sol.converged;
+      rec.solver_iterations += sol.iterations;
+      ++rec.passes;
+      // Apply: a_ext on the new contact set only (old ones are reset), then the structure.
+      for (Index i : touched_) a_ext.col(i).setZero();
+      std::vector<Index> previous = std::move(touched_);
+      touched_.clear();
+      for (std::size_t k = 0; k < contacts.size(); ++k)
+        if (sol.lambda[k] > Scalar(0)) {
+          a_ext.col(contacts[k].particle) = sol.acceleration.col(static_cast<Index>(k));
+          touched_.push_back(contacts[k].particle);
+        }
+      for (Index i : previous) xp_.col(i) = fluid.predicted_position(i, dt);
+      for (Index i : touched_) xp_.col(i) = fluid.predicted_position(i, dt);
+      f_used = sol.nodal_force;
+      rec.displacement = structure.solve_step(load + f_used);
+      contacts = search_now();
+    }
+    rec.nodal_force = f_used;
+    rec.contacts = static_cast<Index>(touched_.size());
+    for (Index i : touched_) rec.force_on_fluid += mass[i] * a_ext.col(i);
+    for (Index k = 0; k < n_nodes; ++k) rec.force_on_structure += f_used.template segment<S::dim>(S::dim * k);
+    f_last_ = f_used;
+    return rec;
+  }
+
+ private:
+  ContactParams params_;
+  std::optional<SegmentSearch<S>> search_;
+  std::vector<Segment> segments_;
+  std::vector<Index> touched_;
+  Positions xp_, nodes_;
+  VectorX f_last_;
+};
+
+}  // namespace sphfem::contact

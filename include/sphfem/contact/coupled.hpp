@@ -1,0 +1,194 @@
+#pragma once
+/// \file
+/// The coupled fluid-structure step (paper §3, docs/coupling.md). One shared Δt:
+///
+///     fluid.step(dt, hook):  hook = { structure.begin_step(dt); coupling.exchange(...) }
+///     structure.commit()
+///
+/// The hook runs when the fluid's accelerations at the current configuration are
+/// known and before anything moves, so the exchange can predict the particles'
+/// end-of-step positions and hand them a constant extra acceleration (`a_ext`)
+/// for the whole step; the structure is solved for the end of the step with the
+/// coupling's nodal forces, and committed after the fluid moved.
+///
+/// Sub-stepping option (`CoupledParams::structure_substeps = k`): the structure
+/// takes k steps of Δt/k per fluid step; the first k − 1 carry the previous
+/// step's coupling forces (explicitly, and are committed inside the hook), the
+/// last is the coupled one (its compliance enters the contact solve). Meant for a
+/// conditionally stable structural integrator (central difference) whose limit
+/// 2/ω_max is below the fluid's Δt; Wilson-θ and Newmark need k = 1.
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <sphfem/contact/contact_mechanics.hpp>
+#include <sphfem/contact/coupling.hpp>
+#include <sphfem/contact/segment_search.hpp>
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+
+namespace sphfem::contact {
+
+/// Driver parameters.
+struct CoupledParams {
+  int structure_substeps = 1;  ///< structure steps per fluid step (≥ 1; see the file comment)
+  double check_depth = 3.0;    ///< the after-step penetration check sees particles up to check_depth·dx inside (> 0)
+
+  /// Throws `std::invalid_argument` on a value outside its range.
+  void validate() const {
+    require(structure_substeps >= 1, "contact::CoupledParams", "structure_substeps", "be >= 1", structure_substeps);
+    require_positive(check_depth, "contact::CoupledParams", "check_depth");
+  }
+};
+
+/// What one coupled step did (forces in N, energies in J; 2-D: per m of depth).
+template <SpaceLike S>
+struct CoupledStepRecord {
+  using Vector = typename S::Vector;
+  long long step = 0;               ///< fluid step count after the step
+  double time = 0;                  ///< fluid time after the step, s
+  double dt = 0;                    ///< the step, s
+  Index contacts = 0;               ///< contacts carrying force (λ > 0)
+  Index candidates = 0;             ///< candidate contacts of the last pass
+  int passes = 0;                   ///< contact solves this step
+  int solver_iterations = 0;        ///< active-set iterations this step
+  bool converged = false;           ///< predicted gaps within tolerance and every contact solve converged
+  Vector force_on_fluid = Vector::Zero();      ///< Σ m a_ext over the particles, N
+  Vector force_on_structure = Vector::Zero();  ///< Σ of the nodal coupling forces, N
+  double predicted_min_gap = 0;     ///< smallest predicted end-of-step gap g (after r_c), m
+  double max_penetration = 0;       ///< deepest particle inside the structure after the step (≥ 0), m
+  Index particles_inside = 0;       ///< particles inside the structure after the step
+  double contact_work = 0;          ///< work of the coupling forces on the structure this step, J
+  double transferred_energy = 0;    ///< the same, summed since the start, J
+};
+
+/// A fluid coupled to a structure by the coupling policy `C` (default: the
+/// paper's contact mechanics). Holds references: `fluid` and `structure` must
+/// outlive it. `Fluid` offers the seam of `sph::Fluid` (`step(dt, hook)`,
+/// `particles()`, `predicted_position`, `spacing()`), `Structure` that of
+/// `fem::Solver` (`begin_step`, `solve_step`, `compliance`, `commit`,
+/// `boundary_segments`, `node_position`, `num_nodes`, `num_dofs`, `displacement`).
+template <class Fluid, class Structure, class C = ContactMechanics<typename Fluid::Space>>
+  requires Coupling<C, Fluid, Structure>
+class CoupledSystem {
+ public:
+  using Space = typename Fluid::Space;
+  using Scalar = typename Space::Scalar;
+  using Vector = typename Space::Vector;
+  using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using Record = CoupledStepRecord<Space>;
+
+  /// Couples `fluid` and `structure`. Throws `std::invalid_argument` on bad params.
+  CoupledSystem(Fluid& fluid, Structure& structure, C coupling = C{}, CoupledParams params = {})
+      : fluid_(fluid), structure_(structure), coupling_(std::move(coupling)), params_(params) {
+    params_.validate();
+    load_ = VectorX::Zero(structure_.num_dofs());
+    f_prev_ = load_;
+  }
+
+  /// Every other end-of-step load on the structure (full dofs, N), applied each
+  /// step (e.g. `structure().structure().body_force(g)` plus point loads).
+  /// Throws `std::invalid_argument` on a wrong size.
+  void set_structure_load(const VectorX& f) {
+    require(f.size() == structure_.num_dofs(), "contact::CoupledSystem", "load.size()",
+            detail::cat("equal num_dofs() = ", structure_.num_dofs()), f.size());
+    load_ = f;
+  }
+  /// The structure load set by `set_structure_load`, N.
+  [[nodiscard]] const VectorX& structure_load() const { return load_; }
+
+  /// Advances both domains by `dt` (s, > 0) and reports the step. Throws
+  /// `std::invalid_argument` on a bad dt, `std::runtime_error` (naming step and
+  /// time) when either domain fails.
+  Record step(Scalar dt) {
+    require(std::isfinite(static_cast<double>(dt)) && dt > Scalar(0), "contact::CoupledSystem::step", "dt",
+            "be finite and > 0", dt);
+    const int k = params_.structure_substeps;
+    const double h = static_cast<double>(dt) / k;
+    ExchangeRecord<Space> ex;
+    double work = 0;
+    fluid_.step(dt, [&](Fluid& f, Scalar dt_fluid) {
+      for (int s = 0; s + 1 < k; ++s) {
+        const VectorX u0 = structure_.displacement();
+        structure_.begin_step(h);
+        const VectorX& u1 = structure_.solve_step(load_ + f_prev_);
+        work += static_cast<double>(f_prev_.dot(u1 - u0));
+        structure_.commit();
+      }
+      structure_.begin_step(h);
+      ex = coupling_.exchange(f, structure_, dt_fluid, load_);
+    });
+    const VectorX u0 = structure_.displacement();
+    structure_.commit();
+    work += 0.5 * static_cast<double>((f_prev_ + ex.nodal_force).dot(structure_.displacement() - u0));
+    f_prev_ = ex.nodal_force;
+    transferred_ += work;
+
+    Record r;
+    r.step = fluid_.step_count();
+    r.time = fluid_.time();
+    r.dt = static_cast<double>(dt);
+    r.contacts = ex.contacts;
+    r.candidates = ex.candidates;
+    r.passes = ex.passes;
+    r.solver_iterations = ex.solver_iterations;
+    r.converged = ex.converged;
+    r.force_on_fluid = ex.force_on_fluid;
+    r.force_on_structure = ex.force_on_structure;
+    r.predicted_min_gap = static_cast<double>(ex.predicted_min_gap);
+    r.contact_work = work;
+    r.transferred_energy = transferred_;
+    check_penetration(r);
+    return r;
+  }
+
+  /// Work of the coupling forces on the structure since the start, J.
+  [[nodiscard]] double transferred_energy() const { return transferred_; }
+  /// The fluid.
+  [[nodiscard]] Fluid& fluid() { return fluid_; }
+  /// The structure.
+  [[nodiscard]] Structure& structure() { return structure_; }
+  /// The coupling policy.
+  [[nodiscard]] C& coupling() { return coupling_; }
+  /// The driver parameters.
+  [[nodiscard]] const CoupledParams& params() const { return params_; }
+
+ private:
+  // Particles inside the committed structure after the fluid moved (d < 0).
+  void check_penetration(Record& r) {
+    const Scalar dx = fluid_.spacing();
+    const Scalar tiny = Scalar(1e-9) * dx;
+    if (!check_)
+      check_.emplace(SearchParams<Scalar>{.contact_radius = tiny, .margin = 0,
+                                          .max_depth = Scalar(params_.check_depth) * dx});
+    const Index n_nodes = structure_.num_nodes();
+    nodes_.resize(Space::dim, n_nodes);
+    for (Index q = 0; q < n_nodes; ++q) nodes_.col(q) = structure_.node_position(q);
+    const auto& segments = structure_.boundary_segments();
+    segments_.resize(segments.size());
+    for (std::size_t s = 0; s < segments.size(); ++s) segments_[s] = Segment{segments[s].a, segments[s].b};
+    check_->build(nodes_, segments_);
+    const auto inside = check_->find(fluid_.particles().x());
+    double worst = 0;
+    for (const auto& c : inside) worst = std::max(worst, -static_cast<double>(c.gap + tiny));
+    r.max_penetration = worst;
+    r.particles_inside = static_cast<Index>(inside.size());
+  }
+
+  Fluid& fluid_;
+  Structure& structure_;
+  C coupling_;
+  CoupledParams params_;
+  VectorX load_, f_prev_;
+  double transferred_ = 0;
+  std::optional<SegmentSearch<Space>> check_;
+  Eigen::Matrix<Scalar, Space::dim, Eigen::Dynamic> nodes_;
+  std::vector<Segment> segments_;
+};
+
+}  // namespace sphfem::contact

@@ -1,0 +1,83 @@
+// Hydrostatic water column on a clamped elastic plate (Fourey et al. 2017; the
+// numbers are in ../shared/data/README.md): water 1 m × 2 m on an aluminium plate
+// 1 m × 0.05 m clamped at both ends. Static mid-span deflection −6.85e-5 m.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "scenes.hpp"
+
+using namespace scenes;
+
+namespace {
+struct Result {
+  double deflection = 0;        // mean mid-span deflection over the last 20 % of the run, m
+  double contact_force = 0;     // mean vertical contact force on the fluid, same window, N/m
+  double worst_balance = 0;     // max over steps |F_fluid + F_structure| / max(|F_fluid|, 1)
+  double worst_penetration = 0; // deepest particle inside the plate after any step, m
+  Index particles = 0;
+  long long steps = 0;
+  bool all_converged = true;
+};
+
+Result run(double dx, double end_time, Index nx) {
+  const double g = 9.81, H = 2.0, W = 1.0, thick = 0.05;
+  const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, H), .gamma = 7};
+  sph::FluidParams<S> fp{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g),
+                         .tank = {.box = sphfem::Box<S>{V(0, -3 * thick), V(W, H + 0.5)}}};
+  Fluid fluid(sph::water_block(sphfem::Box<S>{V(0, 0), V(W, H)}, dx, eos, g), fp, eos);
+  Plate plate = make_plate({.origin = V(0, -thick), .width = W, .height = thick, .nx = nx, .ny = 2, .E = 67.5e9,
+                            .nu = 0.34, .rho = 2700, .zeta = 0.5, .clamp_bottom = false});
+  Coupled sys(fluid, plate);
+  sys.set_structure_load(plate.structure().body_force(V(0, -g)));
+  const Index mid = plate.nearest_node(V(0.5 * W, -0.5 * thick));
+  const double dt = 0.25 * fp.h / eos.c0;
+  Result r;
+  r.particles = fluid.particles().size();
+  int samples = 0;
+  while (fluid.time() < end_time) {
+    const auto rec = sys.step(dt);
+    const double scale = std::max(rec.force_on_fluid.norm(), 1.0);
+    r.worst_balance = std::max(r.worst_balance, (rec.force_on_fluid + rec.force_on_structure).norm() / scale);
+    r.worst_penetration = std::max(r.worst_penetration, rec.max_penetration);
+    r.all_converged = r.all_converged && rec.converged;
+    if (fluid.time() > 0.8 * end_time) {
+      r.deflection += plate.node_displacement(mid).y();
+      r.contact_force += rec.force_on_fluid.y();
+      ++samples;
+    }
+  }
+  r.deflection /= samples;
+  r.contact_force /= samples;
+  r.steps = fluid.step_count();
+  return r;
+}
+
+void check(double dx, double end_time, Index nx, double tolerance) {
+  const double exact = -6.85e-5;            // qL⁴/(384 D), q = water + plate weight
+  const double weight = 1000 * 9.81 * 2.0;  // water, N per m of depth
+  const Result r = run(dx, end_time, nx);
+  const double err = (r.deflection - exact) / exact;
+  std::printf("hydrostatic plate, dx = %g m (%td particles, %lld steps, %td elements): mid-span deflection %.4e m "
+              "(%+.2f %% vs -6.85e-5), contact force %.1f N/m (weight %.1f), action-reaction %.2e, deepest %.3g dx\n",
+              dx, r.particles, r.steps, 2 * nx, r.deflection, 100 * err, r.contact_force, weight, r.worst_balance,
+              r.worst_penetration / dx);
+  CHECK(std::abs(err) < tolerance);
+  CHECK(r.contact_force == doctest::Approx(weight).epsilon(0.02));
+  CHECK(r.worst_balance < 1e-12);
+  CHECK(r.worst_penetration < 0.5 * dx);
+  CHECK(r.all_converged);
+}
+}  // namespace
+
+TEST_CASE("A water column at rest on a clamped plate settles to the analytic static deflection (coarse)") {
+  check(0.05, 0.3, 20, 0.10);
+}
+
+// Finer: run with --no-skip (about a minute).
+TEST_CASE("A water column at rest on a clamped plate settles within 5 % of the analytic deflection (fine)" *
+          doctest::skip()) {
+  check(0.02, 0.5, 40, 0.05);
+}
