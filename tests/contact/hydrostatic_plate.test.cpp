@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "scenes.hpp"
 
@@ -22,7 +23,7 @@ struct Result {
   bool all_converged = true;
 };
 
-Result run(double dx, double end_time, Index nx) {
+Result run(double dx, double end_time, Index nx, double restitution) {
   const double g = 9.81, H = 2.0, W = 1.0, thick = 0.05;
   const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, H), .gamma = 7};
   sph::FluidParams<S> fp{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g),
@@ -30,7 +31,7 @@ Result run(double dx, double end_time, Index nx) {
   Fluid fluid(sph::water_block(sphfem::Box<S>{V(0, 0), V(W, H)}, dx, eos, g), fp, eos);
   Plate plate = make_plate({.origin = V(0, -thick), .width = W, .height = thick, .nx = nx, .ny = 2, .E = 67.5e9,
                             .nu = 0.34, .rho = 2700, .zeta = 0.5, .clamp_bottom = false});
-  Coupled sys(fluid, plate);
+  Coupled sys(fluid, plate, ct::ContactMechanics<S>({.restitution = restitution}));
   sys.set_structure_load(plate.structure().body_force(V(0, -g)));
   const Index mid = plate.nearest_node(V(0.5 * W, -0.5 * thick));
   const double dt = 0.25 * fp.h / eos.c0;
@@ -43,6 +44,9 @@ Result run(double dx, double end_time, Index nx) {
     r.worst_balance = std::max(r.worst_balance, (rec.force_on_fluid + rec.force_on_structure).norm() / scale);
     r.worst_penetration = std::max(r.worst_penetration, rec.max_penetration);
     r.all_converged = r.all_converged && rec.converged;
+    if (std::getenv("SPHFEM_TRACE") && fluid.step_count() % 100 == 0)
+      std::printf("t %.4f F %.1f u %.4e pen %.3g inside %td cand %td\n", fluid.time(), rec.force_on_fluid.y(),
+                  plate.node_displacement(mid).y(), rec.max_penetration / dx, rec.particles_inside, rec.candidates);
     if (fluid.time() > 0.8 * end_time) {
       r.deflection += plate.node_displacement(mid).y();
       r.contact_force += rec.force_on_fluid.y();
@@ -55,14 +59,14 @@ Result run(double dx, double end_time, Index nx) {
   return r;
 }
 
-void check(double dx, double end_time, Index nx, double tolerance) {
+void check(double dx, double end_time, Index nx, double tolerance, double restitution = 1.0) {
   const double exact = -6.85e-5;            // qL⁴/(384 D), q = water + plate weight
   const double weight = 1000 * 9.81 * 2.0;  // water, N per m of depth
-  const Result r = run(dx, end_time, nx);
+  const Result r = run(dx, end_time, nx, restitution);
   const double err = (r.deflection - exact) / exact;
-  std::printf("hydrostatic plate, dx = %g m (%td particles, %lld steps, %td elements): mid-span deflection %.4e m "
+  std::printf("hydrostatic plate, e = %g, dx = %g m (%td particles, %lld steps, %td elements): mid-span deflection %.4e m "
               "(%+.2f %% vs -6.85e-5), contact force %.1f N/m (weight %.1f), action-reaction %.2e, deepest %.3g dx\n",
-              dx, r.particles, r.steps, 2 * nx, r.deflection, 100 * err, r.contact_force, weight, r.worst_balance,
+              restitution, dx, r.particles, r.steps, 2 * nx, r.deflection, 100 * err, r.contact_force, weight, r.worst_balance,
               r.worst_penetration / dx);
   CHECK(std::abs(err) < tolerance);
   CHECK(r.contact_force == doctest::Approx(weight).epsilon(0.02));
@@ -79,5 +83,5 @@ TEST_CASE("A water column at rest on a clamped plate settles to the analytic sta
 // Finer: run with --no-skip (about a minute).
 TEST_CASE("A water column at rest on a clamped plate settles within 5 % of the analytic deflection (fine)" *
           doctest::skip()) {
-  check(0.02, 0.5, 40, 0.05);
+  check(0.02, 0.5, 40, 0.05, std::getenv("SPHFEM_E") ? std::atof(std::getenv("SPHFEM_E")) : 1.0);
 }

@@ -67,3 +67,99 @@ inline Plate make_plate(const PlateSpec& s) {
 }
 
 }  // namespace scenes
+
+namespace scenes {
+
+/// A small dam break on a plate clamped at the bottom of the tank (Koshizuka-type
+/// tank, L = 0.146 m: column L × 2L, tank 4L wide, plate at x = 2L).
+struct DamBreakSpec {
+  double dx = 0.146 / 15;
+  double column_w = 0.146, column_h = 0.292;
+  double column_x = 0;        // left edge of the water block, m
+  double tank_w = 4 * 0.146, tank_h = 0.5;
+  V v0 = V::Zero();           // initial velocity of the block, m/s
+  double c0 = 0;              // 0: 10 √(2 g H)
+  bool with_plate = true;
+  bool plate_gravity = false;
+  PlateSpec plate{.origin = V(2 * 0.146, 0), .width = 0.01, .height = 0.08, .nx = 4, .ny = 16};
+  double end_time = 0.25;
+  double cfl = 0.2;           // fixed dt = cfl h / (c0 + |v0|)
+};
+
+struct DamBreakResult {
+  double worst_penetration = 0;   // m
+  Index inside_total = 0;         // particle-steps that ended inside the plate
+  long long steps_with_inside = 0;
+  double worst_balance = 0;       // max |F_f + F_s| / max(|F_f|, 1 N)
+  double worst_energy_excess = 0; // max over steps of (E(t) - E(0)) / E_scale
+  double structure_excess = 0;    // max over steps of (KE + strain - W_contact) / E_scale
+  double transferred = 0;         // J/m
+  double external_work = 0;       // the structure's own external-work bookkeeping, J/m
+  double peak_tip = 0;            // max |tip displacement|, m
+  double max_contact_force = 0;   // N/m
+  long long steps = 0;
+  Index particles = 0;
+  bool finite = true;
+  int max_passes = 0;
+  long long unconverged = 0;
+};
+
+template <class Observe>
+DamBreakResult run_dam_break(const DamBreakSpec& s, Observe&& observe) {
+  const double g = 9.81;
+  const double c0 = s.c0 > 0 ? s.c0 : sph::default_sound_speed(g, s.column_h);
+  const sph::Tait eos{.rho0 = 1000, .c0 = c0, .gamma = 7};
+  sph::FluidParams<S> fp{.h = 1.33 * s.dx, .dx = s.dx, .gravity = V(0, -g),
+                         .tank = {.box = sphfem::Box<S>{V(0, 0), V(s.tank_w, s.tank_h)}}};
+  auto water = sph::water_block(sphfem::Box<S>{V(s.column_x, 0), V(s.column_x + s.column_w, s.column_h)}, s.dx, eos, g);
+  for (Index i = 0; i < water.size(); ++i) water.v().col(i) = s.v0;
+  Fluid fluid(std::move(water), fp, eos);
+  Plate plate = make_plate(s.plate);
+  Coupled sys(fluid, plate);
+  if (s.plate_gravity) sys.set_structure_load(plate.structure().body_force(V(0, -g)));
+  const Index tip = plate.nearest_node(s.plate.origin + V(0.5 * s.plate.width, s.plate.height));
+  const double dt = s.cfl * fp.h / (c0 + s.v0.norm());
+  DamBreakResult r;
+  r.particles = fluid.particles().size();
+  const double e0 = fluid_energy(fluid) + structure_energy(plate, V(0, -g));
+  // Energy scale: the initial kinetic energy plus the potential energy above the floor.
+  double e_scale = 0;
+  {
+    const auto& pa = fluid.particles();
+    for (Index i = 0; i < pa.size(); ++i)
+      e_scale += pa.m()[i] * (0.5 * pa.v().col(i).squaredNorm() + g * pa.x()(1, i));
+  }
+  while (fluid.time() < s.end_time) {
+    if (!s.with_plate) {
+      fluid.step(dt);
+      observe(fluid, plate, nullptr);
+      continue;
+    }
+    const auto rec = sys.step(dt);
+    observe(fluid, plate, &rec);
+    const double f = rec.force_on_fluid.norm();
+    r.max_contact_force = std::max(r.max_contact_force, f);
+    r.worst_balance = std::max(r.worst_balance, (rec.force_on_fluid + rec.force_on_structure).norm() / std::max(f, 1.0));
+    r.worst_penetration = std::max(r.worst_penetration, rec.max_penetration);
+    r.inside_total += rec.particles_inside;
+    r.steps_with_inside += rec.particles_inside > 0;
+    r.max_passes = std::max(r.max_passes, rec.passes);
+    r.unconverged += !rec.converged;
+    const double e = fluid_energy(fluid) + structure_energy(plate, V(0, -g));
+    r.worst_energy_excess = std::max(r.worst_energy_excess, (e - e0) / e_scale);
+    const fem::Energy es = plate.energy();
+    r.structure_excess = std::max(r.structure_excess, (es.kinetic + es.strain - es.external_work) / e_scale);
+    r.peak_tip = std::max(r.peak_tip, plate.node_displacement(tip).norm());
+    r.finite = r.finite && std::isfinite(e);
+  }
+  r.transferred = sys.transferred_energy();
+  r.external_work = plate.energy().external_work;
+  r.steps = fluid.step_count();
+  return r;
+}
+
+inline DamBreakResult run_dam_break(const DamBreakSpec& s) {
+  return run_dam_break(s, [](const Fluid&, const Plate&, const Coupled::Record*) {});
+}
+
+}  // namespace scenes

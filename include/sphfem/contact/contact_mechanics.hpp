@@ -43,6 +43,11 @@ struct ContactParams {
   double pass_tolerance = 0.01;   ///< accept a pass when every predicted gap ≥ −pass_tolerance·dx (≥ 0)
   int max_passes = 3;             ///< contact solves per step (≥ 1)
   int max_solver_iterations = 50; ///< active-set iterations per solve (≥ 1)
+  /// Normal restitution of the contact particles after the step, in [0, 1]. 1 is the
+  /// paper: a constant a_ext that closes the gap over the step reverses the normal
+  /// approach velocity (an elastic bounce). e < 1 removes (1 − e) of the separating
+  /// normal velocity relative to the structure after the step (`finish`).
+  double restitution = 1.0;
 
   /// Throws `std::invalid_argument` on a value outside its range.
   void validate() const {
@@ -53,6 +58,7 @@ struct ContactParams {
     require_non_negative(pass_tolerance, w, "pass_tolerance");
     require(max_passes >= 1, w, "max_passes", "be >= 1", max_passes);
     require(max_solver_iterations >= 1, w, "max_solver_iterations", "be >= 1", max_solver_iterations);
+    require(restitution >= 0.0 && restitution <= 1.0, w, "restitution", "lie in [0, 1]", restitution);
   }
 };
 
@@ -161,6 +167,7 @@ class ContactMechanics {
         c.gap -= shift;
       }
       sol = solve_contacts<S>(contacts, mass, columns, solve_params);
+      contacts_solved_ = contacts;
       solves_ok = solves_ok && sol.converged;
       rec.solver_iterations += sol.iterations;
       ++rec.passes;
@@ -181,14 +188,59 @@ class ContactMechanics {
     }
     rec.nodal_force = f_used;
     rec.contacts = static_cast<Index>(touched_.size());
+    last_.clear();
+    if (params_.restitution < 1.0) {
+      const auto id = pa.id();
+      for (std::size_t k = 0; k < sol.lambda.size() && k < contacts_solved_.size(); ++k)
+        if (sol.lambda[k] > Scalar(0)) {
+          const Contact<S>& c = contacts_solved_[k];
+          last_.push_back(Touch{id[c.particle], c.node_a, c.node_b, c.xi, c.normal});
+        }
+    }
     for (Index i : touched_) rec.force_on_fluid += mass[i] * a_ext.col(i);
     for (Index k = 0; k < n_nodes; ++k) rec.force_on_structure += f_used.template segment<S::dim>(S::dim * k);
     f_last_ = f_used;
     return rec;
   }
 
+  /// After the fluid step and the structure's commit: with restitution e < 1,
+  /// removes (1 − e) of each contact particle's separating normal velocity
+  /// relative to the structure's contact point. Particles are found by id (the
+  /// fluid may have reordered them).
+  template <class Fluid, class Structure>
+  void finish(Fluid& fluid, const Structure& structure) {
+    if (last_.empty()) return;
+    auto& pa = fluid.particles();
+    const auto id = pa.id();
+    auto v = pa.v();
+    Index max_id = 0;
+    for (Index i = 0; i < pa.size(); ++i) max_id = std::max(max_id, id[i]);
+    index_of_.assign(static_cast<std::size_t>(max_id) + 1, -1);
+    for (Index i = 0; i < pa.size(); ++i) index_of_[static_cast<std::size_t>(id[i])] = i;
+    const VectorX vs = structure.velocity();
+    const Scalar keep = Scalar(params_.restitution);
+    for (const Touch& t : last_) {
+      if (t.id < 0 || t.id > max_id) continue;
+      const Index i = index_of_[static_cast<std::size_t>(t.id)];
+      if (i < 0) continue;
+      const Vector vc = (Scalar(1) - t.xi) * vs.template segment<S::dim>(S::dim * t.node_a) +
+                        t.xi * vs.template segment<S::dim>(S::dim * t.node_b);
+      const Scalar vn = (v.col(i) - vc).dot(t.normal);
+      if (vn > Scalar(0)) v.col(i) -= (Scalar(1) - keep) * vn * t.normal;
+    }
+    last_.clear();
+  }
+
  private:
+  struct Touch {
+    Index id, node_a, node_b;
+    Scalar xi;
+    Vector normal;
+  };
   ContactParams params_;
+  std::vector<Contact<S>> contacts_solved_;
+  std::vector<Touch> last_;
+  std::vector<Index> index_of_;
   std::optional<SegmentSearch<S>> search_;
   std::vector<Segment> segments_;
   std::vector<Index> touched_;

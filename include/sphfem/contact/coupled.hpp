@@ -125,6 +125,7 @@ class CoupledSystem {
     });
     const VectorX u0 = structure_.displacement();
     structure_.commit();
+    if constexpr (requires { coupling_.finish(fluid_, structure_); }) coupling_.finish(fluid_, structure_);
     work += 0.5 * static_cast<double>((f_prev_ + ex.nodal_force).dot(structure_.displacement() - u0));
     f_prev_ = ex.nodal_force;
     transferred_ += work;
