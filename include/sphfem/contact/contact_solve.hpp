@@ -29,6 +29,7 @@
 
 #include <sphfem/contact/segment_search.hpp>
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
 
 namespace sphfem::contact {
@@ -82,6 +83,32 @@ class ComplianceColumns {
       cached_.push_back(dof);
     }
     return columns_[static_cast<std::size_t>(s)];
+  }
+
+  /// Computes the missing columns among `dofs` (in parallel when there are many;
+  /// the compliance must then be safe to call concurrently, as a const solve with
+  /// a stored factorisation is). Results do not depend on the thread count.
+  void prefetch(const std::vector<Index>& dofs) {
+    std::vector<Index> missing;
+    for (Index d : dofs)
+      if (slot_[static_cast<std::size_t>(d)] < 0) missing.push_back(d);
+    const auto m = static_cast<Index>(missing.size());
+    std::vector<VectorX> cols(static_cast<std::size_t>(m));
+    SPHFEM_PRAGMA(omp parallel for schedule(static) if (m >= 8))
+    for (Index k = 0; k < m; ++k) {
+      VectorX e = VectorX::Zero(n_dofs_);
+      e[missing[static_cast<std::size_t>(k)]] = Scalar(1);
+      cols[static_cast<std::size_t>(k)] = compliance_(e);
+    }
+    for (Index k = 0; k < m; ++k) {
+      VectorX& c = cols[static_cast<std::size_t>(k)];
+      if (c.size() != n_dofs_)
+        invalid("contact::ComplianceColumns", "compliance(df).size()", detail::cat("equal n_dofs = ", n_dofs_), c.size());
+      ++calls_;
+      slot_[static_cast<std::size_t>(missing[static_cast<std::size_t>(k)])] = static_cast<Index>(columns_.size());
+      columns_.push_back(std::move(c));
+      cached_.push_back(missing[static_cast<std::size_t>(k)]);
+    }
   }
 
   /// C·f for a full-dof force (one direct compliance call, not cached).
@@ -206,6 +233,7 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
     }
   }
   const auto ni = static_cast<Index>(involved.size());
+  columns.prefetch(involved);
   MatrixX C(ni, ni);
   for (Index j = 0; j < ni; ++j) {
     const VectorX& col = columns.column(involved[static_cast<std::size_t>(j)]);
