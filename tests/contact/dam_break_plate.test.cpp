@@ -93,3 +93,17 @@ TEST_CASE("Extremes: undamped (zeta = 0) and critically damped (zeta = 1) plates
     check_common(s, r);
   }
 }
+
+TEST_CASE("Structure sub-stepping (2 plate steps per fluid step) gives the same plate response") {
+  DamBreakSpec s = extreme();
+  const auto one = run_dam_break(s);
+  s.structure_substeps = 2;
+  const auto two = run_dam_break(s);
+  report("2 structure sub-steps", s, two);
+  check_common(s, two);
+  CHECK(two.peak_tip == doctest::Approx(one.peak_tip).epsilon(0.05));
+  // The first sub-step carries the previous step's force (a lag): the transferred
+  // energy is not asserted, only reported (docs/validation.md).
+  std::printf("sub-stepping: peak tip %.3f vs %.3f mm, transferred %.3f vs %.3f J/m (1 vs 2 sub-steps)\n",
+              1e3 * one.peak_tip, 1e3 * two.peak_tip, one.transferred, two.transferred);
+}

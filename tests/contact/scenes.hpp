@@ -84,6 +84,7 @@ struct DamBreakSpec {
   PlateSpec plate{.origin = V(2 * 0.146, 0), .width = 0.01, .height = 0.08, .nx = 4, .ny = 16};
   double end_time = 0.25;
   double cfl = 0.2;           // fixed dt = cfl h / (c0 + |v0|)
+  int structure_substeps = 1;
 };
 
 struct DamBreakResult {
@@ -115,7 +116,7 @@ DamBreakResult run_dam_break(const DamBreakSpec& s, Observe&& observe) {
   for (Index i = 0; i < water.size(); ++i) water.v().col(i) = s.v0;
   Fluid fluid(std::move(water), fp, eos);
   Plate plate = make_plate(s.plate);
-  Coupled sys(fluid, plate);
+  Coupled sys(fluid, plate, ct::ContactMechanics<S>{}, ct::CoupledParams{.structure_substeps = s.structure_substeps});
   if (s.plate_gravity) sys.set_structure_load(plate.structure().body_force(V(0, -g)));
   const Index tip = plate.nearest_node(s.plate.origin + V(0.5 * s.plate.width, s.plate.height));
   const double dt = s.cfl * fp.h / (c0 + s.v0.norm());
