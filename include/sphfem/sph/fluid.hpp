@@ -6,7 +6,9 @@
 /// `predicted_position`).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <type_traits>
 #include <utility>
@@ -199,10 +201,12 @@ class Fluid {
     Fluid& f;
     Particles<S>& particles() { return f.particles_; }
     Vector xsph(Index i) const { return f.xsph(i); }
-    void positions_moved() {
+    /// After a drift: walls, reorder, neighbours, `dρ/dt` at the new positions, then
+    /// `ρ += density_dt · dρ/dt` (when > 0) before the forces are computed.
+    void positions_moved(Scalar density_dt = 0) {
       reflect_into_tank(f.params_.tank, f.particles_);
       if (++f.since_reorder_ >= f.params_.reorder_every) f.reorder();
-      f.evaluate();
+      f.evaluate(density_dt);
     }
   };
 
@@ -268,8 +272,9 @@ class Fluid {
     models_.integrator.permute(cells_.order());
   }
 
-  /// Ghosts, cell list over fluid + ghosts, packed neighbour arrays, fused pair loop.
-  void evaluate() {
+  /// Ghosts, cell list over fluid + ghosts, packed neighbour arrays, then the two
+  /// gathering passes: density rate; optionally `ρ += density_dt · dρ/dt`; forces.
+  void evaluate(Scalar density_dt = 0) {
     const Index n = particles_.size();
     ghosts_.generate(params_.tank, particles_, radius_);
     const Index g = ghosts_.size();
@@ -290,15 +295,23 @@ class Fluid {
       cs_[static_cast<std::size_t>(i)] = models_.eos.sound_speed(r);
     }
 
-    // Packed neighbour data in cell order (fluid and ghosts together).
-    nx_.resize(static_cast<std::size_t>(total * dim));
-    nv_.resize(static_cast<std::size_t>(total * dim));
-    nd_.resize(static_cast<std::size_t>(total));
+    // Packed neighbour data in cell order (fluid and ghosts together), one array per
+    // component so the distance pass streams through memory.
+    for (int k = 0; k < dim; ++k) {
+      nx_[k].resize(static_cast<std::size_t>(total));
+      nv_[k].resize(static_cast<std::size_t>(total));
+    }
+    nrho_.resize(static_cast<std::size_t>(total));
+    npr2_.resize(static_cast<std::size_t>(total));
+    nc_.resize(static_cast<std::size_t>(total));
+    nm_.resize(static_cast<std::size_t>(total));
     packed_of_.resize(static_cast<std::size_t>(n));
+    nsrc_.resize(static_cast<std::size_t>(total));
     const auto order = cells_.order();
     SPHFEM_OMP_FOR
     for (Index s = 0; s < total; ++s) {
-      const Index k = order[static_cast<std::size_t>(s)];
+      const std::size_t us = static_cast<std::size_t>(s);
+      const Index k = order[us];
       Index src = k;
       Vector xs, vs;
       if (k < n) {
@@ -310,69 +323,175 @@ class Fluid {
         xs = ghosts_.position(k - n);
         vs = MirrorGhosts<S>::reflect_velocity(v.col(src), ghosts_.mask(k - n));
       }
-      Eigen::Map<Vector>(nx_.data() + static_cast<std::size_t>(s) * dim) = xs;
-      Eigen::Map<Vector>(nv_.data() + static_cast<std::size_t>(s) * dim) = vs;
-      const std::size_t us = static_cast<std::size_t>(src);
-      nd_[static_cast<std::size_t>(s)] = Packed{rho[src], pr2_[us], cs_[us], m[src]};
+      for (int c = 0; c < dim; ++c) {
+        nx_[c][us] = xs[c];
+        nv_[c][us] = vs[c];
+      }
+      const std::size_t u = static_cast<std::size_t>(src);
+      nsrc_[us] = src;
+      nrho_[us] = rho[src];
+      npr2_[us] = pr2_[u];
+      nc_[us] = cs_[u];
+      nm_[us] = m[src];
     }
-    pair_loop();
+    density_pass();
+    if (density_dt > Scalar(0)) {
+      auto rho_w = particles_.rho();
+      const auto drho = particles_.drho();
+      SPHFEM_OMP_FOR
+      for (Index i = 0; i < n; ++i) rho_w[i] += density_dt * drho[i];
+      refresh_packed_density();
+    }
+    force_pass();
   }
 
-  struct Packed {
-    Scalar rho, pr2, c, m;
-  };
+  /// Neighbour-list capacity per particle: four times the particles a support ball
+  /// holds at the initial spacing (grown on demand).
+  [[nodiscard]] Index initial_capacity() const {
+    const double k = static_cast<double>(radius_ / params_.dx);
+    const double ball = S::dim == 2 ? 3.14159265358979 * k * k : 4.18879020478639 * k * k * k;
+    return static_cast<Index>(4 * ball) + 16;
+  }
 
-  /// The fused gather loop: each fluid particle sums over its own neighbours.
-  void pair_loop() {
+  /// Pass 1 at the new positions: neighbour lists (a branch-free distance pass
+  /// compacts the 3^D-cell candidates inside the support) and the density rate
+  /// `dρ/dt` (continuity, plus δ-SPH diffusion).
+  void density_pass() {
     const Index n = particles_.size();
-    auto a = particles_.a();
     auto drho = particles_.drho();
-    if constexpr (X::enabled) xsph_.resize(static_cast<std::size_t>(n * dim));
+    if (cap_ == 0) cap_ = initial_capacity();
     const Scalar h = params_.h;
     const Scalar r2max = radius2_;
+    const K kernel = models_.kernel;
+    const Scalar eta2 = eta2_;
+    std::array<const Scalar*, dim> px, pv;
+    for (int k = 0; k < dim; ++k) px[k] = nx_[k].data(), pv[k] = nv_[k].data();
+    const Scalar* __restrict prho = nrho_.data();
+    const Scalar* __restrict pm = nm_.data();
+    for (;;) {
+      nb_.resize(static_cast<std::size_t>(n * cap_));
+      nb_r2_.resize(static_cast<std::size_t>(n * cap_));
+      nb_count_.resize(static_cast<std::size_t>(n));
+      Index overflow = 0;
+      SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(max : overflow))
+      for (Index i = 0; i < n; ++i) {
+        const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
+        Vector xi, vi;
+        for (int k = 0; k < dim; ++k) xi[k] = px[k][si], vi[k] = pv[k][si];
+        const Scalar rho_i = prho[si];
+        std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
+        Scalar* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
+        Index count = 0;
+        const IVector c = cells_.cell_coords(xi);
+        cells_.for_each_range(c - IVector::Ones(), c + IVector::Ones(), [&](Index b, Index e) {
+          for (Index s = b; s < e; ++s) {
+            Scalar r2 = 0;
+            for (int k = 0; k < dim; ++k) {
+              const Scalar d = xi[k] - px[k][s];
+              r2 += d * d;
+            }
+            const bool inside = (r2 < r2max) & (r2 > Scalar(0));
+            if (count < cap_) {
+              bi[count] = static_cast<std::int32_t>(s);
+              br[count] = r2;
+            }
+            count += inside;
+          }
+        });
+        nb_count_[static_cast<std::size_t>(i)] = count;
+        if (count > cap_) {
+          overflow = std::max(overflow, count);
+          continue;
+        }
+        Scalar dr = 0, diff = 0;
+        for (Index t = 0; t < count; ++t) {
+          const std::size_t s = static_cast<std::size_t>(bi[t]);
+          const Scalar r2 = br[t];
+          Vector x_ij, v_ij;
+          for (int k = 0; k < dim; ++k) x_ij[k] = xi[k] - px[k][s], v_ij[k] = vi[k] - pv[k][s];
+          const Scalar r = std::sqrt(r2);
+          const Scalar f = kernel.derivative(r, h) / r;  // ∇_i W_ij = f x_ij
+          dr += pm[s] * f * v_ij.dot(x_ij);
+          if constexpr (Dd::enabled) diff += (prho[s] - rho_i) * (-f * r2) / (r2 + eta2) * pm[s] / prho[s];
+        }
+        if constexpr (Dd::enabled) dr += diff_coef_ * diff;
+        drho[i] = dr;
+      }
+      if (overflow == 0) break;
+      cap_ = 2 * overflow;  // a rare compression: grow the lists and redo the pass
+    }
+  }
+
+  /// Refreshes the packed ρ, P/ρ², c after the densities changed between the passes.
+  void refresh_packed_density() {
+    const Index n = particles_.size();
+    const auto rho = particles_.rho();
+    SPHFEM_OMP_FOR
+    for (Index i = 0; i < n; ++i) {
+      const Scalar r = rho[i];
+      pr2_[static_cast<std::size_t>(i)] = models_.eos.pressure(r) / (r * r);
+      cs_[static_cast<std::size_t>(i)] = models_.eos.sound_speed(r);
+    }
+    const Index total = static_cast<Index>(nsrc_.size());
+    SPHFEM_OMP_FOR
+    for (Index s = 0; s < total; ++s) {
+      const std::size_t us = static_cast<std::size_t>(s);
+      const Index src = nsrc_[us];
+      nrho_[us] = rho[src];
+      npr2_[us] = pr2_[static_cast<std::size_t>(src)];
+      nc_[us] = cs_[static_cast<std::size_t>(src)];
+    }
+  }
+
+  /// Pass 2 over the stored neighbour lists: acceleration (pressure, viscosity,
+  /// gravity) and the XSPH correction. Each particle gathers over its own list.
+  void force_pass() {
+    const Index n = particles_.size();
+    auto a = particles_.a();
+    if constexpr (X::enabled) xsph_.resize(static_cast<std::size_t>(n * dim));
+    const Scalar h = params_.h;
     const Vector gvec = params_.gravity;
     const K kernel = models_.kernel;
-    const Scalar* __restrict px = nx_.data();
-    const Scalar* __restrict pv = nv_.data();
-    const Packed* __restrict pd = nd_.data();
+    const Scalar eta2 = eta2_, alpha_half = alpha_half_, beta = beta_;
+    std::array<const Scalar*, dim> px, pv;
+    for (int k = 0; k < dim; ++k) px[k] = nx_[k].data(), pv[k] = nv_[k].data();
+    const Scalar* __restrict prho = nrho_.data();
+    const Scalar* __restrict ppr2 = npr2_.data();
+    const Scalar* __restrict pc = nc_.data();
+    const Scalar* __restrict pm = nm_.data();
     SPHFEM_OMP_FOR
     for (Index i = 0; i < n; ++i) {
       const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
-      const Vector xi = Eigen::Map<const Vector>(px + si * dim);
-      const Vector vi = Eigen::Map<const Vector>(pv + si * dim);
-      const Packed di = pd[si];
+      Vector xi, vi;
+      for (int k = 0; k < dim; ++k) xi[k] = px[k][si], vi[k] = pv[k][si];
+      const Scalar rho_i = prho[si], pr2_i = ppr2[si], c_i = pc[si];
+      const std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
+      const Scalar* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
+      const Index count = nb_count_[static_cast<std::size_t>(i)];
       Vector acc = Vector::Zero();
       Vector xs = Vector::Zero();
-      Scalar dr = 0;
-      Scalar diff = 0;
-      const IVector c = cells_.cell_coords(xi);
-      cells_.for_each_range(c - IVector::Ones(), c + IVector::Ones(), [&](Index b, Index e) {
-        for (Index s = b; s < e; ++s) {
-          const std::size_t us = static_cast<std::size_t>(s);
-          const Vector x_ij = xi - Eigen::Map<const Vector>(px + us * dim);
-          const Scalar r2 = x_ij.squaredNorm();
-          if (r2 >= r2max || r2 <= Scalar(0)) continue;
-          const Scalar r = std::sqrt(r2);
-          const Scalar f = kernel.derivative(r, h) / r;  // ∇_i W_ij = f x_ij
-          const Vector v_ij = vi - Eigen::Map<const Vector>(pv + us * dim);
-          const Packed dj = pd[us];
-          const Scalar vx = v_ij.dot(x_ij);
-          dr += dj.m * f * vx;
-          Scalar pij = di.pr2 + dj.pr2;
-          if constexpr (V::enabled) {
-            if (vx < Scalar(0)) {
-              const Scalar mu = h * vx / (r2 + eta2_);
-              pij += (-alpha_half_ * (di.c + dj.c) * mu + beta_ * mu * mu) * Scalar(2) / (di.rho + dj.rho);
-            }
-          }
-          acc -= (dj.m * pij * f) * x_ij;
-          if constexpr (X::enabled) xs -= (dj.m * kernel.value(r, h) / (di.rho + dj.rho)) * v_ij;
-          if constexpr (Dd::enabled) diff += (dj.rho - di.rho) * (-f * r2) / (r2 + eta2_) * dj.m / dj.rho;
+      for (Index t = 0; t < count; ++t) {
+        const std::size_t s = static_cast<std::size_t>(bi[t]);
+        const Scalar r2 = br[t];
+        Vector x_ij, v_ij;
+        for (int k = 0; k < dim; ++k) x_ij[k] = xi[k] - px[k][s], v_ij[k] = vi[k] - pv[k][s];
+        const Scalar r = std::sqrt(r2);
+        const Scalar m_j = pm[s];
+        const Scalar rho_sum = rho_i + prho[s];
+        // One division for 1/r, 1/(ρ_i+ρ_j) and 1/(r²+η²).
+        const Scalar e2 = r2 + eta2;
+        const Scalar inv = Scalar(1) / (r * rho_sum * e2);
+        const Scalar f = kernel.derivative(r, h) * (inv * rho_sum * e2);  // ∇_i W_ij = f x_ij
+        Scalar pij = pr2_i + ppr2[s];
+        if constexpr (V::enabled) {
+          // Only approaching pairs (v_ij·x_ij < 0) feel the viscosity: μ = 0 otherwise.
+          const Scalar mu = h * std::min(v_ij.dot(x_ij), Scalar(0)) * (inv * r * rho_sum);
+          pij += (-alpha_half * (c_i + pc[s]) * mu + beta * mu * mu) * Scalar(2) * (inv * r * e2);
         }
-      });
+        acc -= (m_j * pij * f) * x_ij;
+        if constexpr (X::enabled) xs -= (m_j * kernel.value(r, h) * (inv * r * e2)) * v_ij;
+      }
       a.col(i) = acc + gvec;
-      if constexpr (Dd::enabled) dr += diff_coef_ * diff;
-      drho[i] = dr;
       if constexpr (X::enabled) Eigen::Map<Vector>(xsph_.data() + static_cast<std::size_t>(i) * dim) = xsph_eps2_ * xs;
     }
   }
@@ -427,9 +546,13 @@ class Fluid {
   Models models_;
   CellList<S> cells_;
   MirrorGhosts<S> ghosts_;
-  std::vector<Scalar> pr2_, cs_, nx_, nv_, xsph_;
-  std::vector<Packed> nd_;
-  std::vector<Index> packed_of_;
+  std::vector<Scalar> pr2_, cs_, xsph_;
+  std::array<std::vector<Scalar>, dim> nx_, nv_;
+  std::vector<Scalar> nrho_, npr2_, nc_, nm_;
+  std::vector<Index> packed_of_, nsrc_, nb_count_;
+  std::vector<std::int32_t> nb_;
+  std::vector<Scalar> nb_r2_;
+  Index cap_ = 0;
   Scalar radius_ = 0, radius2_ = 0, c0_ = 0;
   Scalar alpha_half_ = 0, beta_ = 0, eta2_ = 0, xsph_eps2_ = 0, diff_coef_ = 0;
   Scalar max_v2_ = 0, max_a2_ = 0;

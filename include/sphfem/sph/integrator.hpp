@@ -27,9 +27,12 @@ concept FluidIntegrator = requires(I& i, const I& ci, std::span<const Index> ord
   i.permute(order);
 };
 
-/// Leap-frog kick-drift-kick (velocity Verlet form), second order, symplectic:
-/// `v += dt/2 (a + a_ext)`, `ρ += dt/2 dρ/dt`, `x += dt (v + δv_xsph)`, forces at the
-/// new positions, then `v += dt/2 (a + a_ext)`, `ρ += dt/2 dρ/dt`. Keeps no state.
+/// Leap-frog kick-drift-kick, second order in x and v, symplectic:
+/// `v += dt/2 (a + a_ext)`, `x += dt (v + δv_xsph)`, then at the new positions
+/// `ρ += dt dρ/dt(x, v)` (the density is advanced with the drift velocity, between
+/// the two passes of the force evaluation), forces, and `v += dt/2 (a + a_ext)`.
+/// Advancing ρ in the kicks instead (with lagged rates) pairs ρ and v like forward
+/// Euler and lets acoustic modes grow; in the drift they pair like symplectic Euler.
 struct LeapFrog {
   static constexpr std::string_view name = "leap-frog (kick-drift-kick)";
   /// Nothing to check.
@@ -48,26 +51,18 @@ struct LeapFrog {
       auto v = pa.v();
       const auto a = pa.a();
       const auto a_ext = pa.a_ext();
-      auto rho = pa.rho();
-      const auto drho = pa.drho();
       SPHFEM_OMP_FOR
       for (Index i = 0; i < n; ++i) {
         v.col(i) += half * (a.col(i) + a_ext.col(i));
-        rho[i] += half * drho[i];
         x.col(i) += dt * (v.col(i) + ops.xsph(i));
       }
     }
-    ops.positions_moved();
+    ops.positions_moved(dt);
     auto v = pa.v();
     const auto a = pa.a();
     const auto a_ext = pa.a_ext();
-    auto rho = pa.rho();
-    const auto drho = pa.drho();
     SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      v.col(i) += half * (a.col(i) + a_ext.col(i));
-      rho[i] += half * drho[i];
-    }
+    for (Index i = 0; i < n; ++i) v.col(i) += half * (a.col(i) + a_ext.col(i));
   }
 };
 

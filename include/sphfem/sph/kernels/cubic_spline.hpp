@@ -23,24 +23,26 @@ struct CubicSpline {
     else return Scalar(1) / (std::numbers::pi_v<Scalar> * h * h * h);
   }
   /// W(r, h), 1/m^D.
+  /// Both pieces are evaluated and one is selected, so the pair loop has no
+  /// unpredictable branch; `1/h` is hoisted out of loops over r.
   [[nodiscard]] Scalar value(Scalar r, Scalar h) const {
-    const Scalar q = r / h;
-    if (q < Scalar(1)) return sigma(h) * (Scalar(1) - Scalar(1.5) * q * q + Scalar(0.75) * q * q * q);
-    if (q < Scalar(2)) {
-      const Scalar t = Scalar(2) - q;
-      return sigma(h) * Scalar(0.25) * t * t * t;
-    }
-    return Scalar(0);
+    const Scalar ih = Scalar(1) / h;
+    const Scalar q = r * ih;
+    const Scalar t = Scalar(2) - q;
+    const Scalar inner = Scalar(1) - Scalar(1.5) * q * q + Scalar(0.75) * q * q * q;
+    const Scalar outer = Scalar(0.25) * t * t * t;
+    const Scalar w = q < Scalar(1) ? inner : outer;
+    return q < Scalar(2) ? sigma(h) * w : Scalar(0);
   }
   /// dW/dr (r, h), 1/m^(D+1).
   [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
-    const Scalar q = r / h;
-    if (q < Scalar(1)) return sigma(h) / h * (Scalar(-3) * q + Scalar(2.25) * q * q);
-    if (q < Scalar(2)) {
-      const Scalar t = Scalar(2) - q;
-      return sigma(h) / h * Scalar(-0.75) * t * t;
-    }
-    return Scalar(0);
+    const Scalar ih = Scalar(1) / h;
+    const Scalar q = r * ih;
+    const Scalar t = Scalar(2) - q;
+    const Scalar inner = Scalar(-3) * q + Scalar(2.25) * q * q;
+    const Scalar outer = Scalar(-0.75) * t * t;
+    const Scalar d = q < Scalar(1) ? inner : outer;
+    return q < Scalar(2) ? sigma(h) * ih * d : Scalar(0);
   }
 };
 

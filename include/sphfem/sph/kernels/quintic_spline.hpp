@@ -24,24 +24,18 @@ struct QuinticSpline {
   }
   /// W(r, h), 1/m^D.
   [[nodiscard]] Scalar value(Scalar r, Scalar h) const {
-    const Scalar q = r / h;
-    if (q >= Scalar(3)) return Scalar(0);
-    Scalar w = pow5(Scalar(3) - q);
-    if (q < Scalar(2)) w -= Scalar(6) * pow5(Scalar(2) - q);
-    if (q < Scalar(1)) w += Scalar(15) * pow5(Scalar(1) - q);
-    return sigma(h) * w;
+    const Scalar q = r * (Scalar(1) / h);
+    return sigma(h) * (pow5(pos(Scalar(3) - q)) - Scalar(6) * pow5(pos(Scalar(2) - q)) + Scalar(15) * pow5(pos(Scalar(1) - q)));
   }
   /// dW/dr (r, h), 1/m^(D+1).
   [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
-    const Scalar q = r / h;
-    if (q >= Scalar(3)) return Scalar(0);
-    Scalar d = Scalar(-5) * pow4(Scalar(3) - q);
-    if (q < Scalar(2)) d += Scalar(30) * pow4(Scalar(2) - q);
-    if (q < Scalar(1)) d -= Scalar(75) * pow4(Scalar(1) - q);
-    return sigma(h) / h * d;
+    const Scalar ih = Scalar(1) / h;
+    const Scalar q = r * ih;
+    return sigma(h) * ih * (Scalar(-5) * pow4(pos(Scalar(3) - q)) + Scalar(30) * pow4(pos(Scalar(2) - q)) - Scalar(75) * pow4(pos(Scalar(1) - q)));
   }
 
  private:
+  static constexpr Scalar pos(Scalar t) { return t > Scalar(0) ? t : Scalar(0); }
   static constexpr Scalar pow4(Scalar t) { const Scalar t2 = t * t; return t2 * t2; }
   static constexpr Scalar pow5(Scalar t) { return pow4(t) * t; }
 };

@@ -2,6 +2,7 @@
 /// \file
 /// Wendland C2 kernel, support 2h.
 
+#include <algorithm>
 #include <numbers>
 
 #include <sphfem/core/space.hpp>
@@ -24,18 +25,17 @@ struct WendlandC2 {
   }
   /// W(r, h), 1/m^D.
   [[nodiscard]] Scalar value(Scalar r, Scalar h) const {
-    const Scalar q = r / h;
-    if (q >= Scalar(2)) return Scalar(0);
-    const Scalar t = Scalar(1) - Scalar(0.5) * q;
+    const Scalar q = r * (Scalar(1) / h);
+    const Scalar t = std::max(Scalar(1) - Scalar(0.5) * q, Scalar(0));
     const Scalar t2 = t * t;
     return sigma(h) * t2 * t2 * (Scalar(2) * q + Scalar(1));
   }
   /// dW/dr (r, h) = -5σ q (1 - q/2)³ / h, 1/m^(D+1).
   [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
-    const Scalar q = r / h;
-    if (q >= Scalar(2)) return Scalar(0);
-    const Scalar t = Scalar(1) - Scalar(0.5) * q;
-    return Scalar(-5) * sigma(h) / h * q * t * t * t;
+    const Scalar ih = Scalar(1) / h;
+    const Scalar q = r * ih;
+    const Scalar t = std::max(Scalar(1) - Scalar(0.5) * q, Scalar(0));
+    return Scalar(-5) * sigma(h) * ih * q * t * t * t;
   }
 };
 

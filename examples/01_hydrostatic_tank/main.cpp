@@ -1,0 +1,98 @@
+// Example 01: water at rest in a tank. The simplest complete sphfem program: a water
+// block initialised in hydrostatic equilibrium settles, and a floor transducer reads
+// rho g H. Run `01_hydrostatic_tank --help` for the options.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <sphfem/io/atomic_file.hpp>
+#include <sphfem/io/csv.hpp>
+#include <sphfem/sph.hpp>
+
+namespace fs = std::filesystem;
+using namespace sphfem;
+using S = Space2d;
+using V = S::Vector;
+
+int main(int argc, char** argv) try {
+  fs::path out = "out/01_hydrostatic_tank";
+  bool quick = false;
+  double dx = 0.01, end_time = 2.0, dt = 0;
+  int threads = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument("01_hydrostatic_tank: " + s + " needs a value");
+      return argv[++i];
+    };
+    if (s == "--out") out = next();
+    else if (s == "--quick") quick = true;
+    else if (s == "--dx") dx = std::stod(next());
+    else if (s == "--end-time") end_time = std::stod(next());
+    else if (s == "--dt") dt = std::stod(next());
+    else if (s == "--threads") threads = std::stoi(next());
+    else if (s == "--help" || s == "-h") {
+      std::cout << "01_hydrostatic_tank [--out DIR] [--quick] [--dx M] [--end-time S] [--dt S] [--threads N]\n"
+                   "  water 0.5 m deep in a 1 m wide tank settles; prints the floor pressure against rho g H.\n"
+                   "  --quick: dx = 0.02 m, 1 s; fails unless |p/rho g H - 1| < 2 % and max|v| < 1 % sqrt(gH).\n";
+      return 0;
+    } else throw std::invalid_argument("01_hydrostatic_tank: unknown option " + s);
+  }
+  if (quick) dx = 0.02, end_time = std::min(end_time, 1.0);
+  if (threads > 0) set_num_threads(threads);
+
+  const double g = 9.81, H = 0.5, W = 1.0;
+  const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, H)};
+  sph::FluidParams<S> params{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g),
+                             .tank = {.box = Box<S>{V(0, 0), V(W, 0.8)}}};
+  sph::Fluid<S> fluid(sph::water_block(Box<S>{V(0, 0), V(W, H)}, dx, eos, g), params, eos, sph::Monaghan{},
+                      sph::XSPH{});
+  const Index n = fluid.particles().size();
+  std::cout << "01_hydrostatic_tank: " << n << " particles, dx = " << dx << " m, c0 = " << eos.c0 << " m/s, "
+            << num_threads() << " thread(s)\n";
+  io::CsvSeries probe({"t_s", "p_floor_Pa", "p_over_rho_g_H", "max_speed_m_s"});
+  const auto t0 = std::chrono::steady_clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  double next_sample = 0, last_report = 0;
+  const double p_ref = 1000 * g * H;
+  while (fluid.time() < end_time) {
+    if (fluid.time() >= next_sample) {
+      const double p = sph::Probes(fluid).pressure_at(V(W / 2, 0));
+      probe.add_row({fluid.time(), p, p / p_ref, fluid.max_speed()});
+      next_sample += 0.01;
+    }
+    if (dt > 0) fluid.step(dt);
+    else fluid.step_adaptive();
+    if (wall() - last_report > 5) {
+      last_report = wall();
+      std::printf("  step %lld, t = %.3f s, wall %.1f s, %.3g particle-steps/s\n", fluid.step_count(), fluid.time(),
+                  last_report, static_cast<double>(n) * static_cast<double>(fluid.step_count()) / last_report);
+      std::fflush(stdout);
+    }
+  }
+  const double wall_s = wall();
+  const double p_floor = sph::Probes(fluid).pressure_at(V(W / 2, 0));
+  const double v_max = fluid.max_speed();
+  std::printf("done: %lld steps, t = %.3f s, wall %.2f s, %.3g particle-steps/s\n", fluid.step_count(), fluid.time(),
+              wall_s, static_cast<double>(n) * static_cast<double>(fluid.step_count()) / wall_s);
+  std::printf("floor pressure %.1f Pa = %.4f rho g H; max |v| = %.3g m/s = %.3f %% of sqrt(gH)\n", p_floor,
+              p_floor / p_ref, v_max, 100 * v_max / std::sqrt(g * H));
+  probe.write(out / "floor_pressure.csv");
+  io::write_atomically(out / "summary.json", [&](std::ostream& os) {
+    os << "{\n  \"particles\": " << n << ",\n  \"steps\": " << fluid.step_count() << ",\n  \"wall_time_s\": " << wall_s
+       << ",\n  \"threads\": " << num_threads() << ",\n  \"p_floor_over_rho_g_H\": " << p_floor / p_ref
+       << ",\n  \"max_speed_over_sqrt_gH\": " << v_max / std::sqrt(g * H) << "\n}\n";
+  });
+  if (std::abs(p_floor / p_ref - 1) > 0.02 || v_max > 0.01 * std::sqrt(g * H)) {
+    std::cerr << "01_hydrostatic_tank: the tank did not settle to rho g H (2 %) at rest (1 % sqrt(gH))\n";
+    return 1;
+  }
+  return 0;
+} catch (const std::exception& e) {
+  std::cerr << e.what() << '\n';
+  return 1;
+}
