@@ -156,6 +156,10 @@ int main(int argc, char** argv) try {
        << ",\n  \"threads\": " << num_threads() << ",\n  \"dx_m\": " << o.dx
        << ",\n  \"front_max_deviation_T_le_2_5\": " << worst << "\n}\n";
   });
+  // The plot is optional: a missing python or matplotlib only warns.
+  const std::string plot = std::string("/usr/bin/python3 \"") + SPHFEM_SOURCE_DIR + "/examples/02_dam_break/plot_front.py\" \"" +
+                           o.out.string() + "\" \"" + SPHFEM_DATA_DIR + "\" > /dev/null 2>&1";
+  if (std::system(plot.c_str()) != 0) std::cerr << "02_dam_break: warning: could not plot front.png (python3/matplotlib)\n";
   if (o.quick && worst > 0.10) {
     std::cerr << "02_dam_break: front deviates from Martin & Moyce by " << 100 * worst << " % (> 10 %)\n";
     return 1;
