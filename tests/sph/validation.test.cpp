@@ -142,7 +142,7 @@ TEST_CASE("Other policies keep a tank at rest too: Verlet with delta-SPH, leap-f
   // dissipation, so it runs with the small viscosity its users pair it with.
   while (fluid.time() < 0.6) fluid.step_adaptive();
   const double v_max = fluid.max_speed();
-  MESSAGE("Verlet + delta-SPH + Wendland: max |v| = ", v_max, " m/s after ", fluid.step_count(), " steps");
+  MESSAGE("Verlet + delta-SPH (cubic, alpha = 0.02): max |v| = ", v_max, " m/s after ", fluid.step_count(), " steps");
   CHECK(v_max < 0.01 * std::sqrt(g * H));
   const Linear linear{.rho0 = 1000, .c0 = eos.c0};
   Fluid<S, WendlandC2<S>, Linear, Monaghan, XSPH> wendland(water_block(Box<S>{V(0, 0), V(0.4, H)}, dx, linear, g), params,
