@@ -21,7 +21,8 @@ using V = S::Vector;
 int main(int argc, char** argv) try {
   fs::path out = "out/01_hydrostatic_tank";
   bool quick = false;
-  double dx = 0.01, end_time = 2.0, dt = 0;
+  double dx = 0.01, end_time = 2.0, dt = 0, fps = 20;
+  bool fps_set = false;
   int threads = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];
@@ -35,14 +36,17 @@ int main(int argc, char** argv) try {
     else if (s == "--end-time") end_time = std::stod(next());
     else if (s == "--dt") dt = std::stod(next());
     else if (s == "--threads") threads = std::stoi(next());
+    else if (s == "--frames-per-second") fps = std::stod(next()), fps_set = true;
     else if (s == "--help" || s == "-h") {
       std::cout << "01_hydrostatic_tank [--out DIR] [--quick] [--dx M] [--end-time S] [--dt S] [--threads N]\n"
+                   "                    [--frames-per-second F]  (ParaView frames, particles.pvd; default 20, 0: none)\n"
                    "  water 0.5 m deep in a 1 m wide tank settles; prints the floor pressure against rho g H.\n"
                    "  --quick: dx = 0.02 m, 1 s; fails unless |p/rho g H - 1| < 2 % and max|v| < 1 % sqrt(gH).\n";
       return 0;
     } else throw std::invalid_argument("01_hydrostatic_tank: unknown option " + s);
   }
   if (quick) dx = 0.02, end_time = std::min(end_time, 1.0);
+  if (quick && !fps_set) fps = 2;
   if (threads > 0) set_num_threads(threads);
 
   const double g = 9.81, H = 0.5, W = 1.0;
@@ -54,6 +58,8 @@ int main(int argc, char** argv) try {
   const Index n = fluid.particles().size();
   std::cout << "01_hydrostatic_tank: " << n << " particles, dx = " << dx << " m, c0 = " << eos.c0 << " m/s, "
             << num_threads() << " thread(s)\n";
+  fs::create_directories(out);
+  sph::FrameWriter frames(out, "particles", fps);  // ParaView: open particles.pvd
   io::CsvSeries probe({"t_s", "p_floor_Pa", "p_over_rho_g_H", "max_speed_m_s"});
   const auto t0 = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -65,6 +71,7 @@ int main(int argc, char** argv) try {
       probe.add_row({fluid.time(), p, p / p_ref, fluid.max_speed()});
       next_sample += 0.01;
     }
+    frames.maybe_write(fluid);
     if (dt > 0) fluid.step(dt);
     else fluid.step_adaptive();
     if (wall() - last_report > 5) {
@@ -74,6 +81,7 @@ int main(int argc, char** argv) try {
       std::fflush(stdout);
     }
   }
+  frames.maybe_write(fluid);
   const double wall_s = wall();
   const double p_floor = sph::Probes(fluid).pressure_at(V(W / 2, 0));
   const double v_max = fluid.max_speed();
@@ -82,6 +90,7 @@ int main(int argc, char** argv) try {
   std::printf("floor pressure %.1f Pa = %.4f rho g H; max |v| = %.3g m/s = %.3f %% of sqrt(gH)\n", p_floor,
               p_floor / p_ref, v_max, 100 * v_max / std::sqrt(g * H));
   probe.write(out / "floor_pressure.csv");
+  std::printf("%lld ParaView frames in %s\n", frames.frames(), frames.pvd().string().c_str());
   io::write_atomically(out / "summary.json", [&](std::ostream& os) {
     os << "{\n  \"particles\": " << n << ",\n  \"steps\": " << fluid.step_count() << ",\n  \"wall_time_s\": " << wall_s
        << ",\n  \"threads\": " << num_threads() << ",\n  \"p_floor_over_rho_g_H\": " << p_floor / p_ref

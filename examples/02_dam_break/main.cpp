@@ -37,7 +37,9 @@ void usage() {
   std::cout << "02_dam_break [--out DIR] [--quick] [--dx M] [--end-time S] [--dt S] [--threads N]\n"
                "             [--width A] [--frames-per-second F]\n"
                "  Martin & Moyce dam break: water column A x 2A (default A = 1 m) in a 4A x 3A tank.\n"
-               "  --quick: dx = A/50, until T = 2.6; checks the front against Martin & Moyce (10 %).\n";
+               "  --quick: dx = A/50, until T = 2.6, 5 frames/s; checks the front against Martin & Moyce (10 %).\n"
+               "  --frames-per-second F: ParaView frames (particles.pvd; rho, p, v, id) per simulated second\n"
+               "    (default 20; 0: none).\n";
 }
 
 Options parse(int argc, char** argv) {
@@ -102,6 +104,7 @@ int main(int argc, char** argv) try {
             << " m/s, " << num_threads() << " thread(s), until t = " << end_time << " s (T = " << end_time * t_scale
             << ")" << (o.dt > 0 ? ", fixed dt" : ", adaptive dt") << "\n";
   fs::create_directories(o.out);
+  sph::FrameWriter frames(o.out, "particles", o.fps);  // ParaView: open particles.pvd
 
   io::CsvSeries front({"t_s", "front_m", "T", "Z"});
   const double sample = 0.005;  // s between front samples
@@ -119,6 +122,7 @@ int main(int argc, char** argv) try {
       record();
       next_sample += sample;
     }
+    frames.maybe_write(fluid);
     if (o.dt > 0) fluid.step(o.dt);
     else fluid.step_adaptive();
     if (wall() - last_report > 5) {
@@ -129,11 +133,13 @@ int main(int argc, char** argv) try {
     }
   }
   record();
+  frames.maybe_write(fluid);
   const double wall_s = wall();
   const double rate = static_cast<double>(n) * static_cast<double>(fluid.step_count()) / wall_s;
   std::printf("done: %lld steps, t = %.4f s, wall %.2f s, %.4g particle-steps/s\n", fluid.step_count(), fluid.time(),
               wall_s, rate);
   front.write(o.out / "front.csv");
+  std::printf("%lld ParaView frames in %s\n", frames.frames(), frames.pvd().string().c_str());
 
   // Compare with Martin & Moyce for T <= 2.5: linear interpolation of our Z(T).
   double worst = 0, worst_T = 0;

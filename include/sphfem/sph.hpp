@@ -8,6 +8,7 @@
 #include <sphfem/sph/eos/linear.hpp>
 #include <sphfem/sph/eos/tait.hpp>
 #include <sphfem/sph/fluid.hpp>
+#include <sphfem/sph/frames.hpp>
 #include <sphfem/sph/integrator.hpp>
 #include <sphfem/sph/kernel.hpp>
 #include <sphfem/sph/kernels/cubic_spline.hpp>
