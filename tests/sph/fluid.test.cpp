@@ -1,6 +1,9 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -196,4 +199,33 @@ TEST_CASE("Probes read hydrostatic pressure, the front and the water height") {
   for (Index i = 0; i < block.size(); ++i)
     if (block.x()(1, i) < 0.03) front = std::max(front, block.x()(0, i));
   CHECK(probes.surge_front(0, 0.03) == front);
+}
+
+TEST_CASE("Frames are written at the requested rate with a ParaView series listing them") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "sphfem_sph_frames_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  CHECK_THROWS_WITH_AS(FrameWriter(dir, "p", -1.0), "sphfem::sph::FrameWriter: frames_per_second must be finite and >= 0 (got -1)",
+                       std::invalid_argument);
+  auto fluid = small_dam_break(0.04);
+  FrameWriter frames(dir, "particles", 1000.0);  // one frame per ms
+  int written = 0;
+  while (fluid.time() < 0.0045) {
+    written += frames.maybe_write(fluid) ? 1 : 0;
+    fluid.step(1e-4);
+  }
+  CHECK(written == 5);  // t = 0, 1, 2, 3, 4 ms
+  CHECK(frames.frames() == 5);
+  for (int k = 0; k < 5; ++k) CHECK(fs::file_size(dir / ("particles_0000" + std::to_string(k) + ".vtu")) > 0);
+  std::ifstream pvd(dir / "particles.pvd");
+  const std::string text((std::istreambuf_iterator<char>(pvd)), std::istreambuf_iterator<char>());
+  std::size_t count = 0;
+  for (std::size_t at = text.find("<DataSet"); at != std::string::npos; at = text.find("<DataSet", at + 1)) ++count;
+  CHECK(count == 5);
+  CHECK(text.find("particles_00004.vtu") != std::string::npos);
+  FrameWriter none(dir, "none", 0.0);
+  CHECK_FALSE(none.maybe_write(fluid));
+  CHECK_FALSE(fs::exists(dir / "none.pvd"));
+  fs::remove_all(dir);
 }
