@@ -28,8 +28,9 @@ template <class S, class K = sph::CubicSpline<S>, class Dd = sph::NoDiffusion>
 void BM_dam_break_step(benchmark::State& state) {
   set_num_threads(static_cast<int>(state.range(0)));
   auto fluid = dam_break<S, K, Dd>(0.01);
-  // Release the column for a while so the state is a flowing one.
-  for (int i = 0; i < 2000; ++i) fluid.step(typename S::Scalar(2e-5));
+  // Release the column briefly (5 ms: neighbour counts and ghosts are those of the
+  // flowing state; a longer warm-up cost minutes per run on the shared machine).
+  for (int i = 0; i < 250; ++i) fluid.step(typename S::Scalar(2e-5));
   for (auto _ : state) fluid.step(typename S::Scalar(2e-5));
   state.SetItemsProcessed(state.iterations() * fluid.particles().size());
   state.counters["particles"] = static_cast<double>(fluid.particles().size());
