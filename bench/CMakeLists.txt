@@ -7,3 +7,6 @@ foreach(_src IN LISTS _sphfem_benches)
   add_executable(bench_${_name} "${_src}")
   target_link_libraries(bench_${_name} PRIVATE sphfem_dev benchmark::benchmark)
 endforeach()
+# Programs that are not Google Benchmarks but belong to the speed study.
+add_executable(bench_memory_scaling memory_scaling.cpp)
+target_link_libraries(bench_memory_scaling PRIVATE sphfem_dev)
