@@ -6,6 +6,8 @@
 // against N (1 = linear).
 //
 //   bench_memory_scaling [--threads T] [--json FILE] [--sizes N1,N2,...] [--work PS]
+//                        [--scalar float|double]
+// `--sizes 20000 --threads 2 --scalar float` is the peer comparison's case.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,8 +26,6 @@
 #include <sphfem/sph.hpp>
 
 using namespace sphfem;
-using S = Space2d;
-using V = S::Vector;
 
 namespace {
 
@@ -48,22 +48,26 @@ struct Row {
   double wall_per_step = 0, cpu_per_step = 0, rss = 0, rss_before = 0, ghosts = 0;
 };
 
-/// One N: column 1 × 2 m (dx = √(2/N)) in the 4 × 3 m tank.
+/// One N: column 1 × 2 m (dx = √(2/N)) in the 4 × 3 m tank, scalars of `S`.
+template <class S>
 Row run_case(long target, double work, int threads) {
+  using V = typename S::Vector;
+  using T = typename S::Scalar;
   set_num_threads(threads);
   Row row;
   row.rss_before = peak_rss_bytes();
   const double dx = std::sqrt(2.0 / static_cast<double>(target)), g = 9.81;
   const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, 2.0), .gamma = 7};
-  sph::FluidParams<S> params{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g), .tank = {.box = Box<S>{V(0, 0), V(4, 3)}}};
-  sph::Fluid<S> fluid(sph::water_block(Box<S>{V(0, 0), V(1, 2)}, dx, eos, g), params, eos,
+  sph::FluidParams<S> params{.h = T(1.33 * dx), .dx = T(dx), .gravity = V(0, T(-g)),
+                             .tank = {.box = Box<S>{V(0, 0), V(4, 3)}}};
+  sph::Fluid<S> fluid(sph::water_block(Box<S>{V(0, 0), V(1, 2)}, T(dx), eos, g), params, eos,
                       sph::Monaghan{.alpha = 1, .beta = 0.2}, sph::XSPH{.eps = 0.05});
   row.n = static_cast<long>(fluid.particles().size());
-  for (int i = 0; i < 2; ++i) fluid.step(2e-5);  // first touch of every buffer
+  for (int i = 0; i < 2; ++i) fluid.step(T(2e-5));  // first touch of every buffer
   row.steps = std::max(5L, static_cast<long>(work / static_cast<double>(row.n)));
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = cpu_seconds();
-  for (long i = 0; i < row.steps; ++i) fluid.step(2e-5);
+  for (long i = 0; i < row.steps; ++i) fluid.step(T(2e-5));
   row.cpu_per_step = (cpu_seconds() - c0) / static_cast<double>(row.steps);
   row.wall_per_step =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(row.steps);
@@ -87,6 +91,7 @@ double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) 
 
 int main(int argc, char** argv) try {
   int threads = 1;
+  bool single = false;  // float scalars (Space<2, float>) instead of double
   std::string json;
   std::vector<long> sizes{10000, 31623, 100000, 316228, 1000000};
   double work = 4e6;  // particle-steps timed per N
@@ -99,6 +104,11 @@ int main(int argc, char** argv) try {
     if (a == "--threads") threads = std::stoi(next());
     else if (a == "--json") json = next();
     else if (a == "--work") work = std::stod(next());
+    else if (a == "--scalar") {
+      const std::string v = next();
+      if (v != "float" && v != "double") invalid("bench_memory_scaling", "--scalar", "be float or double", v);
+      single = v == "float";
+    }
     else if (a == "--sizes") {
       sizes.clear();
       std::stringstream ss(next());
@@ -118,7 +128,7 @@ int main(int argc, char** argv) try {
       close(fd[0]);
       Row r{};
       try {
-        r = run_case(n, work, threads);
+        r = single ? run_case<Space2f>(n, work, threads) : run_case<Space2d>(n, work, threads);
       } catch (const std::exception& e) {
         std::cerr << e.what() << '\n';
         _exit(1);
@@ -143,11 +153,11 @@ int main(int argc, char** argv) try {
   std::vector<double> xn, yw, yc;
   for (const Row& r : rows) xn.push_back(static_cast<double>(r.n)), yw.push_back(r.wall_per_step), yc.push_back(r.cpu_per_step);
   const double sw = rows.size() > 1 ? loglog_slope(xn, yw) : 0, sc = rows.size() > 1 ? loglog_slope(xn, yc) : 0;
-  std::printf("log-log slope of time per step against N: wall %.3f, cpu %.3f (1 = linear); %d thread(s)\n", sw, sc,
-              threads);
+  std::printf("log-log slope of time per step against N: wall %.3f, cpu %.3f (1 = linear); %d thread(s), %s\n", sw, sc,
+              threads, single ? "float" : "double");
   if (!json.empty()) {
     io::write_atomically(json, [&](std::ostream& os) {
-      os << "{\n  \"threads\": " << threads << ",\n  \"slope_wall\": " << sw << ",\n  \"slope_cpu\": " << sc
+      os << "{\n  \"scalar\": \"" << (single ? "float" : "double") << "\",\n  \"threads\": " << threads << ",\n  \"slope_wall\": " << sw << ",\n  \"slope_cpu\": " << sc
          << ",\n  \"rows\": [\n";
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];

@@ -69,7 +69,10 @@ sph::Particles<S> flowing_particles() {
 // ---------------------------------------------------------------------------
 class HandFluid {
  public:
-  HandFluid(const sph::Particles<S>& p, bool full) : full_(full) {
+  /// `single_pass`: the loop of sph::Fluid as committed (interleaved packed arrays,
+  /// one pass with a distance test per candidate, branchy kernel); otherwise the
+  /// two-pass variant (component arrays, branch-free compaction, one division).
+  HandFluid(const sph::Particles<S>& p, bool full, bool single_pass = true) : full_(full), single_(single_pass) {
     n_ = p.size();
     const auto x = p.x(), v = p.v();
     for (Index i = 0; i < n_; ++i) {
@@ -221,6 +224,7 @@ class HandFluid {
     const std::size_t ut = static_cast<std::size_t>(total);
     nx_.resize(ut), ny_.resize(ut), nvx_.resize(ut), nvy_.resize(ut);
     nrho_.resize(ut), npr2_.resize(ut), nc_.resize(ut), nm_.resize(ut);
+    pxy_.resize(2 * ut), pv_.resize(2 * ut), pd_.resize(ut);
     packed_of_.resize(static_cast<std::size_t>(n));
     SPHFEM_OMP_FOR
     for (Index s = 0; s < total; ++s) {
@@ -238,11 +242,121 @@ class HandFluid {
         vxs = gflip_x_[gk] ? -vx_[src] : vx_[src];
         vys = gflip_y_[gk] ? -vy_[src] : vy_[src];
       }
-      nx_[us] = xs, ny_[us] = ys, nvx_[us] = vxs, nvy_[us] = vys;
-      nrho_[us] = rho_[src], npr2_[us] = pr2_[src], nc_[us] = cs_[src], nm_[us] = m_[src];
+      if (single_) {
+        pxy_[2 * us] = xs, pxy_[2 * us + 1] = ys, pv_[2 * us] = vxs, pv_[2 * us + 1] = vys;
+        pd_[us] = Packed{rho_[src], pr2_[src], cs_[src], m_[src]};
+      } else {
+        nx_[us] = xs, ny_[us] = ys, nvx_[us] = vxs, nvy_[us] = vys;
+        nrho_[us] = rho_[src], npr2_[us] = pr2_[src], nc_[us] = cs_[src], nm_[us] = m_[src];
+      }
     }
-    if (full_) pair_loop_full();
-    else pair_loop_bare();
+    if (single_) full_ ? pair_loop_full_1() : pair_loop_bare_1();
+    else full_ ? pair_loop_full() : pair_loop_bare();
+  }
+  struct Packed {
+    double rho, pr2, c, m;
+  };
+  // Branchy cubic spline, as committed: q = r/h, σ/h folded per call.
+  double dwdr_1(double r) const {
+    const double q = r / h_;
+    if (q < 1) return sigma_ / h_ * (-3 * q + 2.25 * q * q);
+    if (q < 2) {
+      const double t = 2 - q;
+      return sigma_ / h_ * -0.75 * t * t;
+    }
+    return 0;
+  }
+  double w_1(double r) const {
+    const double q = r / h_;
+    if (q < 1) return sigma_ * (1 - 1.5 * q * q + 0.75 * q * q * q);
+    if (q < 2) {
+      const double t = 2 - q;
+      return sigma_ * 0.25 * t * t * t;
+    }
+    return 0;
+  }
+  // Calls f(b, e) for the packed ranges of the 3 x 3 cells around (xi, yi).
+  template <class F>
+  void ranges(double xi, double yi, F&& f) const {
+    const Index c = cell_index(xi, yi);
+    const Index cx = c % ncx_, cy = c / ncx_;
+    const Index x0 = std::max<Index>(cx - 1, 0), x1 = std::min<Index>(cx + 1, ncx_ - 1);
+    const Index y0 = std::max<Index>(cy - 1, 0), y1 = std::min<Index>(cy + 1, ncy_ - 1);
+    for (Index y = y0; y <= y1; ++y)
+      f(cell_start_[static_cast<std::size_t>(y * ncx_ + x0)], cell_start_[static_cast<std::size_t>(y * ncx_ + x1 + 1)]);
+  }
+  void pair_loop_full_1() {
+    const Index n = n_;
+    const double* __restrict px = pxy_.data();
+    const double* __restrict pv = pv_.data();
+    const Packed* __restrict pd = pd_.data();
+    SPHFEM_OMP_FOR
+    for (Index i = 0; i < n; ++i) {
+      const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
+      const double xi = px[2 * si], yi = px[2 * si + 1], vxi = pv[2 * si], vyi = pv[2 * si + 1];
+      const Packed di = pd[si];
+      double accx = 0, accy = 0, xsx = 0, xsy = 0, dr = 0;
+      ranges(xi, yi, [&](Index b, Index e) {
+        for (Index s = b; s < e; ++s) {
+          const std::size_t us = static_cast<std::size_t>(s);
+          const double dx = xi - px[2 * us], dy = yi - px[2 * us + 1];
+          const double r2 = dx * dx + dy * dy;
+          if (r2 >= radius2_ || r2 <= 0) continue;
+          const double r = std::sqrt(r2);
+          const double f = dwdr_1(r) / r;
+          const double dvx = vxi - pv[2 * us], dvy = vyi - pv[2 * us + 1];
+          const Packed dj = pd[us];
+          const double vx = dvx * dx + dvy * dy;
+          dr += dj.m * f * vx;
+          double pij = di.pr2 + dj.pr2;
+          if (vx < 0) {
+            const double mu = h_ * vx / (r2 + eta2_);
+            pij += (-alpha_half_ * (di.c + dj.c) * mu + beta_ * mu * mu) * 2.0 / (di.rho + dj.rho);
+          }
+          const double fp = dj.m * pij * f;
+          accx -= fp * dx, accy -= fp * dy;
+          const double fx = dj.m * w_1(r) / (di.rho + dj.rho);
+          xsx -= fx * dvx, xsy -= fx * dvy;
+        }
+      });
+      ax_[static_cast<std::size_t>(i)] = accx + 0.0;
+      ay_[static_cast<std::size_t>(i)] = accy - kG;
+      drho_[static_cast<std::size_t>(i)] = dr;
+      xsx_[static_cast<std::size_t>(i)] = eps2_ * xsx;
+      xsy_[static_cast<std::size_t>(i)] = eps2_ * xsy;
+    }
+  }
+  void pair_loop_bare_1() {
+    const Index n = n_;
+    const double* __restrict px = pxy_.data();
+    const double* __restrict pv = pv_.data();
+    const Packed* __restrict pd = pd_.data();
+    SPHFEM_OMP_FOR
+    for (Index i = 0; i < n; ++i) {
+      const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
+      const double xi = px[2 * si], yi = px[2 * si + 1], vxi = pv[2 * si], vyi = pv[2 * si + 1];
+      const Packed di = pd[si];
+      double accx = 0, accy = 0, dr = 0;
+      ranges(xi, yi, [&](Index b, Index e) {
+        for (Index s = b; s < e; ++s) {
+          const std::size_t us = static_cast<std::size_t>(s);
+          const double dx = xi - px[2 * us], dy = yi - px[2 * us + 1];
+          const double r2 = dx * dx + dy * dy;
+          if (r2 >= radius2_ || r2 <= 0) continue;
+          const double r = std::sqrt(r2);
+          const double f = dwdr_1(r) / r;
+          const double dvx = vxi - pv[2 * us], dvy = vyi - pv[2 * us + 1];
+          const Packed dj = pd[us];
+          const double vx = dvx * dx + dvy * dy;
+          dr += dj.m * f * vx;
+          const double fp = dj.m * (di.pr2 + dj.pr2) * f;
+          accx -= fp * dx, accy -= fp * dy;
+        }
+      });
+      ax_[static_cast<std::size_t>(i)] = accx + 0.0;
+      ay_[static_cast<std::size_t>(i)] = accy - kG;
+      drho_[static_cast<std::size_t>(i)] = dr;
+    }
   }
   // Candidates of particle at packed slot si within the support: fills buf/buf_r2.
   Index gather(std::size_t si, std::vector<Index>& buf, std::vector<double>& buf_r2) const {
@@ -374,8 +488,10 @@ class HandFluid {
     if (bad) throw std::runtime_error("HandFluid: blow-up");
   }
 
-  bool full_;
+  bool full_, single_;
   Index n_ = 0;
+  std::vector<double> pxy_, pv_;
+  std::vector<Packed> pd_;
   std::vector<double> x_, y_, vx_, vy_, ax_, ay_, ex_, ey_, rho_, drho_, p_, m_, xsx_, xsy_, tmp_;
   std::vector<Index> id_, tmp_id_;
   std::vector<Index> cell_start_, cell_of_, order_, fill_, packed_of_, gsrc_;
@@ -427,6 +543,11 @@ void BM_fluid_policy_full(benchmark::State& state) {
 void BM_fluid_hand_full(benchmark::State& state) {
   set_num_threads(static_cast<int>(state.range(0)));
   HandFluid f(flowing_particles(), true);
+  run_fluid(state, f, f.size());
+}
+void BM_fluid_hand2_full(benchmark::State& state) {
+  set_num_threads(static_cast<int>(state.range(0)));
+  HandFluid f(flowing_particles(), true, false);
   run_fluid(state, f, f.size());
 }
 void BM_fluid_policy_bare(benchmark::State& state) {
@@ -610,6 +731,7 @@ bool check_equal() {
   BENCHMARK(fn)->Name(name)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()
 SPHFEM_ZO_FLUID(BM_fluid_policy_full, "fluid_step/policy/paper");
 SPHFEM_ZO_FLUID(BM_fluid_hand_full, "fluid_step/hand/paper");
+SPHFEM_ZO_FLUID(BM_fluid_hand2_full, "fluid_step/hand_two_pass/paper");
 SPHFEM_ZO_FLUID(BM_fluid_policy_bare, "fluid_step/policy/bare");
 SPHFEM_ZO_FLUID(BM_fluid_hand_bare, "fluid_step/hand/bare");
 SPHFEM_ZO_FLUID(BM_fluid_policy_full_delta, "fluid_step/policy/paper+delta_sph");

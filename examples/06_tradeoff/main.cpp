@@ -46,6 +46,7 @@ struct Options {
   bool quick = false;
   int threads = 1;
   std::string only;  // run one problem only ("" = all)
+  double tank_time = 0.3;  // s, length of each tank run
   bool plot = true;
 };
 
@@ -179,15 +180,15 @@ Record dam_break(double a_over_dx, double cfl) {
 }
 
 /// Hydrostatic tank: water H × 2H (H = 0.1 m) at rest in a closed-bottom tank,
-/// initialised hydrostatically, run for 0.3 s (about 10 acoustic periods 4H/c₀);
+/// initialised hydrostatically, run for `end` s (default 0.3 s: about 10 acoustic periods 4H/c₀);
 /// error: |mean bottom pressure over the second half − ρ₀gH| / ρ₀gH, the pressure
 /// read at mid-floor as a wall transducer (Shepard interpolation).
 template <class K, class I>
-Record tank(double h_over_dx, double cfl) {
+Record tank(double h_over_dx, double cfl, double end) {
   Record r{.problem = "tank", .kernel = kernel_name<K>(), .integrator = integrator_name<I>(), .element = "-",
            .resolution = h_over_dx, .cfl = cfl};
   timed(r, [&](Record& rec) {
-    const double H = 0.1, W = 2 * H, dx = H / h_over_dx, end = 0.3;
+    const double H = 0.1, W = 2 * H, dx = H / h_over_dx;
     const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(kG, H), .gamma = 7};
     sph::FluidParams<S> params{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -kG),
                                .tank = {.box = Box<S>{V(0, 0), V(W, 2 * H)}}, .cfl = cfl};
@@ -320,14 +321,14 @@ void fluid_grid(const Options& o, std::vector<Record>& rows) {
     }
   }
   if (all || o.only == "tank") {
-    for (double q : res) rows.push_back(tank<Cubic, LeapFrog>(q, 0.25));
+    for (double q : res) rows.push_back(tank<Cubic, LeapFrog>(q, 0.25, o.tank_time));
     if (!o.quick) {
-      for (double q : finer) rows.push_back(tank<Cubic, LeapFrog>(q, 0.25));
-      for (double q : res) rows.push_back(tank<Wendland, LeapFrog>(q, 0.25));
-      for (double q : res) rows.push_back(tank<Quintic, LeapFrog>(q, 0.25));
-      for (double q : {10.0, 20.0, 40.0}) rows.push_back(tank<Cubic, Verlet>(q, 0.25));
-      for (double q : {10.0, 20.0, 40.0}) rows.push_back(tank<Cubic, Verlet>(q, 0.1));
-      for (double cfl : {0.125, 0.5}) rows.push_back(tank<Cubic, LeapFrog>(20, cfl));
+      for (double q : finer) rows.push_back(tank<Cubic, LeapFrog>(q, 0.25, o.tank_time));
+      for (double q : res) rows.push_back(tank<Wendland, LeapFrog>(q, 0.25, o.tank_time));
+      for (double q : res) rows.push_back(tank<Quintic, LeapFrog>(q, 0.25, o.tank_time));
+      for (double q : {10.0, 20.0, 40.0}) rows.push_back(tank<Cubic, Verlet>(q, 0.25, o.tank_time));
+      for (double q : {10.0, 20.0, 40.0}) rows.push_back(tank<Cubic, Verlet>(q, 0.1, o.tank_time));
+      for (double cfl : {0.125, 0.5}) rows.push_back(tank<Cubic, LeapFrog>(20, cfl, o.tank_time));
     }
   }
 }
@@ -394,7 +395,7 @@ bool converges(const std::vector<Record>& rows, const char* what, const std::fun
 }
 
 void usage() {
-  std::cout << "06_tradeoff [--out DIR] [--quick] [--threads N] [--only PROBLEM] [--no-plot]\n"
+  std::cout << "06_tradeoff [--out DIR] [--quick] [--threads N] [--only PROBLEM] [--no-plot] [--tank-time S]\n"
                "  PROBLEM: dam_break, tank, cantilever, vibration. Writes DIR/tradeoff.csv and PNG plots.\n"
                "  --quick: tiny grid (< 1 min); exits 1 unless every error falls as resolution rises.\n";
 }
@@ -412,10 +413,12 @@ Options parse(int argc, char** argv) {
     else if (s == "--threads") o.threads = std::stoi(next());
     else if (s == "--only") o.only = next();
     else if (s == "--no-plot") o.plot = false;
+    else if (s == "--tank-time") o.tank_time = std::stod(next());
     else if (s == "--help" || s == "-h") usage(), std::exit(0);
     else throw std::invalid_argument("06_tradeoff: unknown option " + s);
   }
   require(o.threads >= 1, "06_tradeoff", "--threads", "be >= 1", o.threads);
+  require_positive(o.tank_time, "06_tradeoff", "--tank-time");
   for (const char* p : {"", "dam_break", "tank", "cantilever", "vibration"})
     if (o.only == p) return o;
   invalid("06_tradeoff", "--only", "be dam_break, tank, cantilever or vibration", o.only);
