@@ -2,22 +2,25 @@
 // hand-written baseline in the same binary, on the same particles:
 //
 //  * fluid step, paper policies (cubic spline, Tait γ = 7, Monaghan α = 1 β = 0.2,
-//    XSPH ε = 0.05, leap-frog) vs `HandFluid::step_full`: the same algorithm with
-//    plain arrays, 2-D, double, no templates (mirror ghosts, counting-sort cell
-//    list in the same order, packed component arrays, two-pass gather loop,
-//    kick-drift-kick);
-//  * fluid step with no viscosity, no XSPH, no diffusion named vs
-//    `HandFluid::step_bare` (the same loop with those terms deleted by hand), and
-//    the full policy set again, to show what naming a feature costs;
+//    XSPH ε = 0.05, leap-frog) vs `HandFluid`: the same algorithm with plain
+//    arrays, 2-D, double, no templates, no Eigen (mirror ghosts, counting-sort
+//    cell list in the same order, packed neighbour arrays, single-pass gather
+//    loop, kick-drift-kick); `hand_two_pass` is the two-pass loop variant
+//    (branch-free compaction of the candidates, then the interactions);
+//  * fluid step with no viscosity, no XSPH, no diffusion named vs the same
+//    hand-written loop with those terms deleted, and the paper set plus δ-SPH,
+//    to show what naming a feature costs;
 //  * linear Wilson-θ structural step `fem::Solver<S, Q4Eas, WilsonTheta, NoDamping>`
-//    vs a Rayleigh-free step written without the damping policy, plus Rayleigh for
-//    the cost of naming damping.
+//    vs the step written without a damping policy (`HandWilson`), plus Rayleigh
+//    for the cost of naming damping.
 //
 // Before the benchmarks run, main() checks that each baseline computes the same
-// state as the library (max relative difference printed; exit 1 above 1e-9).
-// Run with --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
-// --benchmark_enable_random_interleaving=true (repetitions of policy and baseline
-// alternate, so load from other processes hits both alike) and compare medians; items per second = particle-steps (fluid) or steps (structure).
+// state as the library (max relative difference printed, 0 = bit-identical;
+// exit 1 above 1e-9). Run with --benchmark_repetitions=9
+// --benchmark_report_aggregates_only=true --benchmark_enable_random_interleaving=true
+// (repetitions of policy and baseline alternate, so load from other processes
+// hits both alike) and compare medians and minima; items per second =
+// particle-steps (fluid) or steps (structure). One-thread runs report CPU time.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -726,18 +729,22 @@ bool check_equal() {
 
 // One thread: CPU time of the benchmark thread is the whole work, and it does not
 // count the time the shared machine hands to other processes. Two threads: wall time.
-#define SPHFEM_ZO_FLUID(fn, name)                                                                 \
-  BENCHMARK(fn)->Name(name)->Arg(1)->Unit(benchmark::kMillisecond);                               \
-  BENCHMARK(fn)->Name(name)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()
+// Besides mean/median/stddev/cv, each reports the minimum over the repetitions:
+// on a shared machine the least disturbed repetition is the best estimate of the
+// cost itself.
+double min_of(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+#define SPHFEM_ZO_FLUID(fn, name)                                                                            \
+  BENCHMARK(fn)->Name(name)->Arg(1)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);        \
+  BENCHMARK(fn)->Name(name)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->ComputeStatistics("min", min_of)
 SPHFEM_ZO_FLUID(BM_fluid_policy_full, "fluid_step/policy/paper");
 SPHFEM_ZO_FLUID(BM_fluid_hand_full, "fluid_step/hand/paper");
 SPHFEM_ZO_FLUID(BM_fluid_hand2_full, "fluid_step/hand_two_pass/paper");
 SPHFEM_ZO_FLUID(BM_fluid_policy_bare, "fluid_step/policy/bare");
 SPHFEM_ZO_FLUID(BM_fluid_hand_bare, "fluid_step/hand/bare");
 SPHFEM_ZO_FLUID(BM_fluid_policy_full_delta, "fluid_step/policy/paper+delta_sph");
-BENCHMARK(BM_fem_policy_no_damping)->Name("wilson_step/policy/no_damping")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_fem_hand_no_damping)->Name("wilson_step/hand/no_damping")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_fem_policy_rayleigh)->Name("wilson_step/policy/rayleigh")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_fem_policy_no_damping)->Name("wilson_step/policy/no_damping")->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_fem_hand_no_damping)->Name("wilson_step/hand/no_damping")->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_fem_policy_rayleigh)->Name("wilson_step/policy/rayleigh")->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", min_of);
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);

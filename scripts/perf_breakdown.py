@@ -18,6 +18,8 @@ PHASES = [
     ("contact (search + solve + exchange)", r"sphfem::contact::"),
     ("FEM (assembly, factorisation, solve)", r"sphfem::fem::|Eigen::Simplicial|Eigen::internal::.*[Ss]parse|SparseMatrix|ldlt"),
     ("probes + output", r"Probes|sphfem::io::|CsvSeries|ostream|write_atomically|vtk"),
+    ("set-up (dense eigen-solve for modal Rayleigh coefficients, once per run)",
+     r"gebp_kernel|Tridiagonal|tridiagonal|[Hh]ouseholder|partial_lu|outer_product_selector|selfadjoint_matrix_vector"),
     ("OpenMP runtime / kernel / libc", r"libgomp|GOMP_|\[k\]|omp_|memmove|memset|memcpy"),
 ]
 
