@@ -4,9 +4,8 @@
 //  * fluid step, paper policies (cubic spline, Tait γ = 7, Monaghan α = 1 β = 0.2,
 //    XSPH ε = 0.05, leap-frog) vs `HandFluid`: the same algorithm with plain
 //    arrays, 2-D, double, no templates, no Eigen (mirror ghosts, counting-sort
-//    cell list in the same order, packed neighbour arrays, single-pass gather
-//    loop, kick-drift-kick); `hand_two_pass` is the two-pass loop variant
-//    (branch-free compaction of the candidates, then the interactions);
+//    cell list in the same order, packed neighbour arrays, density pass with
+//    stored neighbour lists, ρ update, force pass, kick-drift-kick);
 //  * fluid step with no viscosity, no XSPH, no diffusion named vs the same
 //    hand-written loop with those terms deleted, and the paper set plus δ-SPH,
 //    to show what naming a feature costs;
@@ -25,6 +24,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <numbers>
 #include <vector>
@@ -67,15 +67,15 @@ sph::Particles<S> flowing_particles() {
 }
 
 // ---------------------------------------------------------------------------
-// The hand-written fluid: 2-D, double, plain arrays, no templates, no policies.
-// Same algorithm and the same floating-point operations as sph::Fluid.
+// The hand-written fluid: 2-D, double, plain arrays, no templates, no policies,
+// no Eigen. The same algorithm and floating-point operations as sph::Fluid:
+// kick, drift, tank reflection, reorder by cell, mirror ghosts, cell list over
+// fluid + ghosts, packed component arrays, pass 1 (neighbour lists and dρ/dt),
+// ρ += Δt dρ/dt, pass 2 (pressure, viscosity, XSPH over the stored lists), kick.
 // ---------------------------------------------------------------------------
 class HandFluid {
  public:
-  /// `single_pass`: the loop of sph::Fluid as committed (interleaved packed arrays,
-  /// one pass with a distance test per candidate, branchy kernel); otherwise the
-  /// two-pass variant (component arrays, branch-free compaction, one division).
-  HandFluid(const sph::Particles<S>& p, bool full, bool single_pass = true) : full_(full), single_(single_pass) {
+  HandFluid(const sph::Particles<S>& p, bool full) : full_(full) {
     n_ = p.size();
     const auto x = p.x(), v = p.v();
     for (Index i = 0; i < n_; ++i) {
@@ -98,9 +98,11 @@ class HandFluid {
     cell_start_.assign(static_cast<std::size_t>(ncx_ * ncy_ + 1), 0);
     alpha_half_ = 0.5, beta_ = 0.2, eta2_ = 0.001 * h_ * h_, eps2_ = 0.1;
     sigma_ = 10 / (7 * std::numbers::pi * h_ * h_);
+    const double k = radius_ / kDx;
+    cap_ = static_cast<Index>(4 * (3.14159265358979 * k * k)) + 16;
     for (Index i = 0; i < n_; ++i) p_[static_cast<std::size_t>(i)] = pressure(rho_[static_cast<std::size_t>(i)]);
     reorder();
-    evaluate();
+    evaluate(0);
     finish();
   }
 
@@ -111,18 +113,16 @@ class HandFluid {
     for (std::size_t i = 0; i < n; ++i) {
       vx_[i] += half * (ax_[i] + ex_[i]);
       vy_[i] += half * (ay_[i] + ey_[i]);
-      rho_[i] += half * drho_[i];
       x_[i] += dt * (vx_[i] + xsx_[i]);
       y_[i] += dt * (vy_[i] + xsy_[i]);
     }
     reflect();
     reorder();
-    evaluate();
+    evaluate(dt);
     SPHFEM_OMP_FOR
     for (std::size_t i = 0; i < n; ++i) {
       vx_[i] += half * (ax_[i] + ex_[i]);
       vy_[i] += half * (ay_[i] + ey_[i]);
-      rho_[i] += half * drho_[i];
     }
     finish();
   }
@@ -210,7 +210,16 @@ class HandFluid {
       }
     }
   }
-  void evaluate() {
+  void per_particle() {
+    const Index n = n_;
+    SPHFEM_OMP_FOR
+    for (Index i = 0; i < n; ++i) {
+      const double r = rho_[static_cast<std::size_t>(i)];
+      pr2_[static_cast<std::size_t>(i)] = pressure(r) / (r * r);
+      cs_[static_cast<std::size_t>(i)] = sound_speed(r);
+    }
+  }
+  void evaluate(double density_dt) {
     ghosts();
     const Index n = n_, g = static_cast<Index>(gsrc_.size()), total = n + g;
     allx_.resize(static_cast<std::size_t>(total)), ally_.resize(static_cast<std::size_t>(total));
@@ -218,16 +227,10 @@ class HandFluid {
     std::copy(y_.begin(), y_.end(), ally_.begin()), std::copy(gy_.begin(), gy_.end(), ally_.begin() + n);
     bin(total, allx_.data(), ally_.data());
     pr2_.resize(static_cast<std::size_t>(n)), cs_.resize(static_cast<std::size_t>(n));
-    SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      const double r = rho_[static_cast<std::size_t>(i)];
-      pr2_[static_cast<std::size_t>(i)] = pressure(r) / (r * r);
-      cs_[static_cast<std::size_t>(i)] = sound_speed(r);
-    }
+    per_particle();
     const std::size_t ut = static_cast<std::size_t>(total);
     nx_.resize(ut), ny_.resize(ut), nvx_.resize(ut), nvy_.resize(ut);
-    nrho_.resize(ut), npr2_.resize(ut), nc_.resize(ut), nm_.resize(ut);
-    pxy_.resize(2 * ut), pv_.resize(2 * ut), pd_.resize(ut);
+    nrho_.resize(ut), npr2_.resize(ut), nc_.resize(ut), nm_.resize(ut), nsrc_.resize(ut);
     packed_of_.resize(static_cast<std::size_t>(n));
     SPHFEM_OMP_FOR
     for (Index s = 0; s < total; ++s) {
@@ -245,148 +248,22 @@ class HandFluid {
         vxs = gflip_x_[gk] ? -vx_[src] : vx_[src];
         vys = gflip_y_[gk] ? -vy_[src] : vy_[src];
       }
-      if (single_) {
-        pxy_[2 * us] = xs, pxy_[2 * us + 1] = ys, pv_[2 * us] = vxs, pv_[2 * us + 1] = vys;
-        pd_[us] = Packed{rho_[src], pr2_[src], cs_[src], m_[src]};
-      } else {
-        nx_[us] = xs, ny_[us] = ys, nvx_[us] = vxs, nvy_[us] = vys;
-        nrho_[us] = rho_[src], npr2_[us] = pr2_[src], nc_[us] = cs_[src], nm_[us] = m_[src];
+      nx_[us] = xs, ny_[us] = ys, nvx_[us] = vxs, nvy_[us] = vys;
+      nsrc_[us] = static_cast<Index>(src);
+      nrho_[us] = rho_[src], npr2_[us] = pr2_[src], nc_[us] = cs_[src], nm_[us] = m_[src];
+    }
+    density_pass();
+    if (density_dt > 0) {
+      SPHFEM_OMP_FOR
+      for (Index i = 0; i < n; ++i) rho_[static_cast<std::size_t>(i)] += density_dt * drho_[static_cast<std::size_t>(i)];
+      per_particle();
+      SPHFEM_OMP_FOR
+      for (Index s = 0; s < total; ++s) {
+        const std::size_t us = static_cast<std::size_t>(s), src = static_cast<std::size_t>(nsrc_[us]);
+        nrho_[us] = rho_[src], npr2_[us] = pr2_[src], nc_[us] = cs_[src];
       }
     }
-    if (single_) full_ ? pair_loop_full_1() : pair_loop_bare_1();
-    else full_ ? pair_loop_full() : pair_loop_bare();
-  }
-  struct Packed {
-    double rho, pr2, c, m;
-  };
-  // Branchy cubic spline, as committed: q = r/h, σ/h folded per call.
-  double dwdr_1(double r) const {
-    const double q = r / h_;
-    if (q < 1) return sigma_ / h_ * (-3 * q + 2.25 * q * q);
-    if (q < 2) {
-      const double t = 2 - q;
-      return sigma_ / h_ * -0.75 * t * t;
-    }
-    return 0;
-  }
-  double w_1(double r) const {
-    const double q = r / h_;
-    if (q < 1) return sigma_ * (1 - 1.5 * q * q + 0.75 * q * q * q);
-    if (q < 2) {
-      const double t = 2 - q;
-      return sigma_ * 0.25 * t * t * t;
-    }
-    return 0;
-  }
-  // Calls f(b, e) for the packed ranges of the 3 x 3 cells around (xi, yi).
-  template <class F>
-  void ranges(double xi, double yi, F&& f) const {
-    const Index c = cell_index(xi, yi);
-    const Index cx = c % ncx_, cy = c / ncx_;
-    const Index x0 = std::max<Index>(cx - 1, 0), x1 = std::min<Index>(cx + 1, ncx_ - 1);
-    const Index y0 = std::max<Index>(cy - 1, 0), y1 = std::min<Index>(cy + 1, ncy_ - 1);
-    for (Index y = y0; y <= y1; ++y)
-      f(cell_start_[static_cast<std::size_t>(y * ncx_ + x0)], cell_start_[static_cast<std::size_t>(y * ncx_ + x1 + 1)]);
-  }
-  void pair_loop_full_1() {
-    const Index n = n_;
-    const double* __restrict px = pxy_.data();
-    const double* __restrict pv = pv_.data();
-    const Packed* __restrict pd = pd_.data();
-    SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
-      const double xi = px[2 * si], yi = px[2 * si + 1], vxi = pv[2 * si], vyi = pv[2 * si + 1];
-      const Packed di = pd[si];
-      double accx = 0, accy = 0, xsx = 0, xsy = 0, dr = 0;
-      ranges(xi, yi, [&](Index b, Index e) {
-        for (Index s = b; s < e; ++s) {
-          const std::size_t us = static_cast<std::size_t>(s);
-          const double dx = xi - px[2 * us], dy = yi - px[2 * us + 1];
-          const double r2 = dx * dx + dy * dy;
-          if (r2 >= radius2_ || r2 <= 0) continue;
-          const double r = std::sqrt(r2);
-          const double f = dwdr_1(r) / r;
-          const double dvx = vxi - pv[2 * us], dvy = vyi - pv[2 * us + 1];
-          const Packed dj = pd[us];
-          const double vx = dvx * dx + dvy * dy;
-          dr += dj.m * f * vx;
-          double pij = di.pr2 + dj.pr2;
-          if (vx < 0) {
-            const double mu = h_ * vx / (r2 + eta2_);
-            pij += (-alpha_half_ * (di.c + dj.c) * mu + beta_ * mu * mu) * 2.0 / (di.rho + dj.rho);
-          }
-          const double fp = dj.m * pij * f;
-          accx -= fp * dx, accy -= fp * dy;
-          const double fx = dj.m * w_1(r) / (di.rho + dj.rho);
-          xsx -= fx * dvx, xsy -= fx * dvy;
-        }
-      });
-      ax_[static_cast<std::size_t>(i)] = accx + 0.0;
-      ay_[static_cast<std::size_t>(i)] = accy - kG;
-      drho_[static_cast<std::size_t>(i)] = dr;
-      xsx_[static_cast<std::size_t>(i)] = eps2_ * xsx;
-      xsy_[static_cast<std::size_t>(i)] = eps2_ * xsy;
-    }
-  }
-  void pair_loop_bare_1() {
-    const Index n = n_;
-    const double* __restrict px = pxy_.data();
-    const double* __restrict pv = pv_.data();
-    const Packed* __restrict pd = pd_.data();
-    SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
-      const double xi = px[2 * si], yi = px[2 * si + 1], vxi = pv[2 * si], vyi = pv[2 * si + 1];
-      const Packed di = pd[si];
-      double accx = 0, accy = 0, dr = 0;
-      ranges(xi, yi, [&](Index b, Index e) {
-        for (Index s = b; s < e; ++s) {
-          const std::size_t us = static_cast<std::size_t>(s);
-          const double dx = xi - px[2 * us], dy = yi - px[2 * us + 1];
-          const double r2 = dx * dx + dy * dy;
-          if (r2 >= radius2_ || r2 <= 0) continue;
-          const double r = std::sqrt(r2);
-          const double f = dwdr_1(r) / r;
-          const double dvx = vxi - pv[2 * us], dvy = vyi - pv[2 * us + 1];
-          const Packed dj = pd[us];
-          const double vx = dvx * dx + dvy * dy;
-          dr += dj.m * f * vx;
-          const double fp = dj.m * (di.pr2 + dj.pr2) * f;
-          accx -= fp * dx, accy -= fp * dy;
-        }
-      });
-      ax_[static_cast<std::size_t>(i)] = accx + 0.0;
-      ay_[static_cast<std::size_t>(i)] = accy - kG;
-      drho_[static_cast<std::size_t>(i)] = dr;
-    }
-  }
-  // Candidates of particle at packed slot si within the support: fills buf/buf_r2.
-  Index gather(std::size_t si, std::vector<Index>& buf, std::vector<double>& buf_r2) const {
-    const double xi = nx_[si], yi = ny_[si];
-    const Index c = cell_index(xi, yi);
-    const Index cx = c % ncx_, cy = c / ncx_;
-    const Index x0 = std::max<Index>(cx - 1, 0), x1 = std::min<Index>(cx + 1, ncx_ - 1);
-    const Index y0 = std::max<Index>(cy - 1, 0), y1 = std::min<Index>(cy + 1, ncy_ - 1);
-    Index count = 0;
-    for (Index y = y0; y <= y1; ++y) {
-      const Index b = cell_start_[static_cast<std::size_t>(y * ncx_ + x0)];
-      const Index e = cell_start_[static_cast<std::size_t>(y * ncx_ + x1 + 1)];
-      if (count + (e - b) > static_cast<Index>(buf.size())) {
-        buf.resize(static_cast<std::size_t>(2 * (count + (e - b))));
-        buf_r2.resize(buf.size());
-      }
-      Index* __restrict bi = buf.data();
-      double* __restrict br = buf_r2.data();
-      for (Index s = b; s < e; ++s) {
-        const double dx = xi - nx_[static_cast<std::size_t>(s)], dy = yi - ny_[static_cast<std::size_t>(s)];
-        const double r2 = dx * dx + dy * dy;
-        bi[count] = s;
-        br[count] = r2;
-        count += (r2 < radius2_) & (r2 > 0.0);
-      }
-    }
-    return count;
+    full_ ? force_pass_full() : force_pass_bare();
   }
   double dwdr(double r) const {
     const double ih = 1 / h_, q = r * ih, t = 2 - q;
@@ -398,77 +275,115 @@ class HandFluid {
     const double v = q < 1 ? 1 - 1.5 * q * q + 0.75 * q * q * q : 0.25 * t * t * t;
     return q < 2 ? sigma_ * v : 0.0;
   }
-  void pair_loop_full() {
+  // Pass 1: neighbour lists (branch-free compaction of the 3 x 3-cell candidates) and dρ/dt.
+  void density_pass() {
     const Index n = n_;
-    SPHFEM_PRAGMA(omp parallel)
-    {
-      std::vector<Index> buf(256);
-      std::vector<double> buf_r2(256);
-      SPHFEM_PRAGMA(omp for schedule(static))
+    for (;;) {
+      nb_.resize(static_cast<std::size_t>(n * cap_)), nb_r2_.resize(static_cast<std::size_t>(n * cap_));
+      nb_count_.resize(static_cast<std::size_t>(n));
+      Index overflow = 0;
+      SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(max : overflow))
       for (Index i = 0; i < n; ++i) {
         const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
         const double xi = nx_[si], yi = ny_[si], vxi = nvx_[si], vyi = nvy_[si];
-        const double rho_i = nrho_[si], pr2_i = npr2_[si], c_i = nc_[si];
-        const Index count = gather(si, buf, buf_r2);
-        double accx = 0, accy = 0, xsx = 0, xsy = 0, dr = 0;
+        std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
+        double* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
+        Index count = 0;
+        const Index c = cell_index(xi, yi);
+        const Index cx = c % ncx_, cy = c / ncx_;
+        const Index x0 = std::max<Index>(cx - 1, 0), x1 = std::min<Index>(cx + 1, ncx_ - 1);
+        const Index y0 = std::max<Index>(cy - 1, 0), y1 = std::min<Index>(cy + 1, ncy_ - 1);
+        for (Index yy = y0; yy <= y1; ++yy) {
+          const Index b = cell_start_[static_cast<std::size_t>(yy * ncx_ + x0)];
+          const Index e = cell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)];
+          for (Index s = b; s < e; ++s) {
+            const double dx = xi - nx_[static_cast<std::size_t>(s)], dy = yi - ny_[static_cast<std::size_t>(s)];
+            const double r2 = dx * dx + dy * dy;
+            const bool inside = (r2 < radius2_) & (r2 > 0.0);
+            if (count < cap_) bi[count] = static_cast<std::int32_t>(s), br[count] = r2;
+            count += inside;
+          }
+        }
+        nb_count_[static_cast<std::size_t>(i)] = count;
+        if (count > cap_) {
+          overflow = std::max(overflow, count);
+          continue;
+        }
+        double dr = 0;
         for (Index t = 0; t < count; ++t) {
-          const std::size_t s = static_cast<std::size_t>(buf[static_cast<std::size_t>(t)]);
-          const double r2 = buf_r2[static_cast<std::size_t>(t)];
+          const std::size_t s = static_cast<std::size_t>(bi[t]);
+          const double r2 = br[t];
           const double dx = xi - nx_[s], dy = yi - ny_[s], dvx = vxi - nvx_[s], dvy = vyi - nvy_[s];
           const double r = std::sqrt(r2);
-          const double m_j = nm_[s], rho_sum = rho_i + nrho_[s];
-          const double vx = dvx * dx + dvy * dy;
-          const double e2 = r2 + eta2_;
-          const double inv = 1 / (r * rho_sum * e2);
-          const double f = dwdr(r) * (inv * rho_sum * e2);
-          dr += m_j * f * vx;
-          double pij = pr2_i + npr2_[s];
-          const double mu = h_ * std::min(vx, 0.0) * (inv * r * rho_sum);
-          pij += (-alpha_half_ * (c_i + nc_[s]) * mu + beta_ * mu * mu) * 2.0 * (inv * r * e2);
-          const double fp = m_j * pij * f;
-          accx -= fp * dx, accy -= fp * dy;
-          const double fx = m_j * w(r) * (inv * r * e2);
-          xsx -= fx * dvx, xsy -= fx * dvy;
+          const double f = dwdr(r) / r;
+          dr += nm_[s] * f * (dvx * dx + dvy * dy);
         }
-        ax_[static_cast<std::size_t>(i)] = accx + 0.0;
-        ay_[static_cast<std::size_t>(i)] = accy - kG;
         drho_[static_cast<std::size_t>(i)] = dr;
-        xsx_[static_cast<std::size_t>(i)] = eps2_ * xsx;
-        xsy_[static_cast<std::size_t>(i)] = eps2_ * xsy;
       }
+      if (overflow == 0) break;
+      cap_ = 2 * overflow;
     }
   }
-  void pair_loop_bare() {
+  // Pass 2 over the stored lists: pressure, Monaghan viscosity, XSPH.
+  void force_pass_full() {
     const Index n = n_;
-    SPHFEM_PRAGMA(omp parallel)
-    {
-      std::vector<Index> buf(256);
-      std::vector<double> buf_r2(256);
-      SPHFEM_PRAGMA(omp for schedule(static))
-      for (Index i = 0; i < n; ++i) {
-        const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
-        const double xi = nx_[si], yi = ny_[si], vxi = nvx_[si], vyi = nvy_[si];
-        const double rho_i = nrho_[si], pr2_i = npr2_[si];
-        const Index count = gather(si, buf, buf_r2);
-        double accx = 0, accy = 0, dr = 0;
-        for (Index t = 0; t < count; ++t) {
-          const std::size_t s = static_cast<std::size_t>(buf[static_cast<std::size_t>(t)]);
-          const double r2 = buf_r2[static_cast<std::size_t>(t)];
-          const double dx = xi - nx_[s], dy = yi - ny_[s], dvx = vxi - nvx_[s], dvy = vyi - nvy_[s];
-          const double r = std::sqrt(r2);
-          const double m_j = nm_[s], rho_sum = rho_i + nrho_[s];
-          const double vx = dvx * dx + dvy * dy;
-          const double e2 = r2 + eta2_;
-          const double inv = 1 / (r * rho_sum * e2);
-          const double f = dwdr(r) * (inv * rho_sum * e2);
-          dr += m_j * f * vx;
-          const double fp = m_j * (pr2_i + npr2_[s]) * f;
-          accx -= fp * dx, accy -= fp * dy;
-        }
-        ax_[static_cast<std::size_t>(i)] = accx + 0.0;
-        ay_[static_cast<std::size_t>(i)] = accy - kG;
-        drho_[static_cast<std::size_t>(i)] = dr;
+    SPHFEM_OMP_FOR
+    for (Index i = 0; i < n; ++i) {
+      const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
+      const double xi = nx_[si], yi = ny_[si], vxi = nvx_[si], vyi = nvy_[si];
+      const double rho_i = nrho_[si], pr2_i = npr2_[si], c_i = nc_[si];
+      const std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
+      const double* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
+      const Index count = nb_count_[static_cast<std::size_t>(i)];
+      double accx = 0, accy = 0, xsx = 0, xsy = 0;
+      for (Index t = 0; t < count; ++t) {
+        const std::size_t s = static_cast<std::size_t>(bi[t]);
+        const double r2 = br[t];
+        const double dx = xi - nx_[s], dy = yi - ny_[s], dvx = vxi - nvx_[s], dvy = vyi - nvy_[s];
+        const double r = std::sqrt(r2);
+        const double m_j = nm_[s], rho_sum = rho_i + nrho_[s];
+        const double e2 = r2 + eta2_;
+        const double inv = 1 / (r * rho_sum * e2);
+        const double f = dwdr(r) * (inv * rho_sum * e2);
+        double pij = pr2_i + npr2_[s];
+        const double mu = h_ * std::min(dvx * dx + dvy * dy, 0.0) * (inv * r * rho_sum);
+        pij += (-alpha_half_ * (c_i + nc_[s]) * mu + beta_ * mu * mu) * 2.0 * (inv * r * e2);
+        const double fp = m_j * pij * f;
+        accx -= fp * dx, accy -= fp * dy;
+        const double fx = m_j * w(r) * (inv * r * e2);
+        xsx -= fx * dvx, xsy -= fx * dvy;
       }
+      ax_[static_cast<std::size_t>(i)] = accx + 0.0;
+      ay_[static_cast<std::size_t>(i)] = accy - kG;
+      xsx_[static_cast<std::size_t>(i)] = eps2_ * xsx;
+      xsy_[static_cast<std::size_t>(i)] = eps2_ * xsy;
+    }
+  }
+  void force_pass_bare() {
+    const Index n = n_;
+    SPHFEM_OMP_FOR
+    for (Index i = 0; i < n; ++i) {
+      const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
+      const double xi = nx_[si], yi = ny_[si];
+      const double rho_i = nrho_[si], pr2_i = npr2_[si];
+      const std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
+      const double* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
+      const Index count = nb_count_[static_cast<std::size_t>(i)];
+      double accx = 0, accy = 0;
+      for (Index t = 0; t < count; ++t) {
+        const std::size_t s = static_cast<std::size_t>(bi[t]);
+        const double r2 = br[t];
+        const double dx = xi - nx_[s], dy = yi - ny_[s];
+        const double r = std::sqrt(r2);
+        const double m_j = nm_[s], rho_sum = rho_i + nrho_[s];
+        const double e2 = r2 + eta2_;
+        const double inv = 1 / (r * rho_sum * e2);
+        const double f = dwdr(r) * (inv * rho_sum * e2);
+        const double fp = m_j * (pr2_i + npr2_[s]) * f;
+        accx -= fp * dx, accy -= fp * dy;
+      }
+      ax_[static_cast<std::size_t>(i)] = accx + 0.0;
+      ay_[static_cast<std::size_t>(i)] = accy - kG;
     }
   }
   void finish() {
@@ -491,13 +406,13 @@ class HandFluid {
     if (bad) throw std::runtime_error("HandFluid: blow-up");
   }
 
-  bool full_, single_;
-  Index n_ = 0;
-  std::vector<double> pxy_, pv_;
-  std::vector<Packed> pd_;
+  bool full_;
+  Index n_ = 0, cap_ = 0;
   std::vector<double> x_, y_, vx_, vy_, ax_, ay_, ex_, ey_, rho_, drho_, p_, m_, xsx_, xsy_, tmp_;
   std::vector<Index> id_, tmp_id_;
-  std::vector<Index> cell_start_, cell_of_, order_, fill_, packed_of_, gsrc_;
+  std::vector<Index> cell_start_, cell_of_, order_, fill_, packed_of_, gsrc_, nsrc_, nb_count_;
+  std::vector<std::int32_t> nb_;
+  std::vector<double> nb_r2_;
   std::vector<double> gx_, gy_, allx_, ally_, pr2_, cs_;
   std::vector<char> gflip_x_, gflip_y_;
   std::vector<double> nx_, ny_, nvx_, nvy_, nrho_, npr2_, nc_, nm_;
@@ -546,11 +461,6 @@ void BM_fluid_policy_full(benchmark::State& state) {
 void BM_fluid_hand_full(benchmark::State& state) {
   set_num_threads(static_cast<int>(state.range(0)));
   HandFluid f(flowing_particles(), true);
-  run_fluid(state, f, f.size());
-}
-void BM_fluid_hand2_full(benchmark::State& state) {
-  set_num_threads(static_cast<int>(state.range(0)));
-  HandFluid f(flowing_particles(), true, false);
   run_fluid(state, f, f.size());
 }
 void BM_fluid_policy_bare(benchmark::State& state) {
@@ -738,7 +648,6 @@ double min_of(const std::vector<double>& v) { return *std::min_element(v.begin()
   BENCHMARK(fn)->Name(name)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->ComputeStatistics("min", min_of)
 SPHFEM_ZO_FLUID(BM_fluid_policy_full, "fluid_step/policy/paper");
 SPHFEM_ZO_FLUID(BM_fluid_hand_full, "fluid_step/hand/paper");
-SPHFEM_ZO_FLUID(BM_fluid_hand2_full, "fluid_step/hand_two_pass/paper");
 SPHFEM_ZO_FLUID(BM_fluid_policy_bare, "fluid_step/policy/bare");
 SPHFEM_ZO_FLUID(BM_fluid_hand_bare, "fluid_step/hand/bare");
 SPHFEM_ZO_FLUID(BM_fluid_policy_full_delta, "fluid_step/policy/paper+delta_sph");
