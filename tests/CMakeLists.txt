@@ -23,3 +23,10 @@ file(GLOB _sphfem_test_cmake CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*/te
 foreach(_f IN LISTS _sphfem_test_cmake)
   include("${_f}")
 endforeach()
+
+# Busy-waiting OpenMP threads burn whole time slices when ctest -j runs two
+# multi-threaded programs on two cores; sleeping waiters change no result.
+get_property(_sphfem_dir_tests DIRECTORY PROPERTY TESTS)
+if(_sphfem_dir_tests)
+  set_tests_properties(${_sphfem_dir_tests} PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+endif()

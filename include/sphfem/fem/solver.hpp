@@ -270,12 +270,11 @@ class Solver {
   /// work with the committed loads at both ends of the step).
   void commit() {
     require(solved_, "fem::Solver::commit", "solve_step", "be called first", "no solved step");
-    const VectorX du = u1_ - u_;
-    const VectorX du_full = u1_full_ - u_full_;
-    energy_.step_external_work = 0.5 * double(du_full.dot(f_n_ + f_end_));
+    energy_.step_external_work = 0.5 * double((u1_full_ - u_full_).dot(f_n_ + f_end_));
     energy_.external_work += energy_.step_external_work;
     energy_.step_dissipated = 0;
     if constexpr (D::active) {
+      const VectorX du = u1_ - u_;  // only the dissipation needs it
       energy_.step_dissipated = 0.5 * double(du.dot(damping_.C * (v_ + v1_)));
       energy_.dissipated += energy_.step_dissipated;
     }
@@ -367,15 +366,18 @@ class Solver {
     for (int it = 0;; ++it) {
       const bool tangent = nonlinear && (nw.full || it >= nw.modified_iterations);
       if (it > 0) {
-        const VectorX us_full = structure_.expand(us_, structure_.prescribed());
-        fi_ = internal_force_at(us_full, us_, tangent);
+        // A linear structure needs no full-vector expansion for K0 us.
+        if (nonlinear) fi_ = internal_force_at(structure_.expand(us_, structure_.prescribed()), us_, tangent);
+        else fi_ = structure_.initial_stiffness() * us_;
       }
       const VectorX du = us_ - u_;
       as = Scalar(coef_.a_u) * du + Scalar(coef_.a_v) * v_ + Scalar(coef_.a_a) * a_;
-      vs = Scalar(coef_.v_u) * du + Scalar(coef_.v_v) * v_ + Scalar(coef_.v_a) * a_;
       const VectorX Ma = M * as;
       r_ = fs - Ma - fi_;
-      if constexpr (D::active) r_ -= damping_.C * vs;
+      if constexpr (D::active) {  // the velocity at the solution point only matters with damping
+        vs = Scalar(coef_.v_u) * du + Scalar(coef_.v_v) * v_ + Scalar(coef_.v_a) * a_;
+        r_ -= damping_.C * vs;
+      }
       if (!nonlinear && it == 1) break;  // linear: one correction is exact
       if (nonlinear && r_.size()) {
         const Scalar scale = std::max({fs_max, fi_.cwiseAbs().maxCoeff(), Ma.cwiseAbs().maxCoeff()});
