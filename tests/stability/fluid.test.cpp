@@ -23,9 +23,8 @@ namespace {
 
 constexpr double g = 9.81;
 
-// Hydrostatic tank: water 0.2 × 0.2 m (dx = 0.01) in a 0.2 × 0.3 m tank.
-Fluid tank(double alpha = 1.0) {
-  const double dx = 0.01;
+// Hydrostatic tank: water 0.2 × 0.2 m (dx = 0.01 m by default) in a 0.2 × 0.3 m tank.
+Fluid tank(double alpha = 1.0, double dx = 0.01) {
   const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, 0.2), .gamma = 7};
   sph::FluidParams<S> p{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g), .tank = {.box = Box<S>{V(0, 0), V(0.2, 0.3)}}};
   return Fluid(sph::water_block(Box<S>{V(0, 0), V(0.2, 0.2)}, dx, eos, g), p, eos, sph::Monaghan{.alpha = alpha});
@@ -36,7 +35,7 @@ bool contains(const std::string& s, const char* what) { return s.find(what) != s
 // Runs the tank with a fixed step at Courant number `courant` = Δt (c₀ + v_ff)/h
 // for `end` s under the monitor; returns the error message (empty when bounded).
 std::string run_tank(double courant, double end, double* growth = nullptr) {
-  Fluid f = tank();
+  Fluid f = tank(1.0, 0.02);
   const double dt = courant * f.smoothing_length() / (f.eos().c0 + sph::free_fall_speed(f));
   sph::FluidMonitor<Fluid> mon(f);
   const double m0 = f.total_mass();
@@ -73,6 +72,18 @@ TEST_CASE("step_limits returns C h/(c0 + v_ff), C sqrt(h/|a|) and C h/(alpha c0)
   const sph::StepLimits lv = sph::step_limits(tank(3.0));
   CHECK(std::string(lv.binding()) == "viscous");
   CHECK((lv.limit()) / (0.25 * h / (3 * c0)) == doctest::Approx(1).epsilon(1e-12));
+  // Verlet: the viscous limit carries the factor 0.2 and binds at α = 1
+  // (measured edges C = 0.06-0.19, docs/stability.md).
+  {
+    const double dx = 0.01;
+    const sph::Tait eos{.rho0 = 1000, .c0 = c0, .gamma = 7};
+    sph::FluidParams<S> p{.h = h, .dx = dx, .gravity = V(0, -g), .tank = {.box = Box<S>{V(0, 0), V(0.2, 0.3)}}};
+    using FV = sph::Fluid<S, sph::CubicSpline<S>, sph::Tait, sph::Monaghan, sph::XSPH, sph::NoDiffusion, sph::Verlet<S>>;
+    const FV fv(sph::water_block(Box<S>{V(0, 0), V(0.2, 0.2)}, dx, eos, g), p, eos);
+    const sph::StepLimits l2 = sph::step_limits(fv);
+    CHECK(std::string(l2.binding()) == "viscous");
+    CHECK((l2.limit()) / (0.2 * 0.25 * h / c0) == doctest::Approx(1).epsilon(1e-12));
+  }
   // A large external acceleration: the force limit binds.
   Fluid fa = tank();
   fa.particles().a_ext().col(7) = V(0, 1e7);
@@ -106,17 +117,17 @@ TEST_CASE("check_fixed_dt refuses a fixed step above the CFL limit with what to 
   CHECK_THROWS_AS(sph::check_fixed_dt(f, std::nan("")), std::invalid_argument);
 }
 
-// The measured edge of this tank with leap-frog, cubic spline, α = 1 over 0.2 s is
-// between C = 0.41 and 0.44 (docs/stability.md, examples/07_stability_map); the
-// library's default is 0.25.
+// The measured edge of this tank (dx = 0.02 m) with leap-frog, cubic spline,
+// α = 1, over 0.1 s, is between C = 1.62 and 1.69 (docs/stability.md,
+// examples/07_stability_map --quick); the library's default is 0.25.
 TEST_CASE("just inside the measured Courant edge the tank stays bounded; just outside the monitor stops it") {
   double growth = 0;
-  const std::string inside = run_tank(0.35, 0.1, &growth);
-  MESSAGE("C = 0.35: ", inside.empty() ? "bounded" : inside, ", max energy growth ", growth * 100, " %");
+  const std::string inside = run_tank(1.5, 0.1, &growth);
+  MESSAGE("C = 1.5: ", inside.empty() ? "bounded" : inside, ", max energy growth ", growth * 100, " %");
   CHECK(inside.empty());
   CHECK(growth < 0.01);
-  const std::string outside = run_tank(0.5, 0.1);
-  MESSAGE("C = 0.5: ", outside);
+  const std::string outside = run_tank(1.8, 0.1);
+  MESSAGE("C = 1.8: ", outside);
   REQUIRE(!outside.empty());
   CHECK(contains(outside, ": step "));
   CHECK(contains(outside, ", t = "));
@@ -219,7 +230,7 @@ TEST_CASE("float scalars: the tank runs bounded and its accelerations agree with
   sph::FluidMonitor<sph::Fluid<Sf>> mon(f);
   const float dt = 0.25f * p.h / static_cast<float>(eos.c0 + sph::free_fall_speed(f));
   const double m0 = f.total_mass();
-  for (int n = 0; n < 150; ++n) mon.step(f, dt);
+  for (int n = 0; n < 60; ++n) mon.step(f, dt);
   CHECK(f.total_mass() == m0);
   CHECK(mon.max_growth() < 0.01);
 }

@@ -62,7 +62,7 @@ template <SpaceLike S, Element E>
     const auto& q = mesh.element(e);
     typename E::NodeBlock X;
     for (int a = 0; a < E::nodes; ++a) X.col(a) = mesh.node(q[a]);
-    const auto cache = E::prepare(X, mat.thickness);
+    const auto cache = E::prepare(X, C, mat.thickness);
     typename E::Result r;
     E::template evaluate<true>(cache, C, E::NodeBlock::Zero().eval(), false, r);
     const auto Me = E::mass(cache, mat.rho);
