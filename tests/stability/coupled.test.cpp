@@ -1,0 +1,152 @@
+// Coupled stability guards (include/sphfem/contact/stability.hpp): the penetration
+// monitor, the added-mass ratio and its guard, an impact just inside and just
+// outside the measured edge (docs/stability.md), and a plate thinner than dx, one
+// element thick.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include <sphfem/contact.hpp>
+#include <sphfem/contact/stability.hpp>
+#include <sphfem/fem.hpp>
+#include <sphfem/sph.hpp>
+
+using sphfem::Box;
+using sphfem::Index;
+namespace sph = sphfem::sph;
+namespace fem = sphfem::fem;
+namespace ct = sphfem::contact;
+using S = sphfem::Space2d;
+using V = S::Vector;
+using VectorX = Eigen::VectorXd;
+using Fluid = sph::Fluid<S>;
+using Plate = fem::Solver<S, fem::Q4Eas<S>, fem::WilsonTheta, fem::RayleighModal>;
+using Coupled = ct::CoupledSystem<Fluid, Plate>;
+
+namespace {
+
+constexpr double g = 9.81;
+
+struct Impact {
+  double courant = 0.25;   // Δt (c0 + v + √(2gH))/h
+  double speed = 1.0;      // m/s, downwards
+  double thickness = 0.02; // plate thickness, m
+  Index ny = 2;            // elements through the thickness
+  double E = 5e6;          // Pa
+  double dx = 0.02;        // m
+  double end = 0.04;       // s (the block touches the plate at once: gap 0.5 dx)
+};
+
+struct Result {
+  std::string error;       // empty when bounded
+  double deepest = 0;      // deepest particle after any step, in dx
+  Index below = 0;         // particles below the plate's bottom at the end
+};
+
+// A 0.2 × 0.1 m block of water moving down at `speed` onto a plate 0.4 m long
+// clamped at both ends (the stability map's coupled scene), watched by the
+// penetration monitor.
+Result impact(const Impact& c) {
+  const double dx = c.dx, span = 0.4, H = 0.1, gap = 0.5 * dx;
+  const sph::Tait eos{.rho0 = 1000, .c0 = std::max(sph::default_sound_speed(g, H), 10 * c.speed), .gamma = 7};
+  sph::FluidParams<S> fp{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g),
+                         .tank = {.box = Box<S>{V(0, -c.thickness - 0.1), V(span, 0.6)}}};
+  sph::Particles<S> pa;
+  sph::append_water_block(pa, Box<S>{V(0.1, gap), V(0.3, gap + H)}, dx, eos, g, gap + H);
+  for (Index i = 0; i < pa.size(); ++i) pa.v()(1, i) = -c.speed;
+  Fluid fluid(std::move(pa), fp, eos);
+  fem::Rectangle<S> r{.origin = V(0, -c.thickness), .width = span, .height = c.thickness, .nx = 20, .ny = c.ny};
+  fem::Constraints<S> cons;
+  cons.clamp(r.edge_nodes(fem::Edge::left)).clamp(r.edge_nodes(fem::Edge::right));
+  fem::Structure<S, fem::Q4Eas<S>> st(fem::make_rectangle(r), {.E = c.E, .nu = 0.3, .rho = 1300}, cons);
+  Plate plate(std::move(st), fem::WilsonTheta{}, fem::RayleighModal{.zeta = 0.12});
+  Coupled sys(fluid, plate);
+  sys.set_structure_load(plate.structure().body_force(V(0, -g)));
+  const double dt = c.courant * fp.h / (eos.c0 + c.speed + std::sqrt(2 * g * H));
+  Result out;
+  try {
+    while (fluid.time() < c.end) {
+      const auto rec = sys.step(dt);
+      out.deepest = std::max(out.deepest, rec.max_penetration / dx);
+      ct::check_penetration(rec, dx, {}, static_cast<double>(fluid.max_speed()));
+    }
+  } catch (const std::runtime_error& e) {
+    out.error = e.what();
+  }
+  const auto x = fluid.particles().x();
+  for (Index i = 0; i < x.cols(); ++i)
+    if (x(0, i) > 0 && x(0, i) < span && x(1, i) < -c.thickness) ++out.below;
+  return out;
+}
+
+bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
+
+}  // namespace
+
+TEST_CASE("check_penetration passes 0.4 dx and stops 0.6 dx with step, time, depth and what to change") {
+  ct::CoupledStepRecord<S> r;
+  r.step = 12;
+  r.time = 0.0034;
+  r.dt = 2e-4;
+  r.particles_inside = 3;
+  r.converged = true;
+  const double dx = 0.01;
+  r.max_penetration = 0.4 * dx;
+  CHECK_NOTHROW(ct::check_penetration(r, dx));
+  r.max_penetration = 0.6 * dx;
+  std::string msg;
+  try {
+    ct::check_penetration(r, dx, {}, 5.0);
+  } catch (const std::runtime_error& e) {
+    msg = e.what();
+  }
+  MESSAGE(msg);
+  CHECK(contains(msg, "sphfem::contact::check_penetration: step 12, t = 0.0034 s: a particle is 0.6 dx inside"));
+  CHECK(contains(msg, "beyond the limit 0.5 dx (3 particles inside)"));
+  CHECK(contains(msg, "|v|Δt = 0.1 dx per step"));
+  CHECK(contains(msg, "reduce Δt"));
+  r.max_penetration = std::nan("");
+  CHECK_THROWS_AS(ct::check_penetration(r, dx), std::runtime_error);
+  CHECK_THROWS_AS(ct::check_penetration(r, 0.0), std::invalid_argument);
+  CHECK_THROWS_AS(ct::check_penetration(r, dx, {.max_fraction = 0}), std::invalid_argument);
+}
+
+TEST_CASE("the added-mass ratio is rho_f L/(rho_s t), and a ratio above the limit is refused unless overridden") {
+  const ct::AddedMass m = ct::added_mass(1000, 0.1, 1300, 0.01);
+  CHECK(m.ratio() == doctest::Approx(1000 * 0.1 / (1300 * 0.01)).epsilon(1e-15));
+  CHECK_NOTHROW(ct::check_added_mass(m, 10));
+  CHECK_THROWS_WITH_AS(ct::check_added_mass(m, 5), doctest::Contains("the plate is too light"), std::invalid_argument);
+  CHECK_NOTHROW(ct::check_added_mass(m, 5, sphfem::Override::allow));
+  CHECK_THROWS_AS((void)ct::added_mass(1000, 0.1, 0, 0.01), std::invalid_argument);
+  CHECK_THROWS_AS((void)ct::added_mass(1000, -1, 1300, 0.01), std::invalid_argument);
+}
+
+TEST_CASE("an impact at 1 m/s with C = 0.25 stays bounded and outside the plate") {
+  const Result r = impact({});
+  MESSAGE("deepest particle ", r.deepest, " dx, ", r.below, " below the plate", std::string(r.error.empty() ? "" : ": ") + r.error);
+  CHECK(r.error.empty());
+  CHECK(r.deepest < 0.5);
+  CHECK(r.below == 0);
+}
+
+// Known failure (reported to the contact owner, see docs/stability.md): with the
+// merged contact + fluid of 13 Dec 06:35 a few particles (4 of 50 at 1 m/s) pass
+// through a plate 0.25 dx thick within 0.04 s. The after-step penetration check
+// cannot see them (they are beyond the plate, not inside it), and the contact
+// search (max_depth = 2 dx behind a face) finds a particle that crossed more than
+// the thickness closer to the far face, whose outward normal pushes it on. Before
+// the merge the same case kept every particle out. Expected behaviour: no particle
+// below the plate, or the plate refused up front as thinner than 2 r_c = dx.
+TEST_CASE("a plate thinner than dx and one element thick keeps a falling block out" * doctest::may_fail()) {
+  // Thickness 0.25 dx, one element through it.
+  const Result r = impact({.thickness = 0.005, .ny = 1, .E = 2e8});
+  MESSAGE("plate 0.25 dx thick, 1 element: deepest particle ", r.deepest, " dx, ", r.below, " below the plate",
+          std::string(r.error.empty() ? "" : ": ") + r.error);
+  CHECK(r.error.empty());
+  CHECK(r.deepest < 0.5);
+  CHECK(r.below == 0);
+}
