@@ -1,7 +1,27 @@
 # sphfem-run reads JSON scenes (scene_json.hpp) with nlohmann-json, which the
 # library itself never needs. The program target comes from examples/CMakeLists.txt
-# once examples/sphfem-run/main.cpp exists.
+# (examples/sphfem-run/main.cpp); the pre-instantiated configurations are one
+# translation unit each (config_*.cpp), so they compile in parallel.
 if(TARGET sphfem-run)
   find_package(nlohmann_json 3 REQUIRED)
+  file(GLOB _sphfem_run_configs CONFIGURE_DEPENDS "${CMAKE_CURRENT_LIST_DIR}/config_*.cpp")
+  target_sources(sphfem-run PRIVATE ${_sphfem_run_configs})
   target_link_libraries(sphfem-run PRIVATE nlohmann_json::nlohmann_json)
+  if(SPHFEM_BUILD_TESTS)
+    # The paper's 10 mm damped scene, quick: --quick enforces action = reaction
+    # every step and no particle deeper than 0.5 dx in the plate (exit 1 otherwise).
+    add_test(NAME example.sphfem-run.plate_10mm_damped.quick
+             COMMAND sphfem-run "${PROJECT_SOURCE_DIR}/examples/scenes/plate_10mm_damped.json" --quick --no-plots
+                     --out "${CMAKE_CURRENT_BINARY_DIR}/quick/sphfem-run-plate_10mm_damped")
+    set_tests_properties(example.sphfem-run.plate_10mm_damped.quick PROPERTIES LABELS example TIMEOUT 300)
+    # Bad scene files: exit 1, the message, nothing written in --out.
+    foreach(_case negative_size water_overlaps_plate unknown_configuration)
+      add_test(NAME example.sphfem-run.bad_scene.${_case}
+               COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>
+                       -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/quick_plate.json -DCASE=${_case}
+                       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/bad_scene/${_case}
+                       -P "${CMAKE_CURRENT_LIST_DIR}/bad_scene_test.cmake")
+      set_tests_properties(example.sphfem-run.bad_scene.${_case} PROPERTIES LABELS example TIMEOUT 60)
+    endforeach()
+  endif()
 endif()

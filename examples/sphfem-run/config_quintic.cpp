@@ -1,0 +1,13 @@
+// Configuration `quintic` of sphfem-run (configurations.hpp): one instantiation per
+// translation unit, so the configurations compile in parallel.
+#include <sphfem/fem/elements/q4_eas.hpp>
+#include <sphfem/fem/integrators/wilson_theta.hpp>
+#include <sphfem/sph/kernels/quintic_spline.hpp>
+
+#include "runner.hpp"
+
+namespace sphfem_run {
+RunResult run_quintic(const sphfem::scenes::Scene& s, const RunOptions& o) {
+  return run_scene<Policies<sph::QuinticSpline<S>, sph::NoDiffusion, fem::Q4Eas<S>, fem::WilsonTheta, fem::Rayleigh>>(s, o, "quintic");
+}
+}  // namespace sphfem_run

@@ -1,0 +1,383 @@
+#pragma once
+/// \file
+/// The scene runner, generic in a configuration `C` (the policy types); each
+/// `config_<name>.cpp` instantiates it once. Builds the fluid (and the plates'
+/// structure and the coupling), marches to the end time with the probes, frames
+/// and progress lines, and writes the CSV series. summary.json is written by
+/// main.cpp from the returned `RunResult`.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <sphfem/contact/contact_mechanics.hpp>
+#include <sphfem/contact/coupled.hpp>
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
+#include <sphfem/core/space.hpp>
+#include <sphfem/fem/damping/no_damping.hpp>
+#include <sphfem/fem/damping/rayleigh.hpp>
+#include <sphfem/fem/integrators/central_difference.hpp>
+#include <sphfem/fem/integrators/newmark.hpp>
+#include <sphfem/fem/integrators/wilson_theta.hpp>
+#include <sphfem/fem/solver.hpp>
+#include <sphfem/fem/structure.hpp>
+#include <sphfem/io/csv.hpp>
+#include <sphfem/io/vtk.hpp>
+#include <sphfem/scenes/build.hpp>
+#include <sphfem/scenes/scene.hpp>
+#include <sphfem/sph/diffusion.hpp>
+#include <sphfem/sph/fluid.hpp>
+#include <sphfem/sph/integrator.hpp>
+#include <sphfem/sph/probes.hpp>
+#include <sphfem/sph/viscosity.hpp>
+#include <sphfem/sph/xsph.hpp>
+
+#include "configurations.hpp"
+
+namespace sphfem_run {
+
+namespace fs = std::filesystem;
+namespace sph = sphfem::sph;
+namespace fem = sphfem::fem;
+namespace ct = sphfem::contact;
+namespace sc = sphfem::scenes;
+using sphfem::Index;
+using S = sphfem::Space2d;
+using V = S::Vector;
+
+/// The policy types of one configuration.
+template <class Kernel_, class Diffusion_, class Element_, class Integrator_, class Damping_>
+struct Policies {
+  using Kernel = Kernel_;
+  using Eos = sph::Tait;
+  using Viscosity = sph::Monaghan;
+  using Xsph = sph::XSPH;
+  using Diffusion = Diffusion_;
+  using FluidIntegrator = sph::LeapFrog;
+  using Element = Element_;
+  using StructureIntegrator = Integrator_;
+  using Damping = Damping_;
+  using Fluid = sph::Fluid<S, Kernel, Eos, Viscosity, Xsph, Diffusion, FluidIntegrator>;
+  using Solver = fem::Solver<S, Element, StructureIntegrator, Damping>;
+  using Coupled = ct::CoupledSystem<Fluid, Solver>;
+};
+
+namespace detail {
+
+/// A number as it appears in a column name (`0.26`, `0.4`).
+inline std::string short_number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+template <class I>
+I structure_integrator(const sc::Scene& s) {
+  const auto& st = s.numerics.structure;
+  if constexpr (std::is_same_v<I, fem::WilsonTheta>) return fem::WilsonTheta{.theta = st.theta};
+  else if constexpr (std::is_same_v<I, fem::Newmark>) return fem::Newmark{.beta = st.beta, .gamma = st.gamma};
+  else return I{};
+}
+
+template <class Dd>
+Dd diffusion(const sc::Scene& s) {
+  if constexpr (std::is_same_v<Dd, sph::DeltaSph>) return sph::DeltaSph{.delta = s.numerics.delta};
+  else return Dd{};
+}
+
+/// Stand-in for "no structure" (a fluid-only scene).
+struct NoStructure {};
+
+/// Mean of the displacements of `nodes`.
+template <class Solver>
+V mean_displacement(const Solver& p, const std::vector<Index>& nodes) {
+  V u = V::Zero();
+  for (Index n : nodes) u += p.node_displacement(n);
+  return u / static_cast<double>(nodes.size());
+}
+
+/// Marches fluid (and structure, when `sys` is a `CoupledSystem`) to the end time.
+template <class Fluid, class Sys>
+void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std::vector<Index> tip, RunResult& r) {
+  constexpr bool coupled = !std::is_same_v<Sys, NoStructure>;
+  const double end = s.numerics.end_time;
+  const double dx = s.dx;
+  const Index n = fluid.particles().size();
+  r.particles = n;
+  r.threads = sphfem::num_threads();
+
+  // Series (kept in memory, written at the end: complete or absent).
+  std::vector<std::string> pcols{"t_s"};
+  {
+    std::vector<std::string> names;
+    for (const auto& q : s.probes.pressure) names.push_back("p_y" + short_number(q[1]) + "m");
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const bool dup = std::count(names.begin(), names.end(), names[k]) > 1;
+      pcols.push_back(dup ? "p_x" + short_number(s.probes.pressure[k][0]) + "_y" + short_number(s.probes.pressure[k][1]) + "m"
+                          : names[k]);
+    }
+  }
+  std::vector<std::string> gcols{"t_s"};
+  for (double x : s.probes.water_gauges) gcols.push_back("h_x" + short_number(x) + "m");
+  sphfem::io::CsvSeries pressure(pcols), gauges(gcols), front({"t_s", "front_m"}), tip_csv({"t_s", "ux_m", "uy_m"}),
+      energy({"t_s", "kinetic_J", "strain_J", "dissipated_J", "transferred_J"}),
+      contact({"t_s", "contacts", "force_fluid_x_N", "force_fluid_y_N", "max_penetration_over_dx"});
+  const bool want_tip = coupled && s.probes.plate_tip;
+
+  // Frames.
+  const fs::path fluid_dir = o.out / s.output.fluid_folder, structure_dir = o.out / s.output.structure_folder;
+  sphfem::io::PvdSeries fluid_pvd(o.out / (s.output.fluid_folder + ".pvd"));
+  sphfem::io::PvdSeries structure_pvd(o.out / (s.output.structure_folder + ".pvd"));
+  long long frame_count = 0;
+  auto write_frame = [&] {
+    char name[64];
+    std::snprintf(name, sizeof name, "_%06lld.vtu", frame_count);
+    const auto& pa = fluid.particles();
+    const fs::path ff = fluid_dir / (s.output.fluid_folder.substr(s.output.fluid_folder.rfind('/') + 1) + name);
+    sphfem::io::write_vtu_points(ff, pa.x().template cast<double>(),
+                                 {sphfem::io::make_field("velocity", pa.v()), sphfem::io::make_field("pressure", pa.p().transpose()),
+                                  sphfem::io::make_field("density", pa.rho().transpose())});
+    fluid_pvd.add(fluid.time(), ff);
+    if constexpr (coupled) {
+      const auto& p = sys->structure();
+      const Index nn = p.num_nodes();
+      Eigen::MatrixXd x(2, nn), u(2, nn);
+      for (Index k = 0; k < nn; ++k) {
+        x.col(k) = p.node_position(k);
+        u.col(k) = p.node_displacement(k);
+      }
+      const auto& mesh = p.structure().mesh();
+      std::vector<Index> conn;
+      Eigen::MatrixXd stress(3, mesh.num_elements());
+      for (Index e = 0; e < mesh.num_elements(); ++e) {
+        for (Index k : mesh.element(e)) conn.push_back(k);
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (int q = 0; q < 4; ++q) sum += p.structure().stress(p.displacement(), e, q).template cast<double>();
+        stress.col(e) = sum / 4;
+      }
+      Eigen::MatrixXd vel = Eigen::Map<const Eigen::MatrixXd>(p.velocity().data(), 2, nn);
+      const fs::path sf =
+          structure_dir / (s.output.structure_folder.substr(s.output.structure_folder.rfind('/') + 1) + name);
+      sphfem::io::write_vtu_mesh(sf, x, conn, 4, sphfem::io::vtk_quad,
+                                 {sphfem::io::make_field("displacement", u), sphfem::io::make_field("velocity", vel)},
+                                 {sphfem::io::make_field("stress_PK2_xx_yy_xy", stress)});
+      structure_pvd.add(fluid.time(), sf);
+    }
+    ++frame_count;
+  };
+
+  auto sample = [&] {
+    const double t = fluid.time();
+    if (!s.probes.pressure.empty() || s.probes.surge_front || !s.probes.water_gauges.empty()) {
+      const sph::Probes probes(fluid);
+      if (!s.probes.pressure.empty()) {
+        std::vector<double> row{t};
+        for (const auto& q : s.probes.pressure) {
+          const double pv = probes.pressure_at(V(q[0], q[1]));
+          row.push_back(pv);
+          if (!r.has_pressure || pv > r.peak_pressure_Pa) {
+            r.has_pressure = true;
+            r.peak_pressure_Pa = pv;
+            r.peak_pressure_height_m = q[1];
+            r.peak_pressure_x_m = q[0];
+            r.peak_pressure_time_s = t;
+          }
+        }
+        pressure.add_row(row);
+      }
+      if (s.probes.surge_front) front.add_row({t, probes.surge_front(0.0, 2 * dx)});
+      if (!s.probes.water_gauges.empty()) {
+        std::vector<double> row{t};
+        for (double x : s.probes.water_gauges) {
+          const double h = probes.water_height_at(V(x, 0), dx);
+          row.push_back(std::isfinite(h) ? h : 0.0);
+        }
+        gauges.add_row(row);
+      }
+    }
+    if constexpr (coupled) {
+      const auto& p = sys->structure();
+      if (want_tip) {
+        const V u = mean_displacement(p, tip);
+        tip_csv.add_row({t, u.x(), u.y()});
+      }
+      const fem::Energy e = p.energy();
+      energy.add_row({t, e.kinetic, e.strain, e.dissipated, sys->transferred_energy()});
+    }
+  };
+
+  const double rate = s.probes.rate_hz, fps = s.output.frames_per_second;
+  long long k_sample = 0, k_frame = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  double last_progress = 0;
+  long long last_contacts = 0;
+  r.dt_min_s = std::numeric_limits<double>::infinity();
+  auto due = [&](double next) { return fluid.time() >= next - 1e-9 / rate; };
+  try {
+    for (;;) {
+      const double t = fluid.time();
+      if (due(static_cast<double>(k_sample) / rate)) {
+        sample();
+        while (due(static_cast<double>(k_sample) / rate)) ++k_sample;
+      }
+      if (fps > 0 && fluid.time() >= static_cast<double>(k_frame) / fps - 1e-9 / fps) {
+        write_frame();
+        while (fluid.time() >= static_cast<double>(k_frame) / fps - 1e-9 / fps) ++k_frame;
+      }
+      const double left = end - t;
+      double dt = s.numerics.dt ? *s.numerics.dt : static_cast<double>(fluid.stable_dt());
+      if (left <= 1e-6 * dt) break;
+      dt = std::min(dt, left);
+      r.dt_min_s = std::min(r.dt_min_s, dt);
+      r.dt_max_s = std::max(r.dt_max_s, dt);
+      if constexpr (coupled) {
+        const auto rec = sys->step(dt);
+        const double ff = rec.force_on_fluid.norm();
+        const double res = (rec.force_on_fluid + rec.force_on_structure).norm();
+        r.max_action_reaction_N = std::max(r.max_action_reaction_N, res);
+        r.max_action_reaction_rel = std::max(r.max_action_reaction_rel, res / std::max(ff, 1.0));
+        r.peak_contact_force_N = std::max(r.peak_contact_force_N, ff);
+        if (rec.max_penetration > r.max_penetration_m) {
+          r.max_penetration_m = rec.max_penetration;
+          r.max_penetration_time_s = rec.time;
+        }
+        r.max_particles_inside = std::max<long long>(r.max_particles_inside, rec.particles_inside);
+        r.max_contacts = std::max<long long>(r.max_contacts, rec.contacts);
+        last_contacts = rec.contacts;
+        if (!rec.converged) ++r.unconverged_steps;
+        if (want_tip) {
+          const V u = mean_displacement(sys->structure(), tip);
+          if (u.norm() > r.peak_tip_displacement_m) {
+            r.peak_tip_displacement_m = u.norm();
+            r.peak_tip_time_s = rec.time;
+            r.peak_tip_ux_m = u.x();
+            r.peak_tip_uy_m = u.y();
+          }
+        }
+        if (due(static_cast<double>(k_sample) / rate))
+          contact.add_row({rec.time, static_cast<double>(rec.contacts), rec.force_on_fluid.x(), rec.force_on_fluid.y(),
+                           rec.max_penetration / dx});
+      } else {
+        fluid.step(dt);
+      }
+      if (wall() - last_progress >= o.progress_s) {
+        last_progress = wall();
+        const double ps = static_cast<double>(n) * static_cast<double>(fluid.step_count()) / last_progress;
+        std::printf("  step %lld, t = %.4f s of %.4g, wall %.1f s, %.3g particle-steps/s", fluid.step_count(),
+                    fluid.time(), end, last_progress, ps);
+        if constexpr (coupled) {
+          std::printf(", contacts %lld", last_contacts);
+          if (want_tip) {
+            const V u = mean_displacement(sys->structure(), tip);
+            std::printf(", tip (%.3g, %.3g) mm", 1e3 * u.x(), 1e3 * u.y());
+          }
+        }
+        std::printf("\n");
+        std::fflush(stdout);
+      }
+    }
+    r.completed = true;
+    sample();
+    if (fps > 0) write_frame();
+  } catch (const std::runtime_error& e) {
+    r.completed = false;
+    r.error = e.what();
+  }
+  r.wall_time_s = wall();
+  r.steps = fluid.step_count();
+  r.simulated_time_s = fluid.time();
+  r.particle_steps_per_second = r.wall_time_s > 0 ? static_cast<double>(n) * static_cast<double>(r.steps) / r.wall_time_s : 0;
+  if (!std::isfinite(r.dt_min_s)) r.dt_min_s = 0;
+  r.max_penetration_over_dx = r.max_penetration_m / dx;
+  if constexpr (coupled) {
+    const fem::Energy e = sys->structure().energy();
+    r.final_kinetic_J = e.kinetic;
+    r.final_strain_J = e.strain;
+    r.final_dissipated_J = e.dissipated;
+    r.energy_transferred_J = sys->transferred_energy();
+  }
+
+  if (!s.probes.pressure.empty()) pressure.write(o.out / "pressure.csv");
+  if (s.probes.surge_front) front.write(o.out / "front.csv");
+  if (!s.probes.water_gauges.empty()) gauges.write(o.out / "gauges.csv");
+  if (want_tip) tip_csv.write(o.out / "tip.csv");
+  if constexpr (coupled) {
+    energy.write(o.out / "energy.csv");
+    contact.write(o.out / "contact.csv");
+  }
+}
+
+}  // namespace detail
+
+/// Runs scene `s` (valid, and matching configuration `C`) into `o.out`.
+template <class C>
+RunResult run_scene(const sc::Scene& s, const RunOptions& o, const char* name) {
+  RunResult r;
+  r.configuration = name;
+  const double c0 = sc::sound_speed(s);
+  r.sound_speed_m_s = c0;
+  r.h_m = s.numerics.h_over_dx * s.dx;
+  const sph::Tait eos{.rho0 = s.numerics.eos.rho0, .c0 = c0, .gamma = s.numerics.eos.gamma};
+  typename C::Fluid fluid(sc::water<S>(s, eos), sc::fluid_params<S>(s), eos,
+                          sph::Monaghan{.alpha = s.numerics.alpha, .beta = s.numerics.beta},
+                          sph::XSPH{.eps = s.numerics.xsph_eps}, detail::diffusion<typename C::Diffusion>(s),
+                          typename C::Kernel{}, sph::LeapFrog{});
+  if (s.plates.empty()) {
+    fs::create_directories(o.out);
+    detail::NoStructure* none = nullptr;
+    detail::march(s, o, fluid, none, {}, r);
+    return r;
+  }
+
+  sc::PlateMesh<S> pm = sc::plate_mesh<S>(s);
+  fem::Structure<S, typename C::Element> st(std::move(pm.mesh), pm.material, std::move(pm.constraints));
+  r.elements = st.mesh().num_elements();
+  r.nodes = st.mesh().num_nodes();
+  const sc::Damping& d = s.plates.front().damping;
+  const Index modes = std::min<Index>(std::max({6, d.mode_i, d.mode_j}), st.num_free());
+  const Eigen::VectorXd omega = st.natural_frequencies(modes).template cast<double>();
+  for (Index k = 0; k < std::min<Index>(omega.size(), 6); ++k)
+    r.natural_frequencies_hz.push_back(omega[k] / (2 * std::numbers::pi));
+  typename C::Damping damping{};
+  if constexpr (C::Damping::active) {
+    const fem::RayleighCoefficients rc = sc::rayleigh_coefficients(d, omega);
+    damping = fem::Rayleigh{.alpha0 = rc.alpha0, .alpha1 = rc.alpha1};
+    r.alpha0 = rc.alpha0;
+    r.alpha1 = rc.alpha1;
+  }
+  using SI = typename C::StructureIntegrator;
+  if constexpr (SI::explicit_scheme) {
+    const double h = (s.numerics.dt ? *s.numerics.dt : 0.0) / s.numerics.structure.substeps;
+    const double limit = 2.0 / static_cast<double>(st.max_frequency());
+    if (h > limit)
+      std::printf("sphfem-run: warning: structure step %.3g s exceeds the central-difference limit 2/omega_max = %.3g s "
+                  "(raise numerics.structure.substeps to %d)\n",
+                  h, limit, static_cast<int>(std::ceil(*s.numerics.dt / limit)));
+  }
+  typename C::Solver plate(std::move(st), detail::structure_integrator<SI>(s), damping);
+  const ct::ContactParams cp{.contact_radius = s.coupling.radius_over_dx,
+                             .max_solver_iterations = s.coupling.max_iterations};
+  typename C::Coupled sys(fluid, plate, ct::ContactMechanics<S>(cp),
+                          ct::CoupledParams{.structure_substeps = s.numerics.structure.substeps});
+  sys.set_structure_load(plate.structure().body_force(V(s.gravity[0], s.gravity[1])));
+  std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());
+  fs::create_directories(o.out);
+  detail::march(s, o, fluid, &sys, std::move(tip), r);
+  return r;
+}
+
+}  // namespace sphfem_run

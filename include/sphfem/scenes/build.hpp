@@ -1,0 +1,190 @@
+#pragma once
+/// \file
+/// Builders from a `Scene` (scene.hpp) to the library's objects: the SPH tank,
+/// fluid parameters and water particles, and one FEM structure holding every
+/// plate (disjoint structured meshes joined through the general node/element
+/// input), with its clamps, material, gravity load, tip nodes and Rayleigh
+/// coefficients from ζ. No file format and no policy choice here: the caller
+/// picks the kernel, EOS, element, integrator and damping types.
+///
+/// Every builder expects a scene that passed `validate` and throws
+/// `std::invalid_argument` (path = the scene's JSON pointer) on what `validate`
+/// cannot know (e.g. plates whose materials differ, see `plate_mesh`).
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <sphfem/core/box.hpp>
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+#include <sphfem/fem/constraints.hpp>
+#include <sphfem/fem/damping.hpp>
+#include <sphfem/fem/material.hpp>
+#include <sphfem/fem/mesh.hpp>
+#include <sphfem/scenes/scene.hpp>
+#include <sphfem/sph/fluid.hpp>
+#include <sphfem/sph/setup.hpp>
+#include <sphfem/sph/walls.hpp>
+
+namespace sphfem::scenes {
+
+/// The scene's tank as an SPH tank `[0, width] × [0, height]` with its mirror walls.
+template <SpaceLike S>
+  requires(S::dim == 2)
+[[nodiscard]] sph::Tank<S> tank(const Scene& s) {
+  using V = typename S::Vector;
+  sph::Tank<S> t{.box = Box<S>{V(0, 0), V(s.tank.width, s.tank.height)}};
+  t.walls = {s.tank.walls.left, s.tank.walls.right, s.tank.walls.bottom, s.tank.walls.top};
+  return t;
+}
+
+/// Fluid parameters: h = h_over_dx · dx, gravity, tank, CFL number.
+template <SpaceLike S>
+  requires(S::dim == 2)
+[[nodiscard]] sph::FluidParams<S> fluid_params(const Scene& s) {
+  using V = typename S::Vector;
+  return {.h = s.numerics.h_over_dx * s.dx, .dx = s.dx, .gravity = V(s.gravity[0], s.gravity[1]),
+          .tank = tank<S>(s), .cfl = s.numerics.cfl};
+}
+
+/// The water blocks on a lattice of spacing dx, at rest, in hydrostatic balance
+/// through `eos` (an `sph::EquationOfState`). The free surface of a block is the
+/// highest top of the blocks that share some x range with it (stacked blocks
+/// carry the weight of those above); the pressure uses the downward part of gravity.
+template <SpaceLike S, class Eos>
+  requires(S::dim == 2)
+[[nodiscard]] sph::Particles<S> water(const Scene& s, const Eos& eos) {
+  using V = typename S::Vector;
+  sph::Particles<S> p;
+  const double g = std::max(0.0, -s.gravity[1]);
+  for (const Rect& w : s.water) {
+    double surface = w.y1();
+    for (const Rect& o : s.water)
+      if (std::min(o.x1(), w.x1()) - std::max(o.x0, w.x0) > 0 && o.y0 >= w.y0) surface = std::max(surface, o.y1());
+    sph::append_water_block(p, Box<S>{V(w.x0, w.y0), V(w.x1(), w.y1())}, s.dx, eos, g, surface);
+  }
+  return p;
+}
+
+/// Where one plate's nodes sit in the joined mesh: node `(i, j)` of its
+/// `nx × ny` grid is `first + i + j (nx + 1)`.
+struct PlateNodes {
+  Index first = 0;  ///< first node
+  Index nx = 1;     ///< elements along x
+  Index ny = 1;     ///< elements along y
+  /// Node `(i, j)`, `0 <= i <= nx`, `0 <= j <= ny`.
+  [[nodiscard]] Index node(Index i, Index j) const { return first + i + j * (nx + 1); }
+};
+
+/// Every plate of a scene as one mesh with its clamps.
+template <SpaceLike S>
+struct PlateMesh {
+  fem::Mesh<S> mesh;                 ///< disjoint structured meshes, one per plate
+  fem::Constraints<S> constraints;   ///< the clamped sides
+  std::vector<PlateNodes> plates;    ///< node numbering per plate
+  fem::StVenantKirchhoff<S> material;///< the (common) material, 1 m out of plane
+};
+
+/// The nodes whose mean displacement is the tip of plate `p`: the mid-point of
+/// the side opposite its first clamped side (bottom, right, top, left order);
+/// for a plate clamped on two opposite sides, its centre. One node when the
+/// grid has a node there, else the two or four around it.
+[[nodiscard]] inline std::vector<Index> tip_nodes(const Plate& plate, const PlateNodes& n) {
+  const Edges& c = plate.clamped;
+  // Fractional grid position of the tip.
+  double fi = 0.5 * static_cast<double>(n.nx), fj = 0.5 * static_cast<double>(n.ny);
+  const bool both_x = c.left && c.right, both_y = c.bottom && c.top;
+  if (!both_x && !both_y) {
+    if (c.bottom) fj = static_cast<double>(n.ny);
+    else if (c.right) fi = 0;
+    else if (c.top) fj = 0;
+    else if (c.left) fi = static_cast<double>(n.nx);
+  }
+  std::vector<Index> out;
+  const Index i0 = static_cast<Index>(std::floor(fi)), i1 = static_cast<Index>(std::ceil(fi));
+  const Index j0 = static_cast<Index>(std::floor(fj)), j1 = static_cast<Index>(std::ceil(fj));
+  for (Index j : {j0, j1})
+    for (Index i : {i0, i1}) {
+      const Index k = n.node(i, j);
+      if (std::find(out.begin(), out.end(), k) == out.end()) out.push_back(k);
+    }
+  return out;
+}
+
+/// Meshes every plate of `s` (structured `nx × ny` quads over its rectangle) into
+/// one mesh, clamps the listed sides, and returns the common material (plane
+/// strain or stress, thickness 1 m: energies and forces per metre of depth).
+/// One `fem::Structure` has one material and one damping, so the plates must
+/// share material, damping, element and plane model; throws
+/// `std::invalid_argument` naming `/plates/k` otherwise, or when there is no plate.
+template <SpaceLike S>
+  requires(S::dim == 2)
+[[nodiscard]] PlateMesh<S> plate_mesh(const Scene& s) {
+  using detail::where;
+  using sphfem::detail::cat;
+  require(!s.plates.empty(), where, "/plates", "hold at least one plate to build a structure", "[]");
+  const Plate& p0 = s.plates.front();
+  std::vector<PlateNodes> nodes;
+  Index n_nodes = 0;
+  for (std::size_t k = 0; k < s.plates.size(); ++k) {
+    const Plate& p = s.plates[k];
+    const std::string path = cat("/plates/", k);
+    require(p.material == p0.material, where, path + "/material",
+            "equal the first plate's (one structure has one material)", "a different material");
+    require(p.damping == p0.damping, where, path + "/damping",
+            "equal the first plate's (one structure has one damping)", "a different damping");
+    require(p.element == p0.element, where, path + "/element", "equal the first plate's", to_string(p.element));
+    require(p.plane == p0.plane, where, path + "/plane", "equal the first plate's", to_string(p.plane));
+    nodes.push_back({.first = n_nodes, .nx = p.nx, .ny = p.ny});
+    n_nodes += (p.nx + 1) * (p.ny + 1);
+  }
+  typename fem::Mesh<S>::NodeMatrix x(2, n_nodes);
+  std::vector<typename fem::Mesh<S>::Quad> quads;
+  fem::Constraints<S> c;
+  for (std::size_t k = 0; k < s.plates.size(); ++k) {
+    const Plate& p = s.plates[k];
+    const PlateNodes& n = nodes[k];
+    for (Index j = 0; j <= n.ny; ++j)
+      for (Index i = 0; i <= n.nx; ++i) {
+        x(0, n.node(i, j)) = p.shape.x0 + p.shape.width * static_cast<double>(i) / static_cast<double>(n.nx);
+        x(1, n.node(i, j)) = p.shape.y0 + p.shape.height * static_cast<double>(j) / static_cast<double>(n.ny);
+      }
+    for (Index j = 0; j < n.ny; ++j)
+      for (Index i = 0; i < n.nx; ++i) quads.push_back({n.node(i, j), n.node(i + 1, j), n.node(i + 1, j + 1), n.node(i, j + 1)});
+    for (Index i = 0; i <= n.nx; ++i) {
+      if (p.clamped.bottom) c.clamp(n.node(i, 0));
+      if (p.clamped.top) c.clamp(n.node(i, n.ny));
+    }
+    for (Index j = 0; j <= n.ny; ++j) {
+      if (p.clamped.left) c.clamp(n.node(0, j));
+      if (p.clamped.right) c.clamp(n.node(n.nx, j));
+    }
+  }
+  fem::StVenantKirchhoff<S> m{.E = p0.material.E, .nu = p0.material.nu, .rho = p0.material.rho, .thickness = 1,
+                              .plane = p0.plane == PlaneModel::strain ? fem::Plane::strain : fem::Plane::stress};
+  return {fem::Mesh<S>(std::move(x), std::move(quads)), std::move(c), std::move(nodes), m};
+}
+
+/// Rayleigh coefficients of a plate's damping: given directly, or from ζ on modes
+/// i, j with the natural angular frequencies `omega` (rad/s, lowest first; needs
+/// at least max(i, j) of them): `α₀ = 2ζω_iω_j/(ω_i+ω_j)`, `α₁ = 2ζ/(ω_i+ω_j)`
+/// (paper eq. 12-14). Zero for `none`. Throws `std::invalid_argument` when too
+/// few frequencies are given.
+[[nodiscard]] inline fem::RayleighCoefficients rayleigh_coefficients(const Damping& d, const Eigen::VectorXd& omega) {
+  switch (d.type) {
+    case DampingType::none: return {};
+    case DampingType::rayleigh: return {d.alpha0, d.alpha1};
+    case DampingType::zeta: break;
+  }
+  const int need = std::max(d.mode_i, d.mode_j);
+  require(omega.size() >= need, detail::where, "/plates/0/damping/modes",
+          sphfem::detail::cat("name modes the structure has (", omega.size(), " computed)"), need);
+  const double wi = omega[d.mode_i - 1], wj = omega[d.mode_j - 1];
+  return {2 * d.zeta * wi * wj / (wi + wj), 2 * d.zeta / (wi + wj)};
+}
+
+}  // namespace sphfem::scenes
