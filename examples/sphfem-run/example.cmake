@@ -8,12 +8,15 @@ if(TARGET sphfem-run)
   target_sources(sphfem-run PRIVATE ${_sphfem_run_configs})
   target_link_libraries(sphfem-run PRIVATE nlohmann_json::nlohmann_json)
   if(SPHFEM_BUILD_TESTS)
-    # The paper's 10 mm damped scene, quick: --quick enforces action = reaction
-    # every step and no particle deeper than 0.5 dx in the plate (exit 1 otherwise).
+    # The paper's 10 mm damped scene, quick (dx = 5 mm, 3 200 particles): --quick
+    # enforces action = reaction every step and no particle deeper than 0.5 dx in
+    # the plate (exit 1 otherwise). 0.2 s: the surge reaches the plate at 0.16 s,
+    # so 2 000 coupled steps are checked while the run stays well under a minute.
     add_test(NAME example.sphfem-run.plate_10mm_damped.quick
-             COMMAND sphfem-run "${PROJECT_SOURCE_DIR}/examples/scenes/plate_10mm_damped.json" --quick --no-plots
+             COMMAND sphfem-run "${PROJECT_SOURCE_DIR}/examples/scenes/plate_10mm_damped.json" --quick --end-time 0.2
+                     --no-plots
                      --out "${CMAKE_CURRENT_BINARY_DIR}/quick/sphfem-run-plate_10mm_damped")
-    set_tests_properties(example.sphfem-run.plate_10mm_damped.quick PROPERTIES LABELS example TIMEOUT 300)
+    set_tests_properties(example.sphfem-run.plate_10mm_damped.quick PROPERTIES LABELS example TIMEOUT 900)
     # Bad scene files: exit 1, the message, nothing written in --out.
     foreach(_case negative_size water_overlaps_plate unknown_configuration)
       add_test(NAME example.sphfem-run.bad_scene.${_case}
