@@ -7,3 +7,9 @@
 #include <sphfem/sph.hpp>
 #include <sphfem/fem.hpp>
 #include <sphfem/contact.hpp>
+#include <sphfem/scenes.hpp>
+// Stability guards and run-time monitors (docs/stability.md).
+#include <sphfem/core/guard.hpp>
+#include <sphfem/sph/stability.hpp>
+#include <sphfem/fem/stability.hpp>
+#include <sphfem/contact/stability.hpp>
