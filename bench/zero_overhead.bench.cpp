@@ -95,11 +95,10 @@ class HandFluid {
     inv_cell_ = 1 / radius_;
     ncx_ = static_cast<Index>(std::ceil((4 + 2 * radius_) * inv_cell_));
     ncy_ = static_cast<Index>(std::ceil((3 + 2 * radius_) * inv_cell_));
-    cell_start_.assign(static_cast<std::size_t>(ncx_ * ncy_ + 1), 0);
     alpha_half_ = 0.5, beta_ = 0.2, eta2_ = 0.001 * h_ * h_, eps2_ = 0.1;
     sigma_ = 10 / (7 * std::numbers::pi * h_ * h_);
     const double k = radius_ / kDx;
-    cap_ = static_cast<Index>(4 * (3.14159265358979 * k * k)) + 16;
+    capf_ = capg_ = static_cast<Index>(3.14159265358979 * k * k) + 1 + 16;
     for (Index i = 0; i < n_; ++i) p_[static_cast<std::size_t>(i)] = pressure(rho_[static_cast<std::size_t>(i)]);
     reorder();
     evaluate(0);
@@ -154,20 +153,20 @@ class HandFluid {
     const Index cy = !(fy > 0) ? 0 : (fy >= static_cast<double>(ncy_ - 1) ? ncy_ - 1 : static_cast<Index>(fy));
     return cx + cy * ncx_;
   }
-  // Stable counting sort of `count` points into cells; fills order_.
-  void bin(Index count, const double* px, const double* py) {
+  // Stable counting sort of `count` points into cells.
+  void bin(Index count, const double* px, const double* py, std::vector<Index>& start, std::vector<Index>& order) {
     cell_of_.resize(static_cast<std::size_t>(count));
-    order_.resize(static_cast<std::size_t>(count));
-    std::fill(cell_start_.begin(), cell_start_.end(), 0);
+    order.resize(static_cast<std::size_t>(count));
+    start.assign(static_cast<std::size_t>(ncx_ * ncy_ + 1), 0);
     for (Index k = 0; k < count; ++k) {
       const Index c = cell_index(px[k], py[k]);
       cell_of_[static_cast<std::size_t>(k)] = c;
-      ++cell_start_[static_cast<std::size_t>(c) + 1];
+      ++start[static_cast<std::size_t>(c) + 1];
     }
-    for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+    fill_.assign(start.begin(), start.end() - 1);
     for (Index k = 0; k < count; ++k)
-      order_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)])]++)] = k;
+      order[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)])]++)] = k;
   }
   void permute(std::vector<double>& f) {
     tmp_.resize(f.size());
@@ -175,7 +174,7 @@ class HandFluid {
     f.swap(tmp_);
   }
   void reorder() {
-    bin(n_, x_.data(), y_.data());
+    bin(n_, x_.data(), y_.data(), cell_start_, order_);
     for (auto* f : {&x_, &vx_, &ax_, &ex_, &y_, &vy_, &ay_, &ey_, &rho_, &drho_, &p_, &m_}) permute(*f);
     tmp_id_.resize(id_.size());
     for (std::size_t k = 0; k < order_.size(); ++k) tmp_id_[k] = id_[static_cast<std::size_t>(order_[k])];
@@ -221,49 +220,82 @@ class HandFluid {
   }
   void evaluate(double density_dt) {
     ghosts();
-    const Index n = n_, g = static_cast<Index>(gsrc_.size()), total = n + g;
-    allx_.resize(static_cast<std::size_t>(total)), ally_.resize(static_cast<std::size_t>(total));
-    std::copy(x_.begin(), x_.end(), allx_.begin()), std::copy(gx_.begin(), gx_.end(), allx_.begin() + n);
-    std::copy(y_.begin(), y_.end(), ally_.begin()), std::copy(gy_.begin(), gy_.end(), ally_.begin() + n);
-    bin(total, allx_.data(), ally_.data());
+    const Index n = n_, g = static_cast<Index>(gsrc_.size());
+    bin(n, x_.data(), y_.data(), cell_start_, order_);
+    bin(g, gx_.data(), gy_.data(), gcell_start_, gorder_);
     pr2_.resize(static_cast<std::size_t>(n)), cs_.resize(static_cast<std::size_t>(n));
     per_particle();
-    const std::size_t ut = static_cast<std::size_t>(total);
-    nx_.resize(ut), ny_.resize(ut), nvx_.resize(ut), nvy_.resize(ut);
-    nrho_.resize(ut), npr2_.resize(ut), nc_.resize(ut), nm_.resize(ut), nsrc_.resize(ut);
-    packed_of_.resize(static_cast<std::size_t>(n));
+    const std::size_t un = static_cast<std::size_t>(n), ug = static_cast<std::size_t>(g);
+    fx_.resize(un), fy_.resize(un), fvx_.resize(un), fvy_.resize(un);
+    frho_.resize(un), fpr2_.resize(un), fc_.resize(un), fm_.resize(un), fsrc_.resize(un);
+    qx_.resize(ug), qy_.resize(ug), qvx_.resize(ug), qvy_.resize(ug);
+    qrho_.resize(ug), qpr2_.resize(ug), qc_.resize(ug), qm_.resize(ug), qsrc_.resize(ug);
     SPHFEM_OMP_FOR
-    for (Index s = 0; s < total; ++s) {
-      const std::size_t us = static_cast<std::size_t>(s);
-      const Index k = order_[us];
-      std::size_t src = static_cast<std::size_t>(k);
-      double xs, ys, vxs, vys;
-      if (k < n) {
-        xs = x_[src], ys = y_[src], vxs = vx_[src], vys = vy_[src];
-        packed_of_[src] = s;
-      } else {
-        const std::size_t gk = static_cast<std::size_t>(k - n);
-        src = static_cast<std::size_t>(gsrc_[gk]);
-        xs = gx_[gk], ys = gy_[gk];
-        vxs = gflip_x_[gk] ? -vx_[src] : vx_[src];
-        vys = gflip_y_[gk] ? -vy_[src] : vy_[src];
-      }
-      nx_[us] = xs, ny_[us] = ys, nvx_[us] = vxs, nvy_[us] = vys;
-      nsrc_[us] = static_cast<Index>(src);
-      nrho_[us] = rho_[src], npr2_[us] = pr2_[src], nc_[us] = cs_[src], nm_[us] = m_[src];
+    for (Index s = 0; s < n; ++s) {
+      const std::size_t us = static_cast<std::size_t>(s), i = static_cast<std::size_t>(order_[us]);
+      fx_[us] = x_[i], fy_[us] = y_[i], fvx_[us] = vx_[i], fvy_[us] = vy_[i];
+      frho_[us] = rho_[i], fpr2_[us] = pr2_[i], fc_[us] = cs_[i], fm_[us] = m_[i], fsrc_[us] = static_cast<Index>(i);
     }
+    SPHFEM_OMP_FOR
+    for (Index s = 0; s < g; ++s) {
+      const std::size_t us = static_cast<std::size_t>(s), k = static_cast<std::size_t>(gorder_[us]);
+      const std::size_t i = static_cast<std::size_t>(gsrc_[k]);
+      qx_[us] = gx_[k], qy_[us] = gy_[k];
+      qvx_[us] = gflip_x_[k] ? -vx_[i] : vx_[i];
+      qvy_[us] = gflip_y_[k] ? -vy_[i] : vy_[i];
+      qrho_[us] = rho_[i], qpr2_[us] = pr2_[i], qc_[us] = cs_[i], qm_[us] = m_[i], qsrc_[us] = static_cast<Index>(i);
+    }
+    plan_chunks();
     density_pass();
     if (density_dt > 0) {
       SPHFEM_OMP_FOR
       for (Index i = 0; i < n; ++i) rho_[static_cast<std::size_t>(i)] += density_dt * drho_[static_cast<std::size_t>(i)];
       per_particle();
       SPHFEM_OMP_FOR
-      for (Index s = 0; s < total; ++s) {
-        const std::size_t us = static_cast<std::size_t>(s), src = static_cast<std::size_t>(nsrc_[us]);
-        nrho_[us] = rho_[src], npr2_[us] = pr2_[src], nc_[us] = cs_[src];
+      for (Index s = 0; s < n; ++s) {
+        const std::size_t us = static_cast<std::size_t>(s), i = static_cast<std::size_t>(fsrc_[us]);
+        frho_[us] = rho_[i], fpr2_[us] = pr2_[i], fc_[us] = cs_[i];
+      }
+      SPHFEM_OMP_FOR
+      for (Index s = 0; s < g; ++s) {
+        const std::size_t us = static_cast<std::size_t>(s), i = static_cast<std::size_t>(qsrc_[us]);
+        qrho_[us] = rho_[i], qpr2_[us] = pr2_[i], qc_[us] = cs_[i];
       }
     }
-    full_ ? force_pass_full() : force_pass_bare();
+    full_ ? force_pass<true>() : force_pass<false>();
+  }
+  // Fixed chunks of packed particles; chunk c scatters into its buffer over [c·B, reach_c).
+  void plan_chunks() {
+    const Index n = n_;
+    chunk_ = std::clamp<Index>(n / 32, 256, 4096);
+    const Index chunks = (n + chunk_ - 1) / chunk_;
+    reach_.assign(static_cast<std::size_t>(chunks), 0);
+    SPHFEM_OMP_FOR
+    for (Index c = 0; c < chunks; ++c) {
+      const Index b = c * chunk_, e = std::min(n, b + chunk_);
+      Index r = e;
+      for (Index s = b; s < e; ++s) {
+        const Index cell = cell_index(fx_[static_cast<std::size_t>(s)], fy_[static_cast<std::size_t>(s)]);
+        const Index cx = std::min(cell % ncx_ + 1, ncx_ - 1), cy = std::min(cell / ncx_ + 1, ncy_ - 1);
+        r = std::max(r, cell_start_[static_cast<std::size_t>(cy * ncx_ + cx + 1)]);
+      }
+      reach_[static_cast<std::size_t>(c)] = r;
+    }
+    for (std::size_t c = 1; c < reach_.size(); ++c) reach_[c] = std::max(reach_[c], reach_[c - 1]);
+    offset_.assign(reach_.size() + 1, 0);
+    for (std::size_t c = 0; c < reach_.size(); ++c)
+      offset_[c + 1] = offset_[c] + (reach_[c] - static_cast<Index>(c) * chunk_);
+  }
+  template <int width>
+  void gather(Index s, double* out) const {
+    const Index own = s / chunk_;
+    Index c = own;
+    while (c > 0 && reach_[static_cast<std::size_t>(c - 1)] > s) --c;
+    for (int k = 0; k < width; ++k) out[k] = 0;
+    for (; c <= own; ++c) {
+      const double* b = buf_.data() + static_cast<std::size_t>(offset_[static_cast<std::size_t>(c)] * width + (s - c * chunk_) * width);
+      for (int k = 0; k < width; ++k) out[k] += b[k];
+    }
   }
   double dwdr(double r) const {
     const double ih = 1 / h_, q = r * ih, t = 2 - q;
@@ -275,115 +307,156 @@ class HandFluid {
     const double v = q < 1 ? 1 - 1.5 * q * q + 0.75 * q * q * q : 0.25 * t * t * t;
     return q < 2 ? sigma_ * v : 0.0;
   }
-  // Pass 1: neighbour lists (branch-free compaction of the 3 x 3-cell candidates) and dρ/dt.
+  // Pass 1: neighbour lists (forward fluid cells, all ghost cells) and dρ/dt, each fluid pair once.
   void density_pass() {
     const Index n = n_;
+    const Index chunks = static_cast<Index>(reach_.size());
     for (;;) {
-      nb_.resize(static_cast<std::size_t>(n * cap_)), nb_r2_.resize(static_cast<std::size_t>(n * cap_));
-      nb_count_.resize(static_cast<std::size_t>(n));
-      Index overflow = 0;
-      SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(max : overflow))
-      for (Index i = 0; i < n; ++i) {
-        const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
-        const double xi = nx_[si], yi = ny_[si], vxi = nvx_[si], vyi = nvy_[si];
-        std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
-        double* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
-        Index count = 0;
-        const Index c = cell_index(xi, yi);
-        const Index cx = c % ncx_, cy = c / ncx_;
-        const Index x0 = std::max<Index>(cx - 1, 0), x1 = std::min<Index>(cx + 1, ncx_ - 1);
-        const Index y0 = std::max<Index>(cy - 1, 0), y1 = std::min<Index>(cy + 1, ncy_ - 1);
-        for (Index yy = y0; yy <= y1; ++yy) {
-          const Index b = cell_start_[static_cast<std::size_t>(yy * ncx_ + x0)];
-          const Index e = cell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)];
-          for (Index s = b; s < e; ++s) {
-            const double dx = xi - nx_[static_cast<std::size_t>(s)], dy = yi - ny_[static_cast<std::size_t>(s)];
-            const double r2 = dx * dx + dy * dy;
-            const bool inside = (r2 < radius2_) & (r2 > 0.0);
-            if (count < cap_) bi[count] = static_cast<std::int32_t>(s), br[count] = r2;
-            count += inside;
+      nbf_.resize(static_cast<std::size_t>(n * capf_)), nbg_.resize(static_cast<std::size_t>(n * capg_));
+      nb_count_.resize(static_cast<std::size_t>(2 * n));
+      buf_.assign(static_cast<std::size_t>(offset_.back()), 0.0);
+      Index over_f = 0, over_g = 0;
+      SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1) reduction(max : over_f, over_g))
+      for (Index c = 0; c < chunks; ++c) {
+        const Index b = c * chunk_, e = std::min(n, b + chunk_);
+        double* __restrict buf = buf_.data() + offset_[static_cast<std::size_t>(c)] - b;
+        for (Index s = b; s < e; ++s) {
+          const std::size_t us = static_cast<std::size_t>(s);
+          const double xi = fx_[us], yi = fy_[us], vxi = fvx_[us], vyi = fvy_[us], m_i = fm_[us];
+          std::int32_t* __restrict bf = nbf_.data() + static_cast<std::size_t>(s * capf_);
+          std::int32_t* __restrict bg = nbg_.data() + static_cast<std::size_t>(s * capg_);
+          Index nf = 0, ng = 0;
+          const Index cell = cell_index(xi, yi);
+          const Index cx = cell % ncx_, cy = cell / ncx_;
+          const Index x0 = std::max<Index>(cx - 1, 0), x1 = std::min<Index>(cx + 1, ncx_ - 1);
+          const Index y0 = std::max<Index>(cy - 1, 0), y1 = std::min<Index>(cy + 1, ncy_ - 1);
+          auto scan_fluid = [&](Index lo, Index hi) {
+            for (Index t = lo; t < hi; ++t) {
+              const double dx = xi - fx_[static_cast<std::size_t>(t)], dy = yi - fy_[static_cast<std::size_t>(t)];
+              const double r2 = dx * dx + dy * dy;
+              if (nf < capf_) bf[nf] = static_cast<std::int32_t>(t);
+              nf += (r2 < radius2_) & (r2 > 0.0);
+            }
+          };
+          scan_fluid(std::max(cell_start_[static_cast<std::size_t>(cy * ncx_ + cx)], s + 1),
+                     cell_start_[static_cast<std::size_t>(cy * ncx_ + x1 + 1)]);
+          if (cy + 1 < ncy_)
+            scan_fluid(cell_start_[static_cast<std::size_t>((cy + 1) * ncx_ + x0)],
+                       cell_start_[static_cast<std::size_t>((cy + 1) * ncx_ + x1 + 1)]);
+          for (Index yy = y0; yy <= y1; ++yy) {
+            const Index lo = gcell_start_[static_cast<std::size_t>(yy * ncx_ + x0)];
+            const Index hi = gcell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)];
+            for (Index t = lo; t < hi; ++t) {
+              const double dx = xi - qx_[static_cast<std::size_t>(t)], dy = yi - qy_[static_cast<std::size_t>(t)];
+              const double r2 = dx * dx + dy * dy;
+              if (ng < capg_) bg[ng] = static_cast<std::int32_t>(t);
+              ng += (r2 < radius2_) & (r2 > 0.0);
+            }
+          }
+          nb_count_[2 * us] = nf, nb_count_[2 * us + 1] = ng;
+          if (nf > capf_ || ng > capg_) {
+            over_f = std::max(over_f, nf), over_g = std::max(over_g, ng);
+            continue;
+          }
+          double dr = 0;
+          for (Index q = 0; q < nf; ++q) {
+            const std::size_t t = static_cast<std::size_t>(bf[q]);
+            const double dx = xi - fx_[t], dy = yi - fy_[t], dvx = vxi - fvx_[t], dvy = vyi - fvy_[t];
+            const double r = std::sqrt(dx * dx + dy * dy);
+            const double f = dwdr(r) / r;
+            const double w = f * (dvx * dx + dvy * dy);
+            dr += fm_[t] * w;
+            buf[t] += m_i * w;
+          }
+          for (Index q = 0; q < ng; ++q) {
+            const std::size_t t = static_cast<std::size_t>(bg[q]);
+            const double dx = xi - qx_[t], dy = yi - qy_[t], dvx = vxi - qvx_[t], dvy = vyi - qvy_[t];
+            const double r = std::sqrt(dx * dx + dy * dy);
+            const double f = dwdr(r) / r;
+            dr += qm_[t] * f * (dvx * dx + dvy * dy);
+          }
+          buf[s] += dr;
+        }
+      }
+      if (over_f == 0 && over_g == 0) break;
+      capf_ = std::max(capf_, 2 * over_f), capg_ = std::max(capg_, 2 * over_g);
+    }
+    SPHFEM_OMP_FOR
+    for (Index s = 0; s < n; ++s) {
+      double d;
+      gather<1>(s, &d);
+      drho_[static_cast<std::size_t>(fsrc_[static_cast<std::size_t>(s)])] = d;
+    }
+  }
+  // Pass 2 over the stored lists, each fluid pair once: pressure, and with `full`
+  // Monaghan viscosity and XSPH.
+  template <bool full>
+  void force_pass() {
+    constexpr int width = full ? 4 : 2;
+    const Index n = n_;
+    const Index chunks = static_cast<Index>(reach_.size());
+    buf_.assign(static_cast<std::size_t>(offset_.back() * width), 0.0);
+    auto pair = [&](double dx, double dy, double dvx, double dvy, double rho_i, double pr2_i, double c_i, double rho_j,
+                    double pr2_j, double c_j, double& pf, double& xw) {
+      const double r2 = dx * dx + dy * dy, r = std::sqrt(r2);
+      const double rho_sum = rho_i + rho_j;
+      const double e2 = r2 + eta2_;
+      const double inv = 1 / (r * rho_sum * e2);
+      const double f = dwdr(r) * (inv * rho_sum * e2);
+      double pij = pr2_i + pr2_j;
+      if constexpr (full) {
+        const double mu = h_ * std::min(dvx * dx + dvy * dy, 0.0) * (inv * r * rho_sum);
+        pij += (-alpha_half_ * (c_i + c_j) * mu + beta_ * mu * mu) * 2.0 * (inv * r * e2);
+      }
+      pf = pij * f;
+      if constexpr (full) xw = w(r) * (inv * r * e2);
+    };
+    SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1))
+    for (Index c = 0; c < chunks; ++c) {
+      const Index b = c * chunk_, e = std::min(n, b + chunk_);
+      double* __restrict buf = buf_.data() + (offset_[static_cast<std::size_t>(c)] - b) * width;
+      for (Index s = b; s < e; ++s) {
+        const std::size_t us = static_cast<std::size_t>(s);
+        const double xi = fx_[us], yi = fy_[us], vxi = fvx_[us], vyi = fvy_[us];
+        const double rho_i = frho_[us], pr2_i = fpr2_[us], c_i = fc_[us], m_i = fm_[us];
+        const std::int32_t* __restrict bf = nbf_.data() + static_cast<std::size_t>(s * capf_);
+        const std::int32_t* __restrict bg = nbg_.data() + static_cast<std::size_t>(s * capg_);
+        const Index nf = nb_count_[2 * us], ng = nb_count_[2 * us + 1];
+        double accx = 0, accy = 0, xsx = 0, xsy = 0;
+        for (Index q = 0; q < nf; ++q) {
+          const std::size_t t = static_cast<std::size_t>(bf[q]);
+          const double dx = xi - fx_[t], dy = yi - fy_[t], dvx = vxi - fvx_[t], dvy = vyi - fvy_[t];
+          double pf, xw = 0;
+          pair(dx, dy, dvx, dvy, rho_i, pr2_i, c_i, frho_[t], fpr2_[t], fc_[t], pf, xw);
+          const double m_j = fm_[t];
+          accx -= (m_j * pf) * dx, accy -= (m_j * pf) * dy;
+          double* bt = buf + static_cast<Index>(t) * width;
+          bt[0] += (m_i * pf) * dx, bt[1] += (m_i * pf) * dy;
+          if constexpr (full) {
+            xsx -= (m_j * xw) * dvx, xsy -= (m_j * xw) * dvy;
+            bt[2] += (m_i * xw) * dvx, bt[3] += (m_i * xw) * dvy;
           }
         }
-        nb_count_[static_cast<std::size_t>(i)] = count;
-        if (count > cap_) {
-          overflow = std::max(overflow, count);
-          continue;
+        for (Index q = 0; q < ng; ++q) {
+          const std::size_t t = static_cast<std::size_t>(bg[q]);
+          const double dx = xi - qx_[t], dy = yi - qy_[t], dvx = vxi - qvx_[t], dvy = vyi - qvy_[t];
+          double pf, xw = 0;
+          pair(dx, dy, dvx, dvy, rho_i, pr2_i, c_i, qrho_[t], qpr2_[t], qc_[t], pf, xw);
+          accx -= (qm_[t] * pf) * dx, accy -= (qm_[t] * pf) * dy;
+          if constexpr (full) xsx -= (qm_[t] * xw) * dvx, xsy -= (qm_[t] * xw) * dvy;
         }
-        double dr = 0;
-        for (Index t = 0; t < count; ++t) {
-          const std::size_t s = static_cast<std::size_t>(bi[t]);
-          const double r2 = br[t];
-          const double dx = xi - nx_[s], dy = yi - ny_[s], dvx = vxi - nvx_[s], dvy = vyi - nvy_[s];
-          const double r = std::sqrt(r2);
-          const double f = dwdr(r) / r;
-          dr += nm_[s] * f * (dvx * dx + dvy * dy);
-        }
-        drho_[static_cast<std::size_t>(i)] = dr;
+        double* bs = buf + s * width;
+        bs[0] += accx, bs[1] += accy;
+        if constexpr (full) bs[2] += xsx, bs[3] += xsy;
       }
-      if (overflow == 0) break;
-      cap_ = 2 * overflow;
     }
-  }
-  // Pass 2 over the stored lists: pressure, Monaghan viscosity, XSPH.
-  void force_pass_full() {
-    const Index n = n_;
     SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
-      const double xi = nx_[si], yi = ny_[si], vxi = nvx_[si], vyi = nvy_[si];
-      const double rho_i = nrho_[si], pr2_i = npr2_[si], c_i = nc_[si];
-      const std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
-      const double* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
-      const Index count = nb_count_[static_cast<std::size_t>(i)];
-      double accx = 0, accy = 0, xsx = 0, xsy = 0;
-      for (Index t = 0; t < count; ++t) {
-        const std::size_t s = static_cast<std::size_t>(bi[t]);
-        const double r2 = br[t];
-        const double dx = xi - nx_[s], dy = yi - ny_[s], dvx = vxi - nvx_[s], dvy = vyi - nvy_[s];
-        const double r = std::sqrt(r2);
-        const double m_j = nm_[s], rho_sum = rho_i + nrho_[s];
-        const double e2 = r2 + eta2_;
-        const double inv = 1 / (r * rho_sum * e2);
-        const double f = dwdr(r) * (inv * rho_sum * e2);
-        double pij = pr2_i + npr2_[s];
-        const double mu = h_ * std::min(dvx * dx + dvy * dy, 0.0) * (inv * r * rho_sum);
-        pij += (-alpha_half_ * (c_i + nc_[s]) * mu + beta_ * mu * mu) * 2.0 * (inv * r * e2);
-        const double fp = m_j * pij * f;
-        accx -= fp * dx, accy -= fp * dy;
-        const double fx = m_j * w(r) * (inv * r * e2);
-        xsx -= fx * dvx, xsy -= fx * dvy;
-      }
-      ax_[static_cast<std::size_t>(i)] = accx + 0.0;
-      ay_[static_cast<std::size_t>(i)] = accy - kG;
-      xsx_[static_cast<std::size_t>(i)] = eps2_ * xsx;
-      xsy_[static_cast<std::size_t>(i)] = eps2_ * xsy;
-    }
-  }
-  void force_pass_bare() {
-    const Index n = n_;
-    SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
-      const double xi = nx_[si], yi = ny_[si];
-      const double rho_i = nrho_[si], pr2_i = npr2_[si];
-      const std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
-      const double* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
-      const Index count = nb_count_[static_cast<std::size_t>(i)];
-      double accx = 0, accy = 0;
-      for (Index t = 0; t < count; ++t) {
-        const std::size_t s = static_cast<std::size_t>(bi[t]);
-        const double r2 = br[t];
-        const double dx = xi - nx_[s], dy = yi - ny_[s];
-        const double r = std::sqrt(r2);
-        const double m_j = nm_[s], rho_sum = rho_i + nrho_[s];
-        const double e2 = r2 + eta2_;
-        const double inv = 1 / (r * rho_sum * e2);
-        const double f = dwdr(r) * (inv * rho_sum * e2);
-        const double fp = m_j * (pr2_i + npr2_[s]) * f;
-        accx -= fp * dx, accy -= fp * dy;
-      }
-      ax_[static_cast<std::size_t>(i)] = accx + 0.0;
-      ay_[static_cast<std::size_t>(i)] = accy - kG;
+    for (Index s = 0; s < n; ++s) {
+      double sum[width];
+      gather<width>(s, sum);
+      const std::size_t i = static_cast<std::size_t>(fsrc_[static_cast<std::size_t>(s)]);
+      ax_[i] = sum[0] + 0.0, ay_[i] = sum[1] + -kG;
+      if constexpr (full) xsx_[i] = eps2_ * sum[2], xsy_[i] = eps2_ * sum[3];
     }
   }
   void finish() {
@@ -407,15 +480,17 @@ class HandFluid {
   }
 
   bool full_;
-  Index n_ = 0, cap_ = 0;
+  Index n_ = 0, capf_ = 0, capg_ = 0, chunk_ = 256;
   std::vector<double> x_, y_, vx_, vy_, ax_, ay_, ex_, ey_, rho_, drho_, p_, m_, xsx_, xsy_, tmp_;
   std::vector<Index> id_, tmp_id_;
-  std::vector<Index> cell_start_, cell_of_, order_, fill_, packed_of_, gsrc_, nsrc_, nb_count_;
-  std::vector<std::int32_t> nb_;
-  std::vector<double> nb_r2_;
-  std::vector<double> gx_, gy_, allx_, ally_, pr2_, cs_;
+  std::vector<Index> cell_start_, gcell_start_, cell_of_, order_, gorder_, fill_, gsrc_, fsrc_, qsrc_, nb_count_;
+  std::vector<Index> reach_, offset_;
+  std::vector<std::int32_t> nbf_, nbg_;
+  std::vector<double> buf_;
+  std::vector<double> gx_, gy_, pr2_, cs_;
   std::vector<char> gflip_x_, gflip_y_;
-  std::vector<double> nx_, ny_, nvx_, nvy_, nrho_, npr2_, nc_, nm_;
+  std::vector<double> fx_, fy_, fvx_, fvy_, frho_, fpr2_, fc_, fm_;
+  std::vector<double> qx_, qy_, qvx_, qvy_, qrho_, qpr2_, qc_, qm_;
   double h_, radius_, radius2_, c0_, b_, glo_x_, glo_y_, inv_cell_;
   Index ncx_ = 0, ncy_ = 0;
   double alpha_half_, beta_, eta2_, eps2_, sigma_;

@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// OpenMP seam. The library builds without OpenMP (serial); with it, loops over
-/// particles are shared among threads. Pair loops gather (each particle sums over
-/// its own neighbours, no scatter, no atomics), so results do not depend on the
-/// number of threads.
+/// particles are shared among threads. Pair loops never use atomics: a pair's
+/// contributions go to buffers owned by fixed chunks of particles and are summed in
+/// chunk order (sph::Fluid), so results do not depend on the number of threads.
 
 #ifdef _OPENMP
 #include <omp.h>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// The weakly compressible SPH fluid (paper §2.1, METHOD.md §1): one fused,
-/// gathering pair loop for density rate, acceleration and XSPH; mirror-particle
+/// The weakly compressible SPH fluid (paper §2.1, METHOD.md §1): pair loops that
+/// visit each pair once (density rate; acceleration and XSPH); mirror-particle
 /// walls; a time integrator policy; the coupling seam (`a_ext`, the step hook,
 /// `predicted_position`).
 
@@ -99,7 +99,8 @@ class Fluid {
       : particles_(std::move(particles)),
         params_(params),
         models_{kernel, eos, viscosity, xsph, diffusion, integrator},
-        cells_(validated_grid(params)) {
+        cells_(validated_grid(params)),
+        ghost_cells_(cells_) {
     validate();
     setup_constants();
     const Index n = particles_.size();
@@ -196,6 +197,100 @@ class Fluid {
   [[nodiscard]] double total_mass() const { return particles_.m().template cast<double>().sum(); }
 
  private:
+  /// Particle data packed in cell order, one array per field and component, so the
+  /// pair loops stream through memory. `source[s]` is the fluid particle behind entry s.
+  using Arr = std::array<Scalar, dim>;
+  static Scalar dot(const Arr& a, const Arr& b) {
+    Scalar r = a[0] * b[0];
+    for (int k = 1; k < dim; ++k) r += a[k] * b[k];
+    return r;
+  }
+
+  struct Packed {
+    std::array<std::vector<Scalar>, dim> xs, vs;
+    std::vector<Scalar> rho, pr2, c, m;
+    std::vector<Index> source;
+
+    void resize(Index count) {
+      const std::size_t u = static_cast<std::size_t>(count);
+      for (int k = 0; k < dim; ++k) xs[k].resize(u), vs[k].resize(u);
+      rho.resize(u), pr2.resize(u), c.resize(u), m.resize(u), source.resize(u);
+    }
+    void set(Index s, Index src, const Vector& x, const Vector& v, Scalar rho_s, Scalar pr2_s, Scalar c_s, Scalar m_s) {
+      const std::size_t u = static_cast<std::size_t>(s);
+      for (int k = 0; k < dim; ++k) xs[k][u] = x[k], vs[k][u] = v[k];
+      rho[u] = rho_s, pr2[u] = pr2_s, c[u] = c_s, m[u] = m_s, source[u] = src;
+    }
+    /// ρ, P/ρ², c again from the fluid particles behind the entries.
+    template <class Rho>
+    void refresh(const Rho& rho_f, const std::vector<Scalar>& pr2_f, const std::vector<Scalar>& c_f) {
+      const Index count = static_cast<Index>(source.size());
+      SPHFEM_OMP_FOR
+      for (Index s = 0; s < count; ++s) {
+        const std::size_t u = static_cast<std::size_t>(s);
+        const Index i = source[u];
+        rho[u] = rho_f[i];
+        pr2[u] = pr2_f[static_cast<std::size_t>(i)];
+        c[u] = c_f[static_cast<std::size_t>(i)];
+      }
+    }
+
+    /// Raw read-only pointers for the pair loops.
+    struct View {
+      std::array<const Scalar*, dim> px, pv;
+      const Scalar* __restrict rho;
+      const Scalar* __restrict pr2;
+      const Scalar* __restrict c;
+      const Scalar* __restrict m;
+      Vector x(Index t) const {
+        Vector r;
+        for (int k = 0; k < dim; ++k) r[k] = px[k][t];
+        return r;
+      }
+      Vector v(Index t) const {
+        Vector r;
+        for (int k = 0; k < dim; ++k) r[k] = pv[k][t];
+        return r;
+      }
+      /// `d = xi - x_t`, `e = vi - v_t` component by component: plain scalar code, which
+      /// beats 2-wide packed Eigen arithmetic (lane shuffles) in the 2-D pair loops.
+      void diff(const Arr& xi, const Arr& vi, Index t, Arr& d, Arr& e) const {
+        for (int k = 0; k < dim; ++k) d[k] = xi[k] - px[k][t], e[k] = vi[k] - pv[k][t];
+      }
+      Arr xa(Index t) const {
+        Arr r;
+        for (int k = 0; k < dim; ++k) r[k] = px[k][t];
+        return r;
+      }
+      Arr va(Index t) const {
+        Arr r;
+        for (int k = 0; k < dim; ++k) r[k] = pv[k][t];
+        return r;
+      }
+      Scalar dist2(const Arr& xi, Index t) const {
+        Scalar r2 = 0;
+        for (int k = 0; k < dim; ++k) {
+          const Scalar d = xi[k] - px[k][t];
+          r2 += d * d;
+        }
+        return r2;
+      }
+      Scalar dist2(const Vector& xi, Index t) const {
+        Scalar r2 = 0;
+        for (int k = 0; k < dim; ++k) {
+          const Scalar d = xi[k] - px[k][t];
+          r2 += d * d;
+        }
+        return r2;
+      }
+    };
+    View view() const {
+      View w{{}, {}, rho.data(), pr2.data(), c.data(), m.data()};
+      for (int k = 0; k < dim; ++k) w.px[k] = xs[k].data(), w.pv[k] = vs[k].data();
+      return w;
+    }
+  };
+
   /// What an integrator may do to the fluid during `advance`.
   struct StepOps {
     Fluid& f;
@@ -272,20 +367,21 @@ class Fluid {
     models_.integrator.permute(cells_.order());
   }
 
-  /// Ghosts, cell list over fluid + ghosts, packed neighbour arrays, then the two
-  /// gathering passes: density rate; optionally `ρ += density_dt · dρ/dt`; forces.
+  /// Ghosts, cell lists of the fluid and of the ghosts, packed arrays in cell order,
+  /// then the two passes over each pair once: density rate; optionally
+  /// `ρ += density_dt · dρ/dt`; forces and XSPH.
   void evaluate(Scalar density_dt = 0) {
     const Index n = particles_.size();
     ghosts_.generate(params_.tank, particles_, radius_);
     const Index g = ghosts_.size();
-    const Index total = n + g;
     const auto x = particles_.x();
     const auto v = particles_.v();
     const auto rho = particles_.rho();
     const auto m = particles_.m();
-    cells_.build(total, [&](Index k) -> Vector { return k < n ? Vector(x.col(k)) : ghosts_.position(k - n); });
+    cells_.build(x);
+    ghost_cells_.build(g, [&](Index k) -> Vector { return ghosts_.position(k); });
 
-    // Per-particle quantities the pair loop reads: P/ρ², c (computed once per particle).
+    // Per-particle quantities the pair loop reads: P/ρ², c (once per particle).
     pr2_.resize(static_cast<std::size_t>(n));
     cs_.resize(static_cast<std::size_t>(n));
     SPHFEM_OMP_FOR
@@ -295,45 +391,25 @@ class Fluid {
       cs_[static_cast<std::size_t>(i)] = models_.eos.sound_speed(r);
     }
 
-    // Packed neighbour data in cell order (fluid and ghosts together), one array per
-    // component so the distance pass streams through memory.
-    for (int k = 0; k < dim; ++k) {
-      nx_[k].resize(static_cast<std::size_t>(total));
-      nv_[k].resize(static_cast<std::size_t>(total));
-    }
-    nrho_.resize(static_cast<std::size_t>(total));
-    npr2_.resize(static_cast<std::size_t>(total));
-    nc_.resize(static_cast<std::size_t>(total));
-    nm_.resize(static_cast<std::size_t>(total));
-    packed_of_.resize(static_cast<std::size_t>(n));
-    nsrc_.resize(static_cast<std::size_t>(total));
-    const auto order = cells_.order();
+    // Packed arrays in cell order, one per component, so the pair loops stream.
+    fluid_.resize(n);
+    ghost_.resize(g);
+    const auto forder = cells_.order();
     SPHFEM_OMP_FOR
-    for (Index s = 0; s < total; ++s) {
-      const std::size_t us = static_cast<std::size_t>(s);
-      const Index k = order[us];
-      Index src = k;
-      Vector xs, vs;
-      if (k < n) {
-        xs = x.col(k);
-        vs = v.col(k);
-        packed_of_[static_cast<std::size_t>(k)] = s;
-      } else {
-        src = ghosts_.source(k - n);
-        xs = ghosts_.position(k - n);
-        vs = MirrorGhosts<S>::reflect_velocity(v.col(src), ghosts_.mask(k - n));
-      }
-      for (int c = 0; c < dim; ++c) {
-        nx_[c][us] = xs[c];
-        nv_[c][us] = vs[c];
-      }
-      const std::size_t u = static_cast<std::size_t>(src);
-      nsrc_[us] = src;
-      nrho_[us] = rho[src];
-      npr2_[us] = pr2_[u];
-      nc_[us] = cs_[u];
-      nm_[us] = m[src];
+    for (Index s = 0; s < n; ++s) {
+      const Index i = forder[static_cast<std::size_t>(s)];
+      fluid_.set(s, i, x.col(i), v.col(i), rho[i], pr2_[static_cast<std::size_t>(i)], cs_[static_cast<std::size_t>(i)], m[i]);
     }
+    const auto gorder = ghost_cells_.order();
+    SPHFEM_OMP_FOR
+    for (Index s = 0; s < g; ++s) {
+      const Index k = gorder[static_cast<std::size_t>(s)];
+      const Index i = ghosts_.source(k);
+      const std::size_t u = static_cast<std::size_t>(i);
+      ghost_.set(s, i, ghosts_.position(k), MirrorGhosts<S>::reflect_velocity(v.col(i), ghosts_.mask(k)), rho[i], pr2_[u],
+                 cs_[u], m[i]);
+    }
+    plan_chunks();
     density_pass();
     if (density_dt > Scalar(0)) {
       auto rho_w = particles_.rho();
@@ -345,80 +421,169 @@ class Fluid {
     force_pass();
   }
 
-  /// Neighbour-list capacity per particle: four times the particles a support ball
-  /// holds at the initial spacing (grown on demand).
-  [[nodiscard]] Index initial_capacity() const {
+  /// Particles a support ball holds at the initial spacing.
+  [[nodiscard]] Index ball_count() const {
     const double k = static_cast<double>(radius_ / params_.dx);
     const double ball = S::dim == 2 ? 3.14159265358979 * k * k : 4.18879020478639 * k * k * k;
-    return static_cast<Index>(4 * ball) + 16;
+    return static_cast<Index>(ball) + 1;
   }
 
-  /// Pass 1 at the new positions: neighbour lists (a branch-free distance pass
-  /// compacts the 3^D-cell candidates inside the support) and the density rate
-  /// `dρ/dt` (continuity, plus δ-SPH diffusion).
+  /// Calls `f(begin, end)` for the ranges of packed fluid particles that particle `s`
+  /// (in cell `c`) pairs with: the later ones of its own cell and of the next cell
+  /// along axis 0, and the "forward" half of the other neighbour cells, so that every
+  /// pair of neighbouring cells is visited from one side only.
+  template <class F>
+  void for_each_forward_range(Index s, const IVector& c, F&& f) const {
+    IVector lo = c, hi = c;
+    hi[0] += 1;
+    cells_.for_each_range(lo, hi, [&](Index b, Index e) { f(std::max(b, s + 1), e); });
+    lo[0] = c[0] - 1;
+    lo[1] = hi[1] = c[1] + 1;
+    cells_.for_each_range(lo, hi, f);
+    if constexpr (dim == 3) {
+      lo[1] = c[1] - 1;
+      lo[2] = hi[2] = c[2] + 1;
+      cells_.for_each_range(lo, hi, f);
+    }
+  }
+
+  /// Splits the packed fluid particles into fixed chunks (their size depends on n
+  /// only, never on the thread count). A chunk scatters its pairs' contributions into
+  /// its own buffer covering [begin, reach), and a particle's sum adds the buffers of
+  /// the chunks covering it in chunk order: pairs are computed once, and the result
+  /// is the same bit for bit on any number of threads.
+  void plan_chunks() {
+    const Index n = particles_.size();
+    chunk_ = std::clamp<Index>(n / 32, 256, 4096);
+    const Index chunks = (n + chunk_ - 1) / chunk_;
+    reach_.assign(static_cast<std::size_t>(chunks), 0);
+    const auto start = cells_.cell_start();
+    const auto F = fluid_.view();
+    const IVector top = cells_.cells() - IVector::Ones();
+    SPHFEM_OMP_FOR
+    for (Index c = 0; c < chunks; ++c) {
+      const Index b = c * chunk_, e = std::min(n, b + chunk_);
+      // A forward stencil ends with the (+1, ..., +1) neighbour cell, clamped into the grid.
+      Index r = e;
+      for (Index s = b; s < e; ++s) {
+        const IVector cc = (cells_.cell_coords(F.x(s)) + IVector::Ones()).cwiseMin(top);
+        r = std::max(r, start[static_cast<std::size_t>(cells_.linear(cc)) + 1]);
+      }
+      reach_[static_cast<std::size_t>(c)] = r;
+    }
+    for (std::size_t c = 1; c < reach_.size(); ++c) reach_[c] = std::max(reach_[c], reach_[c - 1]);
+    offset_.assign(reach_.size() + 1, 0);
+    for (std::size_t c = 0; c < reach_.size(); ++c)
+      offset_[c + 1] = offset_[c] + (reach_[c] - static_cast<Index>(c) * chunk_);
+  }
+
+  /// Sum over the chunk buffers covering packed particle `s`, in chunk order, of
+  /// `width` interleaved fields: `out[k] = Σ_c buffer_c[s][k]`.
+  template <int width>
+  void gather_chunks(Index s, Scalar* out) const {
+    const Index own = s / chunk_;
+    Index c = own;
+    while (c > 0 && reach_[static_cast<std::size_t>(c - 1)] > s) --c;
+    for (int k = 0; k < width; ++k) out[k] = 0;
+    for (; c <= own; ++c) {
+      const Scalar* b = buffer_.data() + static_cast<std::size_t>(offset_[static_cast<std::size_t>(c)] * width +
+                                                                    (s - c * chunk_) * width);
+      for (int k = 0; k < width; ++k) out[k] += b[k];
+    }
+  }
+
+  /// Pass 1 at the new positions: neighbour lists (a branch-free distance pass keeps
+  /// the forward fluid candidates and every ghost candidate inside the support) and the
+  /// density rate `dρ/dt` (continuity, plus δ-SPH diffusion), each fluid pair once.
   void density_pass() {
     const Index n = particles_.size();
     auto drho = particles_.drho();
-    if (cap_ == 0) cap_ = initial_capacity();
+    if (cap_fluid_ == 0) cap_fluid_ = ball_count() + 16, cap_ghost_ = ball_count() + 16;
     const Scalar h = params_.h;
     const Scalar r2max = radius2_;
     const K kernel = models_.kernel;
-    const Scalar eta2 = eta2_;
-    std::array<const Scalar*, dim> px, pv;
-    for (int k = 0; k < dim; ++k) px[k] = nx_[k].data(), pv[k] = nv_[k].data();
-    const Scalar* __restrict prho = nrho_.data();
-    const Scalar* __restrict pm = nm_.data();
+    const Scalar eta2 = eta2_, diff_coef = diff_coef_;
+    const Index chunks = static_cast<Index>(reach_.size());
+    const auto F = fluid_.view();
+    const auto G = ghost_.view();
     for (;;) {
-      nb_.resize(static_cast<std::size_t>(n * cap_));
-      nb_r2_.resize(static_cast<std::size_t>(n * cap_));
-      nb_count_.resize(static_cast<std::size_t>(n));
-      Index overflow = 0;
-      SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(max : overflow))
-      for (Index i = 0; i < n; ++i) {
-        const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
-        Vector xi, vi;
-        for (int k = 0; k < dim; ++k) xi[k] = px[k][si], vi[k] = pv[k][si];
-        const Scalar rho_i = prho[si];
-        std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
-        Scalar* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
-        Index count = 0;
-        const IVector c = cells_.cell_coords(xi);
-        cells_.for_each_range(c - IVector::Ones(), c + IVector::Ones(), [&](Index b, Index e) {
-          for (Index s = b; s < e; ++s) {
-            Scalar r2 = 0;
-            for (int k = 0; k < dim; ++k) {
-              const Scalar d = xi[k] - px[k][s];
-              r2 += d * d;
+      nb_fluid_.resize(static_cast<std::size_t>(n * cap_fluid_));
+      nb_ghost_.resize(static_cast<std::size_t>(n * cap_ghost_));
+      nb_count_.resize(static_cast<std::size_t>(2 * n));
+      buffer_.assign(static_cast<std::size_t>(offset_.back()), Scalar(0));
+      Index overflow_f = 0, overflow_g = 0;
+      SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1) reduction(max : overflow_f, overflow_g))
+      for (Index c = 0; c < chunks; ++c) {
+        const Index b = c * chunk_, e = std::min(n, b + chunk_);
+        Scalar* __restrict buf = buffer_.data() + offset_[static_cast<std::size_t>(c)] - b;
+        for (Index s = b; s < e; ++s) {
+          const Arr xi = F.xa(s), vi = F.va(s);
+          const Scalar rho_i = F.rho[s], m_i = F.m[s];
+          const IVector cell = cells_.cell_coords(F.x(s));
+          std::int32_t* __restrict bf = nb_fluid_.data() + static_cast<std::size_t>(s * cap_fluid_);
+          std::int32_t* __restrict bg = nb_ghost_.data() + static_cast<std::size_t>(s * cap_ghost_);
+          Index nf = 0, ng = 0;
+          const Index capf = cap_fluid_, capg = cap_ghost_;
+          for_each_forward_range(s, cell, [&](Index lo, Index hi) {
+            for (Index t = lo; t < hi; ++t) {
+              const Scalar r2 = F.dist2(xi, t);
+              if (nf < capf) bf[nf] = static_cast<std::int32_t>(t);
+              nf += (r2 < r2max) & (r2 > Scalar(0));
             }
-            const bool inside = (r2 < r2max) & (r2 > Scalar(0));
-            if (count < cap_) {
-              bi[count] = static_cast<std::int32_t>(s);
-              br[count] = r2;
+          });
+          ghost_cells_.for_each_range(cell - IVector::Ones(), cell + IVector::Ones(), [&](Index lo, Index hi) {
+            for (Index t = lo; t < hi; ++t) {
+              const Scalar r2 = G.dist2(xi, t);
+              if (ng < capg) bg[ng] = static_cast<std::int32_t>(t);
+              ng += (r2 < r2max) & (r2 > Scalar(0));
             }
-            count += inside;
+          });
+          nb_count_[static_cast<std::size_t>(2 * s)] = nf;
+          nb_count_[static_cast<std::size_t>(2 * s + 1)] = ng;
+          if (nf > capf || ng > capg) {
+            overflow_f = std::max(overflow_f, nf);
+            overflow_g = std::max(overflow_g, ng);
+            continue;
           }
-        });
-        nb_count_[static_cast<std::size_t>(i)] = count;
-        if (count > cap_) {
-          overflow = std::max(overflow, count);
-          continue;
+          Scalar dr = 0;
+          for (Index q = 0; q < nf; ++q) {
+            const Index t = bf[q];
+            Arr x_ij, v_ij;
+            F.diff(xi, vi, t, x_ij, v_ij);
+            const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
+            const Scalar f = kernel.derivative(r, h) / r;  // ∇_i W_ij = f x_ij
+            const Scalar w = f * dot(v_ij, x_ij);
+            Scalar to_i = F.m[t] * w, to_j = m_i * w;
+            if constexpr (Dd::enabled) {
+              const Scalar d = diff_coef * (F.rho[t] - rho_i) * (-f * r2) / (r2 + eta2);
+              to_i += d * F.m[t] / F.rho[t];
+              to_j -= d * m_i / rho_i;
+            }
+            dr += to_i;
+            buf[t] += to_j;
+          }
+          for (Index q = 0; q < ng; ++q) {
+            const Index t = bg[q];
+            Arr x_ij, v_ij;
+            G.diff(xi, vi, t, x_ij, v_ij);
+            const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
+            const Scalar f = kernel.derivative(r, h) / r;
+            dr += G.m[t] * f * dot(v_ij, x_ij);
+            if constexpr (Dd::enabled) dr += diff_coef * (G.rho[t] - rho_i) * (-f * r2) / (r2 + eta2) * G.m[t] / G.rho[t];
+          }
+          buf[s] += dr;
         }
-        Scalar dr = 0, diff = 0;
-        for (Index t = 0; t < count; ++t) {
-          const std::size_t s = static_cast<std::size_t>(bi[t]);
-          const Scalar r2 = br[t];
-          Vector x_ij, v_ij;
-          for (int k = 0; k < dim; ++k) x_ij[k] = xi[k] - px[k][s], v_ij[k] = vi[k] - pv[k][s];
-          const Scalar r = std::sqrt(r2);
-          const Scalar f = kernel.derivative(r, h) / r;  // ∇_i W_ij = f x_ij
-          dr += pm[s] * f * v_ij.dot(x_ij);
-          if constexpr (Dd::enabled) diff += (prho[s] - rho_i) * (-f * r2) / (r2 + eta2) * pm[s] / prho[s];
-        }
-        if constexpr (Dd::enabled) dr += diff_coef_ * diff;
-        drho[i] = dr;
       }
-      if (overflow == 0) break;
-      cap_ = 2 * overflow;  // a rare compression: grow the lists and redo the pass
+      if (overflow_f == 0 && overflow_g == 0) break;
+      // A rare compression: grow the lists and redo the pass.
+      cap_fluid_ = std::max(cap_fluid_, 2 * overflow_f);
+      cap_ghost_ = std::max(cap_ghost_, 2 * overflow_g);
+    }
+    SPHFEM_OMP_FOR
+    for (Index s = 0; s < n; ++s) {
+      Scalar d;
+      gather_chunks<1>(s, &d);
+      drho[fluid_.source[static_cast<std::size_t>(s)]] = d;
     }
   }
 
@@ -432,20 +597,14 @@ class Fluid {
       pr2_[static_cast<std::size_t>(i)] = models_.eos.pressure(r) / (r * r);
       cs_[static_cast<std::size_t>(i)] = models_.eos.sound_speed(r);
     }
-    const Index total = static_cast<Index>(nsrc_.size());
-    SPHFEM_OMP_FOR
-    for (Index s = 0; s < total; ++s) {
-      const std::size_t us = static_cast<std::size_t>(s);
-      const Index src = nsrc_[us];
-      nrho_[us] = rho[src];
-      npr2_[us] = pr2_[static_cast<std::size_t>(src)];
-      nc_[us] = cs_[static_cast<std::size_t>(src)];
-    }
+    fluid_.refresh(rho, pr2_, cs_);
+    ghost_.refresh(rho, pr2_, cs_);
   }
 
-  /// Pass 2 over the stored neighbour lists: acceleration (pressure, viscosity,
-  /// gravity) and the XSPH correction. Each particle gathers over its own list.
+  /// Pass 2 over the stored lists, each fluid pair once: acceleration (pressure,
+  /// viscosity, gravity) and the XSPH correction.
   void force_pass() {
+    constexpr int width = X::enabled ? 2 * dim : dim;
     const Index n = particles_.size();
     auto a = particles_.a();
     if constexpr (X::enabled) xsph_.resize(static_cast<std::size_t>(n * dim));
@@ -453,46 +612,77 @@ class Fluid {
     const Vector gvec = params_.gravity;
     const K kernel = models_.kernel;
     const Scalar eta2 = eta2_, alpha_half = alpha_half_, beta = beta_;
-    std::array<const Scalar*, dim> px, pv;
-    for (int k = 0; k < dim; ++k) px[k] = nx_[k].data(), pv[k] = nv_[k].data();
-    const Scalar* __restrict prho = nrho_.data();
-    const Scalar* __restrict ppr2 = npr2_.data();
-    const Scalar* __restrict pc = nc_.data();
-    const Scalar* __restrict pm = nm_.data();
-    SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      const std::size_t si = static_cast<std::size_t>(packed_of_[static_cast<std::size_t>(i)]);
-      Vector xi, vi;
-      for (int k = 0; k < dim; ++k) xi[k] = px[k][si], vi[k] = pv[k][si];
-      const Scalar rho_i = prho[si], pr2_i = ppr2[si], c_i = pc[si];
-      const std::int32_t* __restrict bi = nb_.data() + static_cast<std::size_t>(i * cap_);
-      const Scalar* __restrict br = nb_r2_.data() + static_cast<std::size_t>(i * cap_);
-      const Index count = nb_count_[static_cast<std::size_t>(i)];
-      Vector acc = Vector::Zero();
-      Vector xs = Vector::Zero();
-      for (Index t = 0; t < count; ++t) {
-        const std::size_t s = static_cast<std::size_t>(bi[t]);
-        const Scalar r2 = br[t];
-        Vector x_ij, v_ij;
-        for (int k = 0; k < dim; ++k) x_ij[k] = xi[k] - px[k][s], v_ij[k] = vi[k] - pv[k][s];
-        const Scalar r = std::sqrt(r2);
-        const Scalar m_j = pm[s];
-        const Scalar rho_sum = rho_i + prho[s];
-        // One division for 1/r, 1/(ρ_i+ρ_j) and 1/(r²+η²).
-        const Scalar e2 = r2 + eta2;
-        const Scalar inv = Scalar(1) / (r * rho_sum * e2);
-        const Scalar f = kernel.derivative(r, h) * (inv * rho_sum * e2);  // ∇_i W_ij = f x_ij
-        Scalar pij = pr2_i + ppr2[s];
-        if constexpr (V::enabled) {
-          // Only approaching pairs (v_ij·x_ij < 0) feel the viscosity: μ = 0 otherwise.
-          const Scalar mu = h * std::min(v_ij.dot(x_ij), Scalar(0)) * (inv * r * rho_sum);
-          pij += (-alpha_half * (c_i + pc[s]) * mu + beta * mu * mu) * Scalar(2) * (inv * r * e2);
-        }
-        acc -= (m_j * pij * f) * x_ij;
-        if constexpr (X::enabled) xs -= (m_j * kernel.value(r, h) * (inv * r * e2)) * v_ij;
+    const Index chunks = static_cast<Index>(reach_.size());
+    const auto F = fluid_.view();
+    const auto G = ghost_.view();
+    buffer_.assign(static_cast<std::size_t>(offset_.back() * width), Scalar(0));
+    // The pair terms: `pf` multiplies x_ij in the acceleration, `xw` multiplies v_ij in
+    // XSPH; both symmetric in i and j apart from the neighbour's mass.
+    auto pair = [&](const Arr& x_ij, const Arr& v_ij, Scalar rho_i, Scalar pr2_i, Scalar c_i, Scalar rho_j,
+                    Scalar pr2_j, Scalar c_j, Scalar& pf, Scalar& xw) {
+      const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
+      const Scalar rho_sum = rho_i + rho_j;
+      // One division for 1/r, 1/(ρ_i+ρ_j) and 1/(r²+η²).
+      const Scalar e2 = r2 + eta2;
+      const Scalar inv = Scalar(1) / (r * rho_sum * e2);
+      const Scalar f = kernel.derivative(r, h) * (inv * rho_sum * e2);  // ∇_i W_ij = f x_ij
+      Scalar pij = pr2_i + pr2_j;
+      if constexpr (V::enabled) {
+        // Only approaching pairs (v_ij·x_ij < 0) feel the viscosity: μ = 0 otherwise.
+        const Scalar mu = h * std::min(dot(v_ij, x_ij), Scalar(0)) * (inv * r * rho_sum);
+        pij += (-alpha_half * (c_i + c_j) * mu + beta * mu * mu) * Scalar(2) * (inv * r * e2);
       }
-      a.col(i) = acc + gvec;
-      if constexpr (X::enabled) Eigen::Map<Vector>(xsph_.data() + static_cast<std::size_t>(i) * dim) = xsph_eps2_ * xs;
+      pf = pij * f;
+      if constexpr (X::enabled) xw = kernel.value(r, h) * (inv * r * e2);
+    };
+    SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1))
+    for (Index c = 0; c < chunks; ++c) {
+      const Index b = c * chunk_, e = std::min(n, b + chunk_);
+      Scalar* __restrict buf = buffer_.data() + (offset_[static_cast<std::size_t>(c)] - b) * width;
+      for (Index s = b; s < e; ++s) {
+        const Arr xi = F.xa(s), vi = F.va(s);
+        const Scalar rho_i = F.rho[s], pr2_i = F.pr2[s], c_i = F.c[s], m_i = F.m[s];
+        const std::int32_t* __restrict bf = nb_fluid_.data() + static_cast<std::size_t>(s * cap_fluid_);
+        const std::int32_t* __restrict bg = nb_ghost_.data() + static_cast<std::size_t>(s * cap_ghost_);
+        const Index nf = nb_count_[static_cast<std::size_t>(2 * s)], ng = nb_count_[static_cast<std::size_t>(2 * s + 1)];
+        Arr acc{}, xs{};
+        for (Index q = 0; q < nf; ++q) {
+          const Index t = bf[q];
+          Arr x_ij, v_ij;
+          F.diff(xi, vi, t, x_ij, v_ij);
+          Scalar pf, xw = 0;
+          pair(x_ij, v_ij, rho_i, pr2_i, c_i, F.rho[t], F.pr2[t], F.c[t], pf, xw);
+          const Scalar m_j = F.m[t];
+          Scalar* bt = buf + t * width;
+          for (int k = 0; k < dim; ++k) acc[k] -= (m_j * pf) * x_ij[k], bt[k] += (m_i * pf) * x_ij[k];
+          if constexpr (X::enabled)
+            for (int k = 0; k < dim; ++k) xs[k] -= (m_j * xw) * v_ij[k], bt[dim + k] += (m_i * xw) * v_ij[k];
+        }
+        for (Index q = 0; q < ng; ++q) {
+          const Index t = bg[q];
+          Arr x_ij, v_ij;
+          G.diff(xi, vi, t, x_ij, v_ij);
+          Scalar pf, xw = 0;
+          pair(x_ij, v_ij, rho_i, pr2_i, c_i, G.rho[t], G.pr2[t], G.c[t], pf, xw);
+          for (int k = 0; k < dim; ++k) acc[k] -= (G.m[t] * pf) * x_ij[k];
+          if constexpr (X::enabled)
+            for (int k = 0; k < dim; ++k) xs[k] -= (G.m[t] * xw) * v_ij[k];
+        }
+        Scalar* bs = buf + s * width;
+        for (int k = 0; k < dim; ++k) bs[k] += acc[k];
+        if constexpr (X::enabled)
+          for (int k = 0; k < dim; ++k) bs[dim + k] += xs[k];
+      }
+    }
+    SPHFEM_OMP_FOR
+    for (Index s = 0; s < n; ++s) {
+      std::array<Scalar, width> sum;
+      gather_chunks<width>(s, sum.data());
+      const Index i = fluid_.source[static_cast<std::size_t>(s)];
+      for (int k = 0; k < dim; ++k) a(k, i) = sum[static_cast<std::size_t>(k)] + gvec[k];
+      if constexpr (X::enabled)
+        for (int k = 0; k < dim; ++k)
+          xsph_[static_cast<std::size_t>(i * dim + k)] = xsph_eps2_ * sum[static_cast<std::size_t>(dim + k)];
     }
   }
 
@@ -546,13 +736,13 @@ class Fluid {
   Models models_;
   CellList<S> cells_;
   MirrorGhosts<S> ghosts_;
+  CellList<S> ghost_cells_;
   std::vector<Scalar> pr2_, cs_, xsph_;
-  std::array<std::vector<Scalar>, dim> nx_, nv_;
-  std::vector<Scalar> nrho_, npr2_, nc_, nm_;
-  std::vector<Index> packed_of_, nsrc_, nb_count_;
-  std::vector<std::int32_t> nb_;
-  std::vector<Scalar> nb_r2_;
-  Index cap_ = 0;
+  Packed fluid_, ghost_;
+  std::vector<Index> reach_, offset_, nb_count_;
+  std::vector<Scalar> buffer_;
+  std::vector<std::int32_t> nb_fluid_, nb_ghost_;
+  Index chunk_ = 256, cap_fluid_ = 0, cap_ghost_ = 0;
   Scalar radius_ = 0, radius2_ = 0, c0_ = 0;
   Scalar alpha_half_ = 0, beta_ = 0, eta2_ = 0, xsph_eps2_ = 0, diff_coef_ = 0;
   Scalar max_v2_ = 0, max_a2_ = 0;

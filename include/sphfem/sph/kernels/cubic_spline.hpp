@@ -32,7 +32,9 @@ struct CubicSpline {
     const Scalar inner = Scalar(1) - Scalar(1.5) * q * q + Scalar(0.75) * q * q * q;
     const Scalar outer = Scalar(0.25) * t * t * t;
     const Scalar w = q < Scalar(1) ? inner : outer;
-    return q < Scalar(2) ? sigma(h) * w : Scalar(0);
+    // σ(h) outside the select: computed unconditionally, it is hoisted out of pair loops.
+    const Scalar sig = sigma(h);
+    return q < Scalar(2) ? sig * w : Scalar(0);
   }
   /// dW/dr (r, h), 1/m^(D+1).
   [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
@@ -42,7 +44,8 @@ struct CubicSpline {
     const Scalar inner = Scalar(-3) * q + Scalar(2.25) * q * q;
     const Scalar outer = Scalar(-0.75) * t * t;
     const Scalar d = q < Scalar(1) ? inner : outer;
-    return q < Scalar(2) ? sigma(h) * ih * d : Scalar(0);
+    const Scalar sig_ih = sigma(h) * ih;
+    return q < Scalar(2) ? sig_ih * d : Scalar(0);
   }
 };
 
