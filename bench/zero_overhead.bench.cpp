@@ -97,8 +97,6 @@ class HandFluid {
     ncy_ = static_cast<Index>(std::ceil((3 + 2 * radius_) * inv_cell_));
     alpha_half_ = 0.5, beta_ = 0.2, eta2_ = 0.001 * h_ * h_, eps2_ = 0.1;
     sigma_ = 10 / (7 * std::numbers::pi * h_ * h_);
-    const double k = radius_ / kDx;
-    capf_ = capg_ = static_cast<Index>(3.14159265358979 * k * k) + 1 + 16;
     for (Index i = 0; i < n_; ++i) p_[static_cast<std::size_t>(i)] = pressure(rho_[static_cast<std::size_t>(i)]);
     reorder();
     evaluate(0);
@@ -297,89 +295,93 @@ class HandFluid {
       for (int k = 0; k < width; ++k) out[k] += b[k];
     }
   }
-  double dwdr(double r) const {
-    const double ih = 1 / h_, q = r * ih, t = 2 - q;
+  // The cubic spline with 1/h and σ passed in (locals of the calling loop, hoisted).
+  static double dwdr(double r, double ih, double sig) {
+    const double q = r * ih, t = 2 - q;
     const double d = q < 1 ? -3 * q + 2.25 * q * q : -0.75 * t * t;
-    return q < 2 ? sigma_ * ih * d : 0.0;
+    return q < 2 ? sig * ih * d : 0.0;
   }
-  double w(double r) const {
-    const double ih = 1 / h_, q = r * ih, t = 2 - q;
+  static double w(double r, double ih, double sig) {
+    const double q = r * ih, t = 2 - q;
     const double v = q < 1 ? 1 - 1.5 * q * q + 0.75 * q * q * q : 0.25 * t * t * t;
-    return q < 2 ? sigma_ * v : 0.0;
+    return q < 2 ? sig * v : 0.0;
   }
   // Pass 1: neighbour lists (forward fluid cells, all ghost cells) and dρ/dt, each fluid pair once.
   void density_pass() {
     const Index n = n_;
     const Index chunks = static_cast<Index>(reach_.size());
-    for (;;) {
-      nbf_.resize(static_cast<std::size_t>(n * capf_)), nbg_.resize(static_cast<std::size_t>(n * capg_));
-      nb_count_.resize(static_cast<std::size_t>(2 * n));
-      buf_.assign(static_cast<std::size_t>(offset_.back()), 0.0);
-      Index over_f = 0, over_g = 0;
-      SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1) reduction(max : over_f, over_g))
-      for (Index c = 0; c < chunks; ++c) {
-        const Index b = c * chunk_, e = std::min(n, b + chunk_);
-        double* __restrict buf = buf_.data() + offset_[static_cast<std::size_t>(c)] - b;
-        for (Index s = b; s < e; ++s) {
-          const std::size_t us = static_cast<std::size_t>(s);
-          const double xi = fx_[us], yi = fy_[us], vxi = fvx_[us], vyi = fvy_[us], m_i = fm_[us];
-          std::int32_t* __restrict bf = nbf_.data() + static_cast<std::size_t>(s * capf_);
-          std::int32_t* __restrict bg = nbg_.data() + static_cast<std::size_t>(s * capg_);
-          Index nf = 0, ng = 0;
-          const Index cell = cell_index(xi, yi);
-          const Index cx = cell % ncx_, cy = cell / ncx_;
-          const Index x0 = std::max<Index>(cx - 1, 0), x1 = std::min<Index>(cx + 1, ncx_ - 1);
-          const Index y0 = std::max<Index>(cy - 1, 0), y1 = std::min<Index>(cy + 1, ncy_ - 1);
-          auto scan_fluid = [&](Index lo, Index hi) {
-            for (Index t = lo; t < hi; ++t) {
-              const double dx = xi - fx_[static_cast<std::size_t>(t)], dy = yi - fy_[static_cast<std::size_t>(t)];
-              const double r2 = dx * dx + dy * dy;
-              if (nf < capf_) bf[nf] = static_cast<std::int32_t>(t);
-              nf += (r2 < radius2_) & (r2 > 0.0);
-            }
-          };
-          scan_fluid(std::max(cell_start_[static_cast<std::size_t>(cy * ncx_ + cx)], s + 1),
-                     cell_start_[static_cast<std::size_t>(cy * ncx_ + x1 + 1)]);
-          if (cy + 1 < ncy_)
-            scan_fluid(cell_start_[static_cast<std::size_t>((cy + 1) * ncx_ + x0)],
-                       cell_start_[static_cast<std::size_t>((cy + 1) * ncx_ + x1 + 1)]);
-          for (Index yy = y0; yy <= y1; ++yy) {
-            const Index lo = gcell_start_[static_cast<std::size_t>(yy * ncx_ + x0)];
-            const Index hi = gcell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)];
-            for (Index t = lo; t < hi; ++t) {
-              const double dx = xi - qx_[static_cast<std::size_t>(t)], dy = yi - qy_[static_cast<std::size_t>(t)];
-              const double r2 = dx * dx + dy * dy;
-              if (ng < capg_) bg[ng] = static_cast<std::int32_t>(t);
-              ng += (r2 < radius2_) & (r2 > 0.0);
-            }
+    lists_.resize(static_cast<std::size_t>(chunks));
+    nb_begin_.resize(static_cast<std::size_t>(n));
+    nb_count_.resize(static_cast<std::size_t>(2 * n));
+    buf_.assign(static_cast<std::size_t>(offset_.back()), 0.0);
+    SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1))
+    for (Index c = 0; c < chunks; ++c) {
+      const Index b = c * chunk_, e = std::min(n, b + chunk_);
+      double* __restrict buf = buf_.data() + offset_[static_cast<std::size_t>(c)] - b;
+      const double ih = 1 / h_, sig = sigma_, r2max = radius2_;
+      std::vector<std::int32_t>& ids = lists_[static_cast<std::size_t>(c)];
+      std::size_t used = 0;
+      for (Index s = b; s < e; ++s) {
+        const std::size_t us = static_cast<std::size_t>(s);
+        const double xi = fx_[us], yi = fy_[us], vxi = fvx_[us], vyi = fvy_[us], m_i = fm_[us];
+        const Index cell = cell_index(xi, yi);
+        const Index cx = cell % ncx_, cy = cell / ncx_;
+        const Index x0 = std::max<Index>(cx - 1, 0), x1 = std::min<Index>(cx + 1, ncx_ - 1);
+        const Index y0 = std::max<Index>(cy - 1, 0), y1 = std::min<Index>(cy + 1, ncy_ - 1);
+        const Index a0 = std::max(cell_start_[static_cast<std::size_t>(cy * ncx_ + cx)], s + 1);
+        const Index a1 = cell_start_[static_cast<std::size_t>(cy * ncx_ + x1 + 1)];
+        const bool up = cy + 1 < ncy_;
+        const Index b0 = up ? cell_start_[static_cast<std::size_t>((cy + 1) * ncx_ + x0)] : 0;
+        const Index b1 = up ? cell_start_[static_cast<std::size_t>((cy + 1) * ncx_ + x1 + 1)] : 0;
+        Index candidates = std::max<Index>(a1 - a0, 0) + (b1 - b0);
+        for (Index yy = y0; yy <= y1; ++yy)
+          candidates += gcell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)] - gcell_start_[static_cast<std::size_t>(yy * ncx_ + x0)];
+        if (used + static_cast<std::size_t>(candidates) > ids.size())
+          ids.resize(std::max(2 * ids.size(), used + static_cast<std::size_t>(candidates)));
+        std::int32_t* __restrict bf = ids.data() + used;
+        Index nf = 0, ng = 0;
+        auto scan_fluid = [&](Index lo, Index hi) {
+          for (Index t = lo; t < hi; ++t) {
+            const double dx = xi - fx_[static_cast<std::size_t>(t)], dy = yi - fy_[static_cast<std::size_t>(t)];
+            const double r2 = dx * dx + dy * dy;
+            bf[nf] = static_cast<std::int32_t>(t);
+            nf += (r2 < r2max) & (r2 > 0.0);
           }
-          nb_count_[2 * us] = nf, nb_count_[2 * us + 1] = ng;
-          if (nf > capf_ || ng > capg_) {
-            over_f = std::max(over_f, nf), over_g = std::max(over_g, ng);
-            continue;
+        };
+        scan_fluid(a0, a1);
+        scan_fluid(b0, b1);
+        std::int32_t* __restrict bg = bf + nf;
+        for (Index yy = y0; yy <= y1; ++yy) {
+          const Index lo = gcell_start_[static_cast<std::size_t>(yy * ncx_ + x0)];
+          const Index hi = gcell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)];
+          for (Index t = lo; t < hi; ++t) {
+            const double dx = xi - qx_[static_cast<std::size_t>(t)], dy = yi - qy_[static_cast<std::size_t>(t)];
+            const double r2 = dx * dx + dy * dy;
+            bg[ng] = static_cast<std::int32_t>(t);
+            ng += (r2 < r2max) & (r2 > 0.0);
           }
-          double dr = 0;
-          for (Index q = 0; q < nf; ++q) {
-            const std::size_t t = static_cast<std::size_t>(bf[q]);
-            const double dx = xi - fx_[t], dy = yi - fy_[t], dvx = vxi - fvx_[t], dvy = vyi - fvy_[t];
-            const double r = std::sqrt(dx * dx + dy * dy);
-            const double f = dwdr(r) / r;
-            const double w = f * (dvx * dx + dvy * dy);
-            dr += fm_[t] * w;
-            buf[t] += m_i * w;
-          }
-          for (Index q = 0; q < ng; ++q) {
-            const std::size_t t = static_cast<std::size_t>(bg[q]);
-            const double dx = xi - qx_[t], dy = yi - qy_[t], dvx = vxi - qvx_[t], dvy = vyi - qvy_[t];
-            const double r = std::sqrt(dx * dx + dy * dy);
-            const double f = dwdr(r) / r;
-            dr += qm_[t] * f * (dvx * dx + dvy * dy);
-          }
-          buf[s] += dr;
         }
+        nb_begin_[us] = static_cast<Index>(used), nb_count_[2 * us] = nf, nb_count_[2 * us + 1] = ng;
+        used += static_cast<std::size_t>(nf + ng);
+        double dr = 0;
+        for (Index q = 0; q < nf; ++q) {
+          const std::size_t t = static_cast<std::size_t>(bf[q]);
+          const double dx = xi - fx_[t], dy = yi - fy_[t], dvx = vxi - fvx_[t], dvy = vyi - fvy_[t];
+          const double r = std::sqrt(dx * dx + dy * dy);
+          const double f = dwdr(r, ih, sig) / r;
+          const double w = f * (dvx * dx + dvy * dy);
+          dr += fm_[t] * w;
+          buf[t] += m_i * w;
+        }
+        for (Index q = 0; q < ng; ++q) {
+          const std::size_t t = static_cast<std::size_t>(bg[q]);
+          const double dx = xi - qx_[t], dy = yi - qy_[t], dvx = vxi - qvx_[t], dvy = vyi - qvy_[t];
+          const double r = std::sqrt(dx * dx + dy * dy);
+          const double f = dwdr(r, ih, sig) / r;
+          dr += qm_[t] * f * (dvx * dx + dvy * dy);
+        }
+        buf[s] += dr;
       }
-      if (over_f == 0 && over_g == 0) break;
-      capf_ = std::max(capf_, 2 * over_f), capg_ = std::max(capg_, 2 * over_g);
     }
     SPHFEM_OMP_FOR
     for (Index s = 0; s < n; ++s) {
@@ -396,32 +398,34 @@ class HandFluid {
     const Index n = n_;
     const Index chunks = static_cast<Index>(reach_.size());
     buf_.assign(static_cast<std::size_t>(offset_.back() * width), 0.0);
-    auto pair = [&](double dx, double dy, double dvx, double dvy, double rho_i, double pr2_i, double c_i, double rho_j,
-                    double pr2_j, double c_j, double& pf, double& xw) {
-      const double r2 = dx * dx + dy * dy, r = std::sqrt(r2);
-      const double rho_sum = rho_i + rho_j;
-      const double e2 = r2 + eta2_;
-      const double inv = 1 / (r * rho_sum * e2);
-      const double f = dwdr(r) * (inv * rho_sum * e2);
-      double pij = pr2_i + pr2_j;
-      if constexpr (full) {
-        const double mu = h_ * std::min(dvx * dx + dvy * dy, 0.0) * (inv * r * rho_sum);
-        pij += (-alpha_half_ * (c_i + c_j) * mu + beta_ * mu * mu) * 2.0 * (inv * r * e2);
-      }
-      pf = pij * f;
-      if constexpr (full) xw = w(r) * (inv * r * e2);
-    };
     SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1))
     for (Index c = 0; c < chunks; ++c) {
       const Index b = c * chunk_, e = std::min(n, b + chunk_);
       double* __restrict buf = buf_.data() + (offset_[static_cast<std::size_t>(c)] - b) * width;
+      // Copies in the closure, local to the thread's loop: stores through `buf` cannot alias them.
+      const auto pair = [ih = 1 / h_, sig = sigma_, h = h_, eta2 = eta2_, ah = alpha_half_, be = beta_](
+                            double dx, double dy, double dvx, double dvy, double rho_i, double pr2_i, double c_i,
+                            double rho_j, double pr2_j, double c_j, double& pf, double& xw) {
+        const double r2 = dx * dx + dy * dy, r = std::sqrt(r2);
+        const double rho_sum = rho_i + rho_j;
+        const double e2 = r2 + eta2;
+        const double inv = 1 / (r * rho_sum * e2);
+        const double f = dwdr(r, ih, sig) * (inv * rho_sum * e2);
+        double pij = pr2_i + pr2_j;
+        if constexpr (full) {
+          const double mu = h * std::min(dvx * dx + dvy * dy, 0.0) * (inv * r * rho_sum);
+          pij += (-ah * (c_i + c_j) * mu + be * mu * mu) * 2.0 * (inv * r * e2);
+        }
+        pf = pij * f;
+        if constexpr (full) xw = w(r, ih, sig) * (inv * r * e2);
+      };
       for (Index s = b; s < e; ++s) {
         const std::size_t us = static_cast<std::size_t>(s);
         const double xi = fx_[us], yi = fy_[us], vxi = fvx_[us], vyi = fvy_[us];
         const double rho_i = frho_[us], pr2_i = fpr2_[us], c_i = fc_[us], m_i = fm_[us];
-        const std::int32_t* __restrict bf = nbf_.data() + static_cast<std::size_t>(s * capf_);
-        const std::int32_t* __restrict bg = nbg_.data() + static_cast<std::size_t>(s * capg_);
         const Index nf = nb_count_[2 * us], ng = nb_count_[2 * us + 1];
+        const std::int32_t* __restrict bf = lists_[static_cast<std::size_t>(c)].data() + nb_begin_[us];
+        const std::int32_t* __restrict bg = bf + nf;
         double accx = 0, accy = 0, xsx = 0, xsy = 0;
         for (Index q = 0; q < nf; ++q) {
           const std::size_t t = static_cast<std::size_t>(bf[q]);
@@ -480,12 +484,13 @@ class HandFluid {
   }
 
   bool full_;
-  Index n_ = 0, capf_ = 0, capg_ = 0, chunk_ = 256;
+  Index n_ = 0, chunk_ = 256;
   std::vector<double> x_, y_, vx_, vy_, ax_, ay_, ex_, ey_, rho_, drho_, p_, m_, xsx_, xsy_, tmp_;
   std::vector<Index> id_, tmp_id_;
   std::vector<Index> cell_start_, gcell_start_, cell_of_, order_, gorder_, fill_, gsrc_, fsrc_, qsrc_, nb_count_;
   std::vector<Index> reach_, offset_;
-  std::vector<std::int32_t> nbf_, nbg_;
+  std::vector<std::vector<std::int32_t>> lists_;
+  std::vector<Index> nb_begin_;
   std::vector<double> buf_;
   std::vector<double> gx_, gy_, pr2_, cs_;
   std::vector<char> gflip_x_, gflip_y_;

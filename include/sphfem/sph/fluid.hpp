@@ -421,13 +421,6 @@ class Fluid {
     force_pass();
   }
 
-  /// Particles a support ball holds at the initial spacing.
-  [[nodiscard]] Index ball_count() const {
-    const double k = static_cast<double>(radius_ / params_.dx);
-    const double ball = S::dim == 2 ? 3.14159265358979 * k * k : 4.18879020478639 * k * k * k;
-    return static_cast<Index>(ball) + 1;
-  }
-
   /// Calls `f(begin, end)` for the ranges of packed fluid particles that particle `s`
   /// (in cell `c`) pairs with: the later ones of its own cell and of the next cell
   /// along axis 0, and the "forward" half of the other neighbour cells, so that every
@@ -498,86 +491,87 @@ class Fluid {
   void density_pass() {
     const Index n = particles_.size();
     auto drho = particles_.drho();
-    if (cap_fluid_ == 0) cap_fluid_ = ball_count() + 16, cap_ghost_ = ball_count() + 16;
-    const Scalar h = params_.h;
-    const Scalar r2max = radius2_;
-    const K kernel = models_.kernel;
-    const Scalar eta2 = eta2_, diff_coef = diff_coef_;
+    const Scalar h_shared = params_.h, r2max_shared = radius2_, eta2_shared = eta2_, diff_shared = diff_coef_;
+    const K kernel_shared = models_.kernel;
     const Index chunks = static_cast<Index>(reach_.size());
     const auto F = fluid_.view();
     const auto G = ghost_.view();
-    for (;;) {
-      nb_fluid_.resize(static_cast<std::size_t>(n * cap_fluid_));
-      nb_ghost_.resize(static_cast<std::size_t>(n * cap_ghost_));
-      nb_count_.resize(static_cast<std::size_t>(2 * n));
-      buffer_.assign(static_cast<std::size_t>(offset_.back()), Scalar(0));
-      Index overflow_f = 0, overflow_g = 0;
-      SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1) reduction(max : overflow_f, overflow_g))
-      for (Index c = 0; c < chunks; ++c) {
-        const Index b = c * chunk_, e = std::min(n, b + chunk_);
-        Scalar* __restrict buf = buffer_.data() + offset_[static_cast<std::size_t>(c)] - b;
-        for (Index s = b; s < e; ++s) {
-          const Arr xi = F.xa(s), vi = F.va(s);
-          const Scalar rho_i = F.rho[s], m_i = F.m[s];
-          const IVector cell = cells_.cell_coords(F.x(s));
-          std::int32_t* __restrict bf = nb_fluid_.data() + static_cast<std::size_t>(s * cap_fluid_);
-          std::int32_t* __restrict bg = nb_ghost_.data() + static_cast<std::size_t>(s * cap_ghost_);
-          Index nf = 0, ng = 0;
-          const Index capf = cap_fluid_, capg = cap_ghost_;
-          for_each_forward_range(s, cell, [&](Index lo, Index hi) {
-            for (Index t = lo; t < hi; ++t) {
-              const Scalar r2 = F.dist2(xi, t);
-              if (nf < capf) bf[nf] = static_cast<std::int32_t>(t);
-              nf += (r2 < r2max) & (r2 > Scalar(0));
-            }
-          });
-          ghost_cells_.for_each_range(cell - IVector::Ones(), cell + IVector::Ones(), [&](Index lo, Index hi) {
-            for (Index t = lo; t < hi; ++t) {
-              const Scalar r2 = G.dist2(xi, t);
-              if (ng < capg) bg[ng] = static_cast<std::int32_t>(t);
-              ng += (r2 < r2max) & (r2 > Scalar(0));
-            }
-          });
-          nb_count_[static_cast<std::size_t>(2 * s)] = nf;
-          nb_count_[static_cast<std::size_t>(2 * s + 1)] = ng;
-          if (nf > capf || ng > capg) {
-            overflow_f = std::max(overflow_f, nf);
-            overflow_g = std::max(overflow_g, ng);
-            continue;
+    lists_.resize(static_cast<std::size_t>(chunks));
+    nb_begin_.resize(static_cast<std::size_t>(n));
+    nb_count_.resize(static_cast<std::size_t>(2 * n));
+    buffer_.assign(static_cast<std::size_t>(offset_.back()), Scalar(0));
+    SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1))
+    for (Index c = 0; c < chunks; ++c) {
+      const Index b = c * chunk_, e = std::min(n, b + chunk_);
+      Scalar* __restrict buf = buffer_.data() + offset_[static_cast<std::size_t>(c)] - b;
+      // Thread-local copies (stores through `buf` cannot alias them) and the kernel
+      // bound to h: no division for the kernel in the pair loop.
+      const auto kernel = kernel_shared.bind(h_shared);
+      const Scalar r2max = r2max_shared, eta2 = eta2_shared, diff_coef = diff_shared;
+      // The chunk's lists, back to back: fluid neighbours, then ghost neighbours.
+      std::vector<std::int32_t>& ids = lists_[static_cast<std::size_t>(c)];
+      std::size_t used = 0;
+      for (Index s = b; s < e; ++s) {
+        const Arr xi = F.xa(s), vi = F.va(s);
+        const Scalar rho_i = F.rho[s], m_i = F.m[s];
+        const IVector cell = cells_.cell_coords(F.x(s));
+        const IVector glo = cell - IVector::Ones(), ghi = cell + IVector::Ones();
+        // Room for every candidate, so the distance pass below can store without a branch.
+        Index candidates = 0;
+        for_each_forward_range(s, cell, [&](Index lo, Index hi) { candidates += std::max<Index>(hi - lo, 0); });
+        ghost_cells_.for_each_range(glo, ghi, [&](Index lo, Index hi) { candidates += hi - lo; });
+        if (used + static_cast<std::size_t>(candidates) > ids.size())
+          ids.resize(std::max(2 * ids.size(), used + static_cast<std::size_t>(candidates)));
+        std::int32_t* __restrict bl = ids.data() + used;
+        Index nf = 0;
+        for_each_forward_range(s, cell, [&](Index lo, Index hi) {
+          for (Index t = lo; t < hi; ++t) {
+            const Scalar r2 = F.dist2(xi, t);
+            bl[nf] = static_cast<std::int32_t>(t);
+            nf += (r2 < r2max) & (r2 > Scalar(0));
           }
-          Scalar dr = 0;
-          for (Index q = 0; q < nf; ++q) {
-            const Index t = bf[q];
-            Arr x_ij, v_ij;
-            F.diff(xi, vi, t, x_ij, v_ij);
-            const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
-            const Scalar f = kernel.derivative(r, h) / r;  // ∇_i W_ij = f x_ij
-            const Scalar w = f * dot(v_ij, x_ij);
-            Scalar to_i = F.m[t] * w, to_j = m_i * w;
-            if constexpr (Dd::enabled) {
-              const Scalar d = diff_coef * (F.rho[t] - rho_i) * (-f * r2) / (r2 + eta2);
-              to_i += d * F.m[t] / F.rho[t];
-              to_j -= d * m_i / rho_i;
-            }
-            dr += to_i;
-            buf[t] += to_j;
+        });
+        Index ng = 0;
+        std::int32_t* __restrict bg = bl + nf;
+        ghost_cells_.for_each_range(glo, ghi, [&](Index lo, Index hi) {
+          for (Index t = lo; t < hi; ++t) {
+            const Scalar r2 = G.dist2(xi, t);
+            bg[ng] = static_cast<std::int32_t>(t);
+            ng += (r2 < r2max) & (r2 > Scalar(0));
           }
-          for (Index q = 0; q < ng; ++q) {
-            const Index t = bg[q];
-            Arr x_ij, v_ij;
-            G.diff(xi, vi, t, x_ij, v_ij);
-            const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
-            const Scalar f = kernel.derivative(r, h) / r;
-            dr += G.m[t] * f * dot(v_ij, x_ij);
-            if constexpr (Dd::enabled) dr += diff_coef * (G.rho[t] - rho_i) * (-f * r2) / (r2 + eta2) * G.m[t] / G.rho[t];
+        });
+        nb_begin_[static_cast<std::size_t>(s)] = static_cast<Index>(used);
+        nb_count_[static_cast<std::size_t>(2 * s)] = nf;
+        nb_count_[static_cast<std::size_t>(2 * s + 1)] = ng;
+        used += static_cast<std::size_t>(nf + ng);
+        Scalar dr = 0;
+        for (Index q = 0; q < nf; ++q) {
+          const Index t = bl[q];
+          Arr x_ij, v_ij;
+          F.diff(xi, vi, t, x_ij, v_ij);
+          const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
+          const Scalar f = kernel.derivative(r) / r;  // ∇_i W_ij = f x_ij
+          const Scalar w = f * dot(v_ij, x_ij);
+          Scalar to_i = F.m[t] * w, to_j = m_i * w;
+          if constexpr (Dd::enabled) {
+            const Scalar d = diff_coef * (F.rho[t] - rho_i) * (-f * r2) / (r2 + eta2);
+            to_i += d * F.m[t] / F.rho[t];
+            to_j -= d * m_i / rho_i;
           }
-          buf[s] += dr;
+          dr += to_i;
+          buf[t] += to_j;
         }
+        for (Index q = 0; q < ng; ++q) {
+          const Index t = bg[q];
+          Arr x_ij, v_ij;
+          G.diff(xi, vi, t, x_ij, v_ij);
+          const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
+          const Scalar f = kernel.derivative(r) / r;
+          dr += G.m[t] * f * dot(v_ij, x_ij);
+          if constexpr (Dd::enabled) dr += diff_coef * (G.rho[t] - rho_i) * (-f * r2) / (r2 + eta2) * G.m[t] / G.rho[t];
+        }
+        buf[s] += dr;
       }
-      if (overflow_f == 0 && overflow_g == 0) break;
-      // A rare compression: grow the lists and redo the pass.
-      cap_fluid_ = std::max(cap_fluid_, 2 * overflow_f);
-      cap_ghost_ = std::max(cap_ghost_, 2 * overflow_g);
     }
     SPHFEM_OMP_FOR
     for (Index s = 0; s < n; ++s) {
@@ -608,43 +602,46 @@ class Fluid {
     const Index n = particles_.size();
     auto a = particles_.a();
     if constexpr (X::enabled) xsph_.resize(static_cast<std::size_t>(n * dim));
-    const Scalar h = params_.h;
+    const Scalar h_shared = params_.h;
     const Vector gvec = params_.gravity;
-    const K kernel = models_.kernel;
-    const Scalar eta2 = eta2_, alpha_half = alpha_half_, beta = beta_;
+    const K kernel_shared = models_.kernel;
+    const Scalar eta2_shared = eta2_, alpha_half_shared = alpha_half_, beta_shared = beta_;
     const Index chunks = static_cast<Index>(reach_.size());
     const auto F = fluid_.view();
     const auto G = ghost_.view();
     buffer_.assign(static_cast<std::size_t>(offset_.back() * width), Scalar(0));
-    // The pair terms: `pf` multiplies x_ij in the acceleration, `xw` multiplies v_ij in
-    // XSPH; both symmetric in i and j apart from the neighbour's mass.
-    auto pair = [&](const Arr& x_ij, const Arr& v_ij, Scalar rho_i, Scalar pr2_i, Scalar c_i, Scalar rho_j,
-                    Scalar pr2_j, Scalar c_j, Scalar& pf, Scalar& xw) {
-      const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
-      const Scalar rho_sum = rho_i + rho_j;
-      // One division for 1/r, 1/(ρ_i+ρ_j) and 1/(r²+η²).
-      const Scalar e2 = r2 + eta2;
-      const Scalar inv = Scalar(1) / (r * rho_sum * e2);
-      const Scalar f = kernel.derivative(r, h) * (inv * rho_sum * e2);  // ∇_i W_ij = f x_ij
-      Scalar pij = pr2_i + pr2_j;
-      if constexpr (V::enabled) {
-        // Only approaching pairs (v_ij·x_ij < 0) feel the viscosity: μ = 0 otherwise.
-        const Scalar mu = h * std::min(dot(v_ij, x_ij), Scalar(0)) * (inv * r * rho_sum);
-        pij += (-alpha_half * (c_i + c_j) * mu + beta * mu * mu) * Scalar(2) * (inv * r * e2);
-      }
-      pf = pij * f;
-      if constexpr (X::enabled) xw = kernel.value(r, h) * (inv * r * e2);
-    };
     SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1))
     for (Index c = 0; c < chunks; ++c) {
       const Index b = c * chunk_, e = std::min(n, b + chunk_);
       Scalar* __restrict buf = buffer_.data() + (offset_[static_cast<std::size_t>(c)] - b) * width;
+      // The pair terms: `pf` multiplies x_ij in the acceleration, `xw` multiplies v_ij in
+      // XSPH; both symmetric in i and j apart from the neighbour's mass. The closure is
+      // local to the thread's loop and holds copies (no store through `buf` can alias
+      // them) and the kernel bound to h (no division for the kernel).
+      const auto pair = [kernel = kernel_shared.bind(h_shared), h = h_shared, eta2 = eta2_shared, alpha_half = alpha_half_shared,
+                         beta = beta_shared](const Arr& x_ij, const Arr& v_ij, Scalar rho_i, Scalar pr2_i, Scalar c_i,
+                                             Scalar rho_j, Scalar pr2_j, Scalar c_j, Scalar& pf, Scalar& xw) {
+        const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
+        const Scalar rho_sum = rho_i + rho_j;
+        // One division for 1/r, 1/(ρ_i+ρ_j) and 1/(r²+η²).
+        const Scalar e2 = r2 + eta2;
+        const Scalar inv = Scalar(1) / (r * rho_sum * e2);
+        const Scalar f = kernel.derivative(r) * (inv * rho_sum * e2);  // ∇_i W_ij = f x_ij
+        Scalar pij = pr2_i + pr2_j;
+        if constexpr (V::enabled) {
+          // Only approaching pairs (v_ij·x_ij < 0) feel the viscosity: μ = 0 otherwise.
+          const Scalar mu = h * std::min(dot(v_ij, x_ij), Scalar(0)) * (inv * r * rho_sum);
+          pij += (-alpha_half * (c_i + c_j) * mu + beta * mu * mu) * Scalar(2) * (inv * r * e2);
+        }
+        pf = pij * f;
+        if constexpr (X::enabled) xw = kernel.value(r) * (inv * r * e2);
+      };
       for (Index s = b; s < e; ++s) {
         const Arr xi = F.xa(s), vi = F.va(s);
         const Scalar rho_i = F.rho[s], pr2_i = F.pr2[s], c_i = F.c[s], m_i = F.m[s];
-        const std::int32_t* __restrict bf = nb_fluid_.data() + static_cast<std::size_t>(s * cap_fluid_);
-        const std::int32_t* __restrict bg = nb_ghost_.data() + static_cast<std::size_t>(s * cap_ghost_);
         const Index nf = nb_count_[static_cast<std::size_t>(2 * s)], ng = nb_count_[static_cast<std::size_t>(2 * s + 1)];
+        const std::int32_t* __restrict bf = lists_[static_cast<std::size_t>(c)].data() + nb_begin_[static_cast<std::size_t>(s)];
+        const std::int32_t* __restrict bg = bf + nf;
         Arr acc{}, xs{};
         for (Index q = 0; q < nf; ++q) {
           const Index t = bf[q];
@@ -741,8 +738,9 @@ class Fluid {
   Packed fluid_, ghost_;
   std::vector<Index> reach_, offset_, nb_count_;
   std::vector<Scalar> buffer_;
-  std::vector<std::int32_t> nb_fluid_, nb_ghost_;
-  Index chunk_ = 256, cap_fluid_ = 0, cap_ghost_ = 0;
+  std::vector<std::vector<std::int32_t>> lists_;
+  std::vector<Index> nb_begin_;
+  Index chunk_ = 256;
   Scalar radius_ = 0, radius2_ = 0, c0_ = 0;
   Scalar alpha_half_ = 0, beta_ = 0, eta2_ = 0, xsph_eps2_ = 0, diff_coef_ = 0;
   Scalar max_v2_ = 0, max_a2_ = 0;

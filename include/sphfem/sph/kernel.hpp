@@ -10,12 +10,16 @@
 namespace sphfem::sph {
 
 /// A smoothing kernel `W(r, h)` in the space `K::Space`: value and radial derivative
-/// (both in SI units: 1/m^D and 1/m^(D+1)), support radius in units of `h`.
+/// (both in SI units: 1/m^D and 1/m^(D+1)), support radius in units of `h`, and
+/// `bind(h)`: the same functions of r at one h, with the h-only constants computed
+/// once (what the pair loops call).
 template <class K>
 concept Kernel = SpaceLike<typename K::Space> &&
     requires(const K& k, typename K::Space::Scalar r, typename K::Space::Scalar h) {
       { k.value(r, h) } -> std::same_as<typename K::Space::Scalar>;       // W(r, h)
       { k.derivative(r, h) } -> std::same_as<typename K::Space::Scalar>;  // dW/dr
+      { k.bind(h).value(r) } -> std::same_as<typename K::Space::Scalar>;
+      { k.bind(h).derivative(r) } -> std::same_as<typename K::Space::Scalar>;
       { K::support } -> std::convertible_to<typename K::Space::Scalar>;   // support radius / h
     };
 

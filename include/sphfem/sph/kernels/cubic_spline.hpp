@@ -22,31 +22,39 @@ struct CubicSpline {
     if constexpr (S::dim == 2) return Scalar(10) / (Scalar(7) * std::numbers::pi_v<Scalar> * h * h);
     else return Scalar(1) / (std::numbers::pi_v<Scalar> * h * h * h);
   }
+  /// The kernel at one smoothing length: 1/h and σ(h) computed once (`bind`), so a
+  /// pair loop evaluates no division for the kernel. Both pieces are evaluated and one
+  /// is selected, so the pair loop has no unpredictable branch.
+  struct Bound {
+    Scalar ih, sig, sig_ih;  ///< 1/h (1/m), σ (1/m^D), σ/h (1/m^(D+1))
+    /// W(r), 1/m^D.
+    [[nodiscard]] Scalar value(Scalar r) const {
+      const Scalar q = r * ih;
+      const Scalar t = Scalar(2) - q;
+      const Scalar inner = Scalar(1) - Scalar(1.5) * q * q + Scalar(0.75) * q * q * q;
+      const Scalar outer = Scalar(0.25) * t * t * t;
+      const Scalar w = q < Scalar(1) ? inner : outer;
+      return sig * (q < Scalar(2) ? w : Scalar(0));
+    }
+    /// dW/dr (r), 1/m^(D+1).
+    [[nodiscard]] Scalar derivative(Scalar r) const {
+      const Scalar q = r * ih;
+      const Scalar t = Scalar(2) - q;
+      const Scalar inner = Scalar(-3) * q + Scalar(2.25) * q * q;
+      const Scalar outer = Scalar(-0.75) * t * t;
+      const Scalar d = q < Scalar(1) ? inner : outer;
+      return sig_ih * (q < Scalar(2) ? d : Scalar(0));
+    }
+  };
+  /// The kernel at smoothing length h (> 0, m).
+  [[nodiscard]] Bound bind(Scalar h) const {
+    const Scalar ih = Scalar(1) / h, sig = sigma(h);
+    return {ih, sig, sig * ih};
+  }
   /// W(r, h), 1/m^D.
-  /// Both pieces are evaluated and one is selected, so the pair loop has no
-  /// unpredictable branch; `1/h` is hoisted out of loops over r.
-  [[nodiscard]] Scalar value(Scalar r, Scalar h) const {
-    const Scalar ih = Scalar(1) / h;
-    const Scalar q = r * ih;
-    const Scalar t = Scalar(2) - q;
-    const Scalar inner = Scalar(1) - Scalar(1.5) * q * q + Scalar(0.75) * q * q * q;
-    const Scalar outer = Scalar(0.25) * t * t * t;
-    const Scalar w = q < Scalar(1) ? inner : outer;
-    // σ(h) outside the select: computed unconditionally, it is hoisted out of pair loops.
-    const Scalar sig = sigma(h);
-    return q < Scalar(2) ? sig * w : Scalar(0);
-  }
+  [[nodiscard]] Scalar value(Scalar r, Scalar h) const { return bind(h).value(r); }
   /// dW/dr (r, h), 1/m^(D+1).
-  [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
-    const Scalar ih = Scalar(1) / h;
-    const Scalar q = r * ih;
-    const Scalar t = Scalar(2) - q;
-    const Scalar inner = Scalar(-3) * q + Scalar(2.25) * q * q;
-    const Scalar outer = Scalar(-0.75) * t * t;
-    const Scalar d = q < Scalar(1) ? inner : outer;
-    const Scalar sig_ih = sigma(h) * ih;
-    return q < Scalar(2) ? sig_ih * d : Scalar(0);
-  }
+  [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const { return bind(h).derivative(r); }
 };
 
 }  // namespace sphfem::sph

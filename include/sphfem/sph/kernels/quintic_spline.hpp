@@ -22,17 +22,30 @@ struct QuinticSpline {
     if constexpr (S::dim == 2) return Scalar(7) / (Scalar(478) * std::numbers::pi_v<Scalar> * h * h);
     else return Scalar(1) / (Scalar(120) * std::numbers::pi_v<Scalar> * h * h * h);
   }
+  /// The kernel at one smoothing length: 1/h and σ(h) computed once (`bind`), so a
+  /// pair loop evaluates no division for the kernel.
+  struct Bound {
+    Scalar ih, sig, sig_ih;  ///< 1/h (1/m), σ (1/m^D), σ/h (1/m^(D+1))
+    /// W(r), 1/m^D.
+    [[nodiscard]] Scalar value(Scalar r) const {
+      const Scalar q = r * ih;
+      return sig * (pow5(pos(Scalar(3) - q)) - Scalar(6) * pow5(pos(Scalar(2) - q)) + Scalar(15) * pow5(pos(Scalar(1) - q)));
+    }
+    /// dW/dr (r), 1/m^(D+1).
+    [[nodiscard]] Scalar derivative(Scalar r) const {
+      const Scalar q = r * ih;
+      return sig_ih * (Scalar(-5) * pow4(pos(Scalar(3) - q)) + Scalar(30) * pow4(pos(Scalar(2) - q)) - Scalar(75) * pow4(pos(Scalar(1) - q)));
+    }
+  };
+  /// The kernel at smoothing length h (> 0, m).
+  [[nodiscard]] Bound bind(Scalar h) const {
+    const Scalar ih = Scalar(1) / h, sig = sigma(h);
+    return {ih, sig, sig * ih};
+  }
   /// W(r, h), 1/m^D.
-  [[nodiscard]] Scalar value(Scalar r, Scalar h) const {
-    const Scalar q = r * (Scalar(1) / h);
-    return sigma(h) * (pow5(pos(Scalar(3) - q)) - Scalar(6) * pow5(pos(Scalar(2) - q)) + Scalar(15) * pow5(pos(Scalar(1) - q)));
-  }
+  [[nodiscard]] Scalar value(Scalar r, Scalar h) const { return bind(h).value(r); }
   /// dW/dr (r, h), 1/m^(D+1).
-  [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
-    const Scalar ih = Scalar(1) / h;
-    const Scalar q = r * ih;
-    return sigma(h) * ih * (Scalar(-5) * pow4(pos(Scalar(3) - q)) + Scalar(30) * pow4(pos(Scalar(2) - q)) - Scalar(75) * pow4(pos(Scalar(1) - q)));
-  }
+  [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const { return bind(h).derivative(r); }
 
  private:
   static constexpr Scalar pos(Scalar t) { return t > Scalar(0) ? t : Scalar(0); }

@@ -23,20 +23,33 @@ struct WendlandC2 {
     if constexpr (S::dim == 2) return Scalar(7) / (Scalar(4) * std::numbers::pi_v<Scalar> * h * h);
     else return Scalar(21) / (Scalar(16) * std::numbers::pi_v<Scalar> * h * h * h);
   }
+  /// The kernel at one smoothing length: 1/h and σ(h) computed once (`bind`), so a
+  /// pair loop evaluates no division for the kernel.
+  struct Bound {
+    Scalar ih, sig, d_coef;  ///< 1/h (1/m), σ (1/m^D), -5σ/h (1/m^(D+1))
+    /// W(r), 1/m^D.
+    [[nodiscard]] Scalar value(Scalar r) const {
+      const Scalar q = r * ih;
+      const Scalar t = std::max(Scalar(1) - Scalar(0.5) * q, Scalar(0));
+      const Scalar t2 = t * t;
+      return sig * t2 * t2 * (Scalar(2) * q + Scalar(1));
+    }
+    /// dW/dr (r) = -5σ q (1 - q/2)³ / h, 1/m^(D+1).
+    [[nodiscard]] Scalar derivative(Scalar r) const {
+      const Scalar q = r * ih;
+      const Scalar t = std::max(Scalar(1) - Scalar(0.5) * q, Scalar(0));
+      return d_coef * q * t * t * t;
+    }
+  };
+  /// The kernel at smoothing length h (> 0, m).
+  [[nodiscard]] Bound bind(Scalar h) const {
+    const Scalar ih = Scalar(1) / h, sig = sigma(h);
+    return {ih, sig, Scalar(-5) * sig * ih};
+  }
   /// W(r, h), 1/m^D.
-  [[nodiscard]] Scalar value(Scalar r, Scalar h) const {
-    const Scalar q = r * (Scalar(1) / h);
-    const Scalar t = std::max(Scalar(1) - Scalar(0.5) * q, Scalar(0));
-    const Scalar t2 = t * t;
-    return sigma(h) * t2 * t2 * (Scalar(2) * q + Scalar(1));
-  }
-  /// dW/dr (r, h) = -5σ q (1 - q/2)³ / h, 1/m^(D+1).
-  [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const {
-    const Scalar ih = Scalar(1) / h;
-    const Scalar q = r * ih;
-    const Scalar t = std::max(Scalar(1) - Scalar(0.5) * q, Scalar(0));
-    return Scalar(-5) * sigma(h) * ih * q * t * t * t;
-  }
+  [[nodiscard]] Scalar value(Scalar r, Scalar h) const { return bind(h).value(r); }
+  /// dW/dr (r, h), 1/m^(D+1).
+  [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const { return bind(h).derivative(r); }
 };
 
 }  // namespace sphfem::sph
