@@ -3,6 +3,7 @@
 /// Struct-of-arrays particle storage viewed through Eigen maps.
 
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -46,7 +47,7 @@ class Particles {
     require(n >= 0, "sph::Particles", "n", "be >= 0", n);
     const Index old = n_;
     n_ = n;
-    for_each_field([&](auto& f, int width) { f.resize(static_cast<std::size_t>(n * width)); });
+    for_each_field([&](auto& f, auto width) { f.resize(static_cast<std::size_t>(n * width)); });
     for (Index i = old; i < n; ++i) id_[static_cast<std::size_t>(i)] = i;
   }
 
@@ -92,11 +93,11 @@ class Particles {
   /// `order` must be a permutation of 0..size()-1.
   void reorder(std::span<const Index> order) {
     SPHFEM_ASSERT(static_cast<Index>(order.size()) == n_);
-    for_each_field([&](auto& f, int width) {
+    for_each_field([&](auto& f, auto width) {
       using T = typename std::remove_reference_t<decltype(f)>::value_type;
       auto& tmp = scratch<T>();
       tmp.resize(f.size());
-      const std::size_t w = static_cast<std::size_t>(width);
+      constexpr std::size_t w = decltype(width)::value;  // compile time: the copy unrolls
       for (std::size_t k = 0; k < order.size(); ++k) {
         const std::size_t src = static_cast<std::size_t>(order[k]) * w;
         for (std::size_t c = 0; c < w; ++c) tmp[k * w + c] = f[src + c];
@@ -109,15 +110,17 @@ class Particles {
   /// The one list of fields (with their width): resize and reorder go through it.
   template <class F>
   void for_each_field(F&& f) {
-    f(x_, dim);
-    f(v_, dim);
-    f(a_, dim);
-    f(a_ext_, dim);
-    f(rho_, 1);
-    f(drho_, 1);
-    f(p_, 1);
-    f(m_, 1);
-    f(id_, 1);
+    using D = std::integral_constant<int, dim>;
+    using One = std::integral_constant<int, 1>;
+    f(x_, D{});
+    f(v_, D{});
+    f(a_, D{});
+    f(a_ext_, D{});
+    f(rho_, One{});
+    f(drho_, One{});
+    f(p_, One{});
+    f(m_, One{});
+    f(id_, One{});
   }
   template <class T>
   std::vector<T>& scratch() {
