@@ -75,6 +75,15 @@ class CellList {
     fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
     for (Index k = 0; k < n; ++k) order_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)])]++)] = k;
   }
+  /// After the points were permuted into `order()` (point k is now the old point
+  /// `order()[k]`): the same bins, with `order()` the identity. Saves a rebuild.
+  void mark_sorted() {
+    const std::size_t n = order_.size();
+    fill_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) fill_[k] = cell_of_[static_cast<std::size_t>(order_[k])];
+    cell_of_.swap(fill_);
+    for (std::size_t k = 0; k < n; ++k) order_[k] = static_cast<Index>(k);
+  }
   /// Bins the columns of a `D × n` matrix of positions.
   template <class Derived>
   void build(const Eigen::MatrixBase<Derived>& x) {

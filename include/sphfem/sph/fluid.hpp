@@ -365,6 +365,8 @@ class Fluid {
     cells_.build(x);
     particles_.reorder(cells_.order());
     models_.integrator.permute(cells_.order());
+    cells_.mark_sorted();
+    sorted_ = true;
   }
 
   /// Ghosts, cell lists of the fluid and of the ghosts, packed arrays in cell order,
@@ -378,7 +380,9 @@ class Fluid {
     const auto v = particles_.v();
     const auto rho = particles_.rho();
     const auto m = particles_.m();
-    cells_.build(x);
+    // Right after a reorder the particles are in cell order and the list is current.
+    if (!sorted_) cells_.build(x);
+    sorted_ = false;
     ghost_cells_.build(g, [&](Index k) -> Vector { return ghosts_.position(k); });
 
     // Per-particle quantities the pair loop reads: P/ρ², c (once per particle).
@@ -499,10 +503,15 @@ class Fluid {
     lists_.resize(static_cast<std::size_t>(chunks));
     nb_begin_.resize(static_cast<std::size_t>(n));
     nb_count_.resize(static_cast<std::size_t>(2 * n));
-    buffer_.assign(static_cast<std::size_t>(offset_.back()), Scalar(0));
+    // Grown, never shrunk: the force pass needs `width` times more, and resizing back
+    // and forth would clear the tail serially every step.
+    if (buffer_.size() < static_cast<std::size_t>(offset_.back())) buffer_.resize(static_cast<std::size_t>(offset_.back()));
     SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1))
     for (Index c = 0; c < chunks; ++c) {
       const Index b = c * chunk_, e = std::min(n, b + chunk_);
+      // Each chunk clears its own buffer, in parallel.
+      std::fill(buffer_.begin() + offset_[static_cast<std::size_t>(c)], buffer_.begin() + offset_[static_cast<std::size_t>(c) + 1],
+                Scalar(0));
       Scalar* __restrict buf = buffer_.data() + offset_[static_cast<std::size_t>(c)] - b;
       // Thread-local copies (stores through `buf` cannot alias them) and the kernel
       // bound to h: no division for the kernel in the pair loop.
@@ -609,10 +618,13 @@ class Fluid {
     const Index chunks = static_cast<Index>(reach_.size());
     const auto F = fluid_.view();
     const auto G = ghost_.view();
-    buffer_.assign(static_cast<std::size_t>(offset_.back() * width), Scalar(0));
+    if (buffer_.size() < static_cast<std::size_t>(offset_.back() * width))
+      buffer_.resize(static_cast<std::size_t>(offset_.back() * width));
     SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1))
     for (Index c = 0; c < chunks; ++c) {
       const Index b = c * chunk_, e = std::min(n, b + chunk_);
+      std::fill(buffer_.begin() + offset_[static_cast<std::size_t>(c)] * width,
+                buffer_.begin() + offset_[static_cast<std::size_t>(c) + 1] * width, Scalar(0));
       Scalar* __restrict buf = buffer_.data() + (offset_[static_cast<std::size_t>(c)] - b) * width;
       // The pair terms: `pf` multiplies x_ij in the acceleration, `xw` multiplies v_ij in
       // XSPH; both symmetric in i and j apart from the neighbour's mass. The closure is
@@ -747,6 +759,7 @@ class Fluid {
   double time_ = 0;
   long long step_ = 0;
   int since_reorder_ = 0;
+  bool sorted_ = false;  ///< the particles were reordered after they last moved
 };
 
 }  // namespace sphfem::sph

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
 
 namespace sphfem::sph {
@@ -98,7 +99,9 @@ class Particles {
       auto& tmp = scratch<T>();
       tmp.resize(f.size());
       constexpr std::size_t w = decltype(width)::value;  // compile time: the copy unrolls
-      for (std::size_t k = 0; k < order.size(); ++k) {
+      const std::size_t n = order.size();
+      SPHFEM_OMP_FOR
+      for (std::size_t k = 0; k < n; ++k) {
         const std::size_t src = static_cast<std::size_t>(order[k]) * w;
         for (std::size_t c = 0; c < w; ++c) tmp[k * w + c] = f[src + c];
       }

@@ -11,6 +11,7 @@
 
 #include <sphfem/core/box.hpp>
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
 #include <sphfem/sph/particles.hpp>
 
@@ -134,6 +135,7 @@ Index reflect_into_tank(const Tank<S>& tank, Particles<S>& particles) {
   auto v = particles.v();
   Index hits = 0;
   const Index n = particles.size();
+  SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(+ : hits))
   for (Index i = 0; i < n; ++i)
     for (int k = 0; k < S::dim; ++k) {
       if (tank.wall(k, 0) && x(k, i) < tank.box.lo[k]) {
