@@ -20,6 +20,7 @@ struct RunOptions {
   std::filesystem::path out;   ///< output folder (created only once everything is built)
   bool quick = false;          ///< --quick: enforce the validation checks (exit 1 when violated)
   double progress_s = 2.0;     ///< wall seconds between progress lines (> 0)
+  double flush_s = 30.0;       ///< at most this many wall seconds between CSV rewrites (> 0; also at every frame)
 };
 
 /// What a run did (the numbers of summary.json). Energies in J, forces in N,
@@ -46,6 +47,8 @@ struct RunResult {
   double max_action_reaction_rel = 0;     ///< the same over max(|F_fluid|, 1 N)
   long long max_contacts = 0, unconverged_steps = 0;
   double peak_contact_force_N = 0;        ///< max over steps |F_fluid|
+  long long flushes = 0;                  ///< CSV rewrites during the run (the final one not counted)
+  double flush_wall_s = 0;                ///< wall time spent in them, s
 };
 
 /// A run function: builds the fluid (and structure), marches to the end time,

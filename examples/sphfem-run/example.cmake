@@ -26,5 +26,16 @@ if(TARGET sphfem-run)
                        -P "${CMAKE_CURRENT_LIST_DIR}/bad_scene_test.cmake")
       set_tests_properties(example.sphfem-run.bad_scene.${_case} PROPERTIES LABELS example TIMEOUT 60)
     endforeach()
+    # The CSVs on disk are complete while a run goes on: a finished short run has
+    # one row per probe sample, an interrupted one (killed after 8 s) has its CSVs
+    # complete up to the last flush and no summary.json.
+    foreach(_case complete interrupted)
+      add_test(NAME example.sphfem-run.flush.${_case}
+               COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>
+                       -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/quick_plate.json -DCASE=${_case}
+                       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/flush/${_case}
+                       -P "${CMAKE_CURRENT_LIST_DIR}/flush_test.cmake")
+      set_tests_properties(example.sphfem-run.flush.${_case} PROPERTIES LABELS example TIMEOUT 120)
+    endforeach()
   endif()
 endif()

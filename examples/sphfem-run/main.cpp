@@ -30,11 +30,13 @@ struct Cli {
   bool quick = false;
   int threads = 0;
   double end_time = -1;
+  double flush_every = 30;
   bool plots = true;
 };
 
 void usage() {
-  std::cout << "usage: sphfem-run [SCENE.json] [--out DIR] [--quick] [--threads N] [--end-time T] [--no-plots]\n"
+  std::cout << "usage: sphfem-run [SCENE.json] [--out DIR] [--quick] [--threads N] [--end-time T] [--flush-every S]\n"
+               "                 [--no-plots]\n"
                "  Runs a scene (format: docs/scenes.md; default examples/scenes/quick_plate.json) and writes\n"
                "  summary.json, tip.csv, pressure.csv, energy.csv, front.csv, gauges.csv, contact.csv,\n"
                "  ParaView series (<fluid_folder>.pvd, <structure_folder>.pvd) and PNG plots into DIR\n"
@@ -43,6 +45,9 @@ void usage() {
                "                action = reaction every step, no particle deeper than 0.5 dx in a plate\n"
                "  --threads N   OpenMP threads (default: OpenMP's)\n"
                "  --end-time T  simulated time, s (overrides numerics.end_time, also with --quick)\n"
+               "  --flush-every S  rewrite the CSVs at least every S wall seconds (default 30; also at every\n"
+               "                frame), so an interrupted run leaves them complete up to then (summary.json is\n"
+               "                written at the end only)\n"
                "  --no-plots    do not call scripts/plot_run.py\n"
                "  Exit status: 0 done; 1 bad input (nothing written), an unstable run, or a failed --quick check.\n"
                "Configurations (chosen from the scene's numerics and plates):\n"
@@ -91,6 +96,11 @@ Cli parse(int argc, char** argv) {
       c.end_time = number_arg(a, v);
       if (!(std::isfinite(c.end_time) && c.end_time > 0))
         throw std::invalid_argument(cat("sphfem-run: --end-time must be a number > 0 in s (got ", v, ")"));
+    } else if (a == "--flush-every") {
+      const std::string v = next();
+      c.flush_every = number_arg(a, v);
+      if (!(std::isfinite(c.flush_every) && c.flush_every > 0))
+        throw std::invalid_argument(cat("sphfem-run: --flush-every must be a number > 0 in s (got ", v, ")"));
     } else if (!a.empty() && a[0] == '-') {
       throw std::invalid_argument(cat("sphfem-run: unknown option ", a, " (see --help)"));
     } else {
@@ -125,6 +135,8 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["simulated_time_s"] = r.simulated_time_s;
   j["wall_time_s"] = r.wall_time_s;
   j["particle_steps_per_second"] = r.particle_steps_per_second;
+  j["csv_flushes"] = r.flushes;
+  j["csv_flush_wall_s"] = r.flush_wall_s;
   j["threads"] = r.threads;
   j["natural_frequencies_hz"] = r.natural_frequencies_hz;
   j["rayleigh_alpha0_per_s"] = r.alpha0;
@@ -167,7 +179,8 @@ int main(int argc, char** argv) try {
   }
   const sphfem_run::Configuration& config = sphfem_run::select_configuration(scene);
   if (cli.threads > 0) sphfem::set_num_threads(cli.threads);
-  sphfem_run::RunOptions o{.out = cli.out.empty() ? fs::path("out") / scene.name : cli.out, .quick = cli.quick};
+  sphfem_run::RunOptions o{.out = cli.out.empty() ? fs::path("out") / scene.name : cli.out, .quick = cli.quick,
+                             .flush_s = cli.flush_every};
 
   std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, %d thread(s) -> %s\n",
               scene.name.c_str(), cli.quick ? " (quick)" : "", config.name, scene.dx, scene.numerics.end_time,
@@ -180,6 +193,8 @@ int main(int argc, char** argv) try {
               "%d thread(s))\n",
               r.completed ? "done" : "STOPPED", r.particles, r.elements, r.steps, r.simulated_time_s, r.wall_time_s,
               r.particle_steps_per_second, r.threads);
+  std::printf("  CSVs rewritten %lld times during the run, %.3f s wall in all (%.2f %% of the run)\n", r.flushes,
+              r.flush_wall_s, r.wall_time_s > 0 ? 100 * r.flush_wall_s / r.wall_time_s : 0.0);
   if (!scene.plates.empty()) {
     std::printf("  natural frequencies (dry):");
     for (double f : r.natural_frequencies_hz) std::printf(" %.2f", f);

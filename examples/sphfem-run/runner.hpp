@@ -3,8 +3,9 @@
 /// The scene runner, generic in a configuration `C` (the policy types); each
 /// `config_<name>.cpp` instantiates it once. Builds the fluid (and the plates'
 /// structure and the coupling), marches to the end time with the probes, frames
-/// and progress lines, and writes the CSV series. summary.json is written by
-/// main.cpp from the returned `RunResult`.
+/// and progress lines, and writes the CSV series (rewritten atomically at every
+/// frame and at least every `RunOptions::flush_s` of wall time, and at the end).
+/// summary.json is written by main.cpp from the returned `RunResult`, at the end only.
 
 #include <algorithm>
 #include <chrono>
@@ -119,7 +120,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   r.particles = n;
   r.threads = sphfem::num_threads();
 
-  // Series (kept in memory, written at the end: complete or absent).
+  // Series (kept in memory; each file on disk is complete or absent).
   std::vector<std::string> pcols{"t_s"};
   {
     std::vector<std::string> names;
@@ -136,6 +137,18 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       energy({"t_s", "kinetic_J", "strain_J", "dissipated_J", "transferred_J"}),
       contact({"t_s", "contacts", "force_fluid_x_N", "force_fluid_y_N", "max_penetration_over_dx"});
   const bool want_tip = coupled && s.probes.plate_tip;
+  // Each flush rewrites every series whole, atomically: an interrupted run leaves
+  // CSVs complete up to the last flush (at every frame and every o.flush_s of wall time).
+  auto flush = [&] {
+    if (!s.probes.pressure.empty()) pressure.write(o.out / "pressure.csv");
+    if (s.probes.surge_front) front.write(o.out / "front.csv");
+    if (!s.probes.water_gauges.empty()) gauges.write(o.out / "gauges.csv");
+    if (want_tip) tip_csv.write(o.out / "tip.csv");
+    if constexpr (coupled) {
+      energy.write(o.out / "energy.csv");
+      contact.write(o.out / "contact.csv");
+    }
+  };
 
   // Frames.
   const fs::path fluid_dir = o.out / s.output.fluid_folder, structure_dir = o.out / s.output.structure_folder;
@@ -179,8 +192,10 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     ++frame_count;
   };
 
+  double last_sample_t = -1;
   auto sample = [&] {
     const double t = fluid.time();
+    last_sample_t = t;
     if (!s.probes.pressure.empty() || s.probes.surge_front || !s.probes.water_gauges.empty()) {
       const sph::Probes probes(fluid);
       if (!s.probes.pressure.empty()) {
@@ -223,7 +238,8 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   long long k_sample = 0, k_frame = 0;
   const auto t0 = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  double last_progress = 0;
+  double last_progress = 0, last_flush = 0;
+  bool flush_now = false;
   long long last_contacts = 0;
   r.dt_min_s = std::numeric_limits<double>::infinity();
   auto due = [&](double next) { return fluid.time() >= next - 1e-9 / rate; };
@@ -237,6 +253,15 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       if (fps > 0 && fluid.time() >= static_cast<double>(k_frame) / fps - 1e-9 / fps) {
         write_frame();
         while (fluid.time() >= static_cast<double>(k_frame) / fps - 1e-9 / fps) ++k_frame;
+        flush_now = true;
+      }
+      if (flush_now || wall() - last_flush >= o.flush_s) {
+        const auto f0 = std::chrono::steady_clock::now();
+        flush();
+        r.flushes += 1;
+        r.flush_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
+        last_flush = wall();
+        flush_now = false;
       }
       const double left = end - t;
       double dt = s.numerics.dt ? *s.numerics.dt : static_cast<double>(fluid.stable_dt());
@@ -291,7 +316,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       }
     }
     r.completed = true;
-    sample();
+    if (last_sample_t < fluid.time()) sample();  // the end time, unless the loop just sampled it
     if (fps > 0) write_frame();
   } catch (const std::runtime_error& e) {
     r.completed = false;
@@ -311,14 +336,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     r.energy_transferred_J = sys->transferred_energy();
   }
 
-  if (!s.probes.pressure.empty()) pressure.write(o.out / "pressure.csv");
-  if (s.probes.surge_front) front.write(o.out / "front.csv");
-  if (!s.probes.water_gauges.empty()) gauges.write(o.out / "gauges.csv");
-  if (want_tip) tip_csv.write(o.out / "tip.csv");
-  if constexpr (coupled) {
-    energy.write(o.out / "energy.csv");
-    contact.write(o.out / "contact.csv");
-  }
+  flush();
 }
 
 }  // namespace detail
