@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <cstdio>
+#include <exception>
 #include <stdexcept>
 #include <string>
 
@@ -56,21 +57,57 @@ DamBreakSpec extreme() {
 }
 }  // namespace
 
-TEST_CASE("Extremes: a very soft (1e4 Pa) plate runs to the end without NaN, penetration or energy growth") {
-  // Missed target (docs/validation.md): with the current fluid the 1e4 Pa plate is
-  // crushed at t ≈ 0.17 s and its clamped corner element inverts. What must hold
-  // then is a clean run failure naming step, time and element (no NaN, no hang).
+namespace {
+struct Stop {
+  std::string error;  // empty: ran to the end
+  double time = 0;    // last committed time, s
+};
+Stop run_until_stop(const DamBreakSpec& s) {
+  Stop out;
+  try {
+    (void)run_dam_break(s, [&](const Fluid& f, const Plate&, const Coupled::Record*) { out.time = f.time(); });
+  } catch (const std::runtime_error& e) {
+    out.error = e.what();
+  }
+  return out;
+}
+}  // namespace
+
+// Issue 4 asks the E = 1e4 Pa plate to run to its end time. It cannot with this
+// material (docs/validation.md): the surge crushes the clamped upstream corner
+// element while the tip has moved 0.2 mm, and a St Venant-Kirchhoff element has no
+// stiffness left past 42 % compression (plane strain, nu = 0.45: at most 0.24 E
+// laterally free, 0.73 E confined, i.e. 2.4-7.3 kPa here, below the surge's
+// pressure). Measured: it inverts at t = 0.1697 s (Δt = 1.36e-4 s), 0.1695 s at
+// Δt/4, 0.1690 s with 4 structure sub-steps, 0.1621 s on a 4 x 20 mesh; E = 3e4 Pa
+// inverts at 0.1955 s, E = 1e5 Pa runs to 0.2 s. What must hold instead: a clean
+// stop naming step, time and element, at the same time for a smaller step (so it
+// is the material, not the step), with the advice to use a stiffer plate.
+TEST_CASE("Extremes: a very soft (1e4 Pa) plate is crushed at its clamped corner: a clean stop with advice, at the same time for half the step") {
   DamBreakSpec s = extreme();
   s.plate.E = 1e4;
-  try {
-    const auto r = run_dam_break(s);
-    report("E = 1e4 Pa", s, r);
-    check_common(s, r);
-  } catch (const std::runtime_error& e) {
-    std::printf("E = 1e4 Pa: stopped by the structure: %s\n", e.what());
-    CHECK(std::string(e.what()).find("inverted") != std::string::npos);
-    CHECK(std::string(e.what()).find("step") != std::string::npos);
+  const Stop full = run_until_stop(s);
+  s.cfl /= 2;
+  const Stop half = run_until_stop(s);
+  MESSAGE("E = 1e4 Pa: stopped at t = ", full.time, " s (half the step: ", half.time, " s): ", full.error);
+  REQUIRE(!full.error.empty());
+  REQUIRE(!half.error.empty());
+  for (const std::string& e : {full.error, half.error}) {
+    CHECK(e.find("sphfem::fem::Solver: step ") != std::string::npos);
+    CHECK(e.find("element 0 inverted") != std::string::npos);
+    CHECK(e.find("use a stiffer plate") != std::string::npos);
+    CHECK(e.find("coupled Δt = ") != std::string::npos);
   }
+  CHECK(full.time > 0.15);  // the surge reaches the plate at about 0.15 s: nothing fails before
+  CHECK(half.time == doctest::Approx(full.time).epsilon(0.01));
+}
+
+TEST_CASE("Extremes: the advised stiffer plate (1e5 Pa) runs to the end without NaN, penetration or energy growth") {
+  DamBreakSpec s = extreme();
+  s.plate.E = 1e5;
+  const auto r = run_dam_break(s);
+  report("E = 1e5 Pa", s, r);
+  check_common(s, r);
 }
 
 TEST_CASE("Extremes: a very stiff (1e10 Pa) plate runs to the end without NaN, penetration or energy growth") {
@@ -118,3 +155,4 @@ TEST_CASE("Structure sub-stepping (2 plate steps per fluid step) gives the same 
   std::printf("sub-stepping: peak tip %.3f vs %.3f mm, transferred %.3f vs %.3f J/m (1 vs 2 sub-steps)\n",
               1e3 * one.peak_tip, 1e3 * two.peak_tip, one.transferred, two.transferred);
 }
+

@@ -21,6 +21,8 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -104,7 +106,8 @@ class CoupledSystem {
 
   /// Advances both domains by `dt` (s, > 0) and reports the step. Throws
   /// `std::invalid_argument` on a bad dt, `std::runtime_error` (naming step and
-  /// time) when either domain fails.
+  /// time) when either domain fails; a structure failure carries
+  /// `structure_failure_advice` (what to change).
   Record step(Scalar dt) {
     require(std::isfinite(static_cast<double>(dt)) && dt > Scalar(0), "contact::CoupledSystem::step", "dt",
             "be finite and > 0", dt);
@@ -113,15 +116,19 @@ class CoupledSystem {
     ExchangeRecord<Space> ex;
     double work = 0;
     fluid_.step(dt, [&](Fluid& f, Scalar dt_fluid) {
-      for (int s = 0; s + 1 < k; ++s) {
-        const VectorX u0 = structure_.displacement();
+      try {
+        for (int s = 0; s + 1 < k; ++s) {
+          const VectorX u0 = structure_.displacement();
+          structure_.begin_step(h);
+          const VectorX& u1 = structure_.solve_step(load_ + f_prev_);
+          work += static_cast<double>(f_prev_.dot(u1 - u0));
+          structure_.commit();
+        }
         structure_.begin_step(h);
-        const VectorX& u1 = structure_.solve_step(load_ + f_prev_);
-        work += static_cast<double>(f_prev_.dot(u1 - u0));
-        structure_.commit();
+        ex = coupling_.exchange(f, structure_, dt_fluid, load_);
+      } catch (const std::runtime_error& e) {
+        rethrow_with_advice(e, dt);
       }
-      structure_.begin_step(h);
-      ex = coupling_.exchange(f, structure_, dt_fluid, load_);
     });
     const VectorX u0 = structure_.displacement();
     structure_.commit();
@@ -159,7 +166,24 @@ class CoupledSystem {
   /// The driver parameters.
   [[nodiscard]] const CoupledParams& params() const { return params_; }
 
+  /// What `step` appends to a structure failure (an inverted element, a Newton
+  /// solve that did not converge, a non-finite state) inside a coupled step.
+  static constexpr const char* structure_failure_advice =
+      " -- in a coupled step: first rerun with Δt halved; if the failure comes at a clearly later time, the step "
+      "was too large for the plate's Newton solve (keep the smaller Δt). If it comes at the same time, the plate is "
+      "crushed: a St Venant-Kirchhoff element loses all stiffness past 42 % compression (stretch 1/√3; in plane "
+      "strain it resists at most ≈ 0.24 E laterally free, 0.73 E confined), so a smaller Δt, sub-steps or more "
+      "elements do not help: use a stiffer plate (E well above 4× the peak water pressure on it; docs/validation.md)";
+
  private:
+  // A structure failure (its run_failure messages start with "sphfem::fem::")
+  // gets the advice above; anything else passes unchanged.
+  [[noreturn]] static void rethrow_with_advice(const std::runtime_error& e, Scalar dt) {
+    const std::string what = e.what();
+    if (what.rfind("sphfem::fem::", 0) != 0) throw;
+    throw std::runtime_error(detail::cat(what, " (coupled Δt = ", dt, " s)", structure_failure_advice));
+  }
+
   // Particles inside the committed structure after the fluid moved (d < 0).
   void check_penetration(Record& r) {
     const Scalar dx = fluid_.spacing();
