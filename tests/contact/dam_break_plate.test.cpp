@@ -78,21 +78,25 @@ Stop run_until_stop(const DamBreakSpec& s) {
 // element while the tip has moved 0.2 mm, and a St Venant-Kirchhoff element has no
 // stiffness left past 42 % compression (plane strain, nu = 0.45: at most 0.24 E
 // laterally free, 0.73 E confined, i.e. 2.4-7.3 kPa here, below the surge's
-// pressure). Measured: it inverts at t = 0.1697 s (Δt = 1.36e-4 s), 0.1695 s at
+// pressure). Measured: it inverts at t = 0.1697 s (Δt = 1.36e-4 s), 0.1694 s at
 // Δt/4, 0.1690 s with 4 structure sub-steps, 0.1621 s on a 4 x 20 mesh; E = 3e4 Pa
 // inverts at 0.1955 s, E = 1e5 Pa runs to 0.2 s. What must hold instead: a clean
-// stop naming step, time and element, at the same time for a smaller step (so it
+// stop naming step, time and element, at the same time for Δt/2 and Δt/4 (so it
 // is the material, not the step), with the advice to use a stiffer plate.
-TEST_CASE("Extremes: a very soft (1e4 Pa) plate is crushed at its clamped corner: a clean stop with advice, at the same time for half the step") {
+TEST_CASE("Extremes: a very soft (1e4 Pa) plate is crushed at its clamped corner: a clean stop with advice, at the same time for Δt/2 and Δt/4") {
   DamBreakSpec s = extreme();
   s.plate.E = 1e4;
   const Stop full = run_until_stop(s);
   s.cfl /= 2;
   const Stop half = run_until_stop(s);
-  MESSAGE("E = 1e4 Pa: stopped at t = ", full.time, " s (half the step: ", half.time, " s): ", full.error);
+  s.cfl /= 2;
+  const Stop quarter = run_until_stop(s);
+  MESSAGE("E = 1e4 Pa: stopped at t = ", full.time, " s (Δt/2: ", half.time, " s, Δt/4: ", quarter.time,
+          " s): ", full.error);
   REQUIRE(!full.error.empty());
   REQUIRE(!half.error.empty());
-  for (const std::string& e : {full.error, half.error}) {
+  REQUIRE(!quarter.error.empty());
+  for (const std::string& e : {full.error, half.error, quarter.error}) {
     CHECK(e.find("sphfem::fem::Solver: step ") != std::string::npos);
     CHECK(e.find("element 0 inverted") != std::string::npos);
     CHECK(e.find("use a stiffer plate") != std::string::npos);
@@ -100,6 +104,7 @@ TEST_CASE("Extremes: a very soft (1e4 Pa) plate is crushed at its clamped corner
   }
   CHECK(full.time > 0.15);  // the surge reaches the plate at about 0.15 s: nothing fails before
   CHECK(half.time == doctest::Approx(full.time).epsilon(0.01));
+  CHECK(quarter.time == doctest::Approx(full.time).epsilon(0.01));
 }
 
 TEST_CASE("Extremes: the advised stiffer plate (1e5 Pa) runs to the end without NaN, penetration or energy growth") {

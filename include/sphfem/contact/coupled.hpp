@@ -169,10 +169,11 @@ class CoupledSystem {
   /// What `step` appends to a structure failure (an inverted element, a Newton
   /// solve that did not converge, a non-finite state) inside a coupled step.
   static constexpr const char* structure_failure_advice =
-      " -- in a coupled step: first rerun with Δt halved; if the failure comes at a clearly later time, the step "
-      "was too large for the plate's Newton solve (keep the smaller Δt). If it comes at the same time, the plate is "
-      "crushed: a St Venant-Kirchhoff element loses all stiffness past 42 % compression (stretch 1/√3; in plane "
-      "strain it resists at most ≈ 0.24 E laterally free, 0.73 E confined), so a smaller Δt, sub-steps or more "
+      " -- in a coupled step: rerun with Δt halved, and halved again. If a smaller Δt runs, the step was too large "
+      "for the plate's Newton solve (thin or soft plates need a smaller one; keep it). If the failure stays at the "
+      "same time for every Δt, the plate is crushed: a St Venant-Kirchhoff element loses all stiffness past 42 % "
+      "compression (stretch 1/√3; in plane strain it resists at most ≈ 0.24 E laterally free, 0.73 E confined), so "
+      "a smaller Δt, sub-steps or more "
       "elements do not help: use a stiffer plate (E well above 4× the peak water pressure on it; docs/validation.md)";
 
  private:
