@@ -1,7 +1,7 @@
 // Coupled stability guards (include/sphfem/contact/stability.hpp): the penetration
-// monitor, the added-mass ratio and its guard, an impact just inside and just
-// outside the measured edge (docs/stability.md), and a plate thinner than dx, one
-// element thick.
+// monitor, the added-mass ratio and its guard, an impact just inside the measured
+// edge (docs/stability.md), and plates much thinner than dx, one element thick,
+// inside and just outside their edge.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <sphfem/contact.hpp>
 #include <sphfem/contact/stability.hpp>
@@ -45,6 +46,7 @@ struct Result {
   std::string error;       // empty when bounded
   double deepest = 0;      // deepest particle after any step, in dx
   Index below = 0;         // particles below the plate's bottom at the end
+  double sag = 0;           // deepest point of the plate's bottom face below y = -t at the end, m
 };
 
 // A 0.2 × 0.1 m block of water moving down at `speed` onto a plate 0.4 m long
@@ -77,9 +79,26 @@ Result impact(const Impact& c) {
   } catch (const std::runtime_error& e) {
     out.error = e.what();
   }
+  // Below the plate = below its deformed bottom face (the bottom edge's nodes,
+  // interpolated in x): a particle resting on the bent plate may well be lower than
+  // the undeformed bottom y = -t.
+  std::vector<V> bottom;
+  for (Index k : r.edge_nodes(fem::Edge::bottom)) bottom.push_back(plate.node_position(k));
+  std::sort(bottom.begin(), bottom.end(), [](const V& a, const V& b) { return a.x() < b.x(); });
+  for (const V& b : bottom) out.sag = std::max(out.sag, -c.thickness - b.y());
   const auto x = fluid.particles().x();
-  for (Index i = 0; i < x.cols(); ++i)
-    if (x(0, i) > 0 && x(0, i) < span && x(1, i) < -c.thickness) ++out.below;
+  for (Index i = 0; i < x.cols(); ++i) {
+    const double xi = x(0, i);
+    if (!(xi > bottom.front().x() && xi < bottom.back().x())) {
+      if (x(1, i) < -c.thickness) ++out.below;  // beside the plate and below it: around the clamped end
+      continue;
+    }
+    const auto hi = std::upper_bound(bottom.begin(), bottom.end(), xi, [](double v, const V& b) { return v < b.x(); });
+    const V& b1 = *hi;
+    const V& b0 = *(hi - 1);
+    const double y_bottom = b0.y() + (b1.y() - b0.y()) * (xi - b0.x()) / (b1.x() - b0.x());
+    if (x(1, i) < y_bottom) ++out.below;
+  }
   return out;
 }
 
@@ -133,20 +152,37 @@ TEST_CASE("an impact at 1 m/s with C = 0.25 stays bounded and outside the plate"
   CHECK(r.below == 0);
 }
 
-// Known failure (reported to the contact owner, see docs/stability.md): with the
-// merged contact + fluid of 13 Dec 06:35 a few particles (4 of 50 at 1 m/s) pass
-// through a plate 0.25 dx thick within 0.04 s. The after-step penetration check
-// cannot see them (they are beyond the plate, not inside it), and the contact
-// search (max_depth = 2 dx behind a face) finds a particle that crossed more than
-// the thickness closer to the far face, whose outward normal pushes it on. Before
-// the merge the same case kept every particle out. Expected behaviour: no particle
-// below the plate, or the plate refused up front as thinner than 2 r_c = dx.
-TEST_CASE("a plate thinner than dx and one element thick keeps a falling block out" * doctest::may_fail()) {
-  // Thickness 0.25 dx, one element through it.
-  const Result r = impact({.thickness = 0.005, .ny = 1, .E = 2e8});
-  MESSAGE("plate 0.25 dx thick, 1 element: deepest particle ", r.deepest, " dx, ", r.below, " below the plate",
-          std::string(r.error.empty() ? "" : ": ") + r.error);
-  CHECK(r.error.empty());
-  CHECK(r.deepest < 0.5);
+// A plate much thinner than dx, one element through it. The may_fail "leak" of
+// 13 Dec (4 of 50 particles "below a plate 0.25 dx thick") was the test's own
+// count: it compared the particles with the undeformed bottom y = -t, while this
+// clamped 0.4 m plate sags 15.8 mm = 0.79 dx = 3.2 t under the block by t = 0.04 s,
+// so particles resting on it were counted as leaked. Counted against the deformed
+// bottom face, no particle gets through at 0.05, 0.125 or 0.25 dx, 1 and 3 m/s,
+// C = 0.25 (docs/stability.md). Nor can one with a CFL step: the nearest-face
+// rule sends a particle out of the far face only if one step moves it, relative to
+// the plate, more than r_c + t/2 >= dx/2 past the contact surface, while c0 >= 10|v|
+// keeps |v|Δt <= 0.12 C dx. So no minimum thickness is imposed.
+TEST_CASE("plates 0.25 dx and 0.05 dx thick, one element through it, keep a falling block out") {
+  for (double t_over_dx : {0.25, 0.05}) {
+    const Result r = impact({.thickness = t_over_dx * 0.02, .ny = 1, .E = 2e8, .end = 0.04});
+    MESSAGE("plate ", t_over_dx, " dx thick, 1 element: deepest particle ", r.deepest, " dx, ", r.below,
+            " below the deformed plate, sag ", r.sag / 0.02, " dx", std::string(r.error.empty() ? "" : ": ") + r.error);
+    CHECK(r.error.empty());
+    CHECK(r.deepest < 0.5);
+    CHECK(r.below == 0);
+  }
+}
+
+// Just outside the edge for a plate this thin: the 0.05 dx plate runs at C = 0.25
+// (above) but inverts an element in its Newton solve at C = 0.5, 0.75 and 1 (its
+// elements are 20 times longer than thick); the run stops with the structure's
+// message plus what to change, naming step and time.
+TEST_CASE("a 0.05 dx plate at C = 1 stops in the structure with step, time and what to change") {
+  const Result r = impact({.courant = 1.0, .thickness = 0.001, .ny = 1, .E = 2e8, .end = 0.04});
+  MESSAGE(r.error);
+  CHECK(contains(r.error, "sphfem::fem::Solver: step "));
+  CHECK(contains(r.error, ", t = "));
+  CHECK(contains(r.error, "rerun with Δt halved, and halved again"));
   CHECK(r.below == 0);
 }
+
