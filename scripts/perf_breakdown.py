@@ -9,10 +9,12 @@ import sys
 
 # First match wins; order matters (pair_loop before the generic Fluid entries).
 PHASES = [
-    ("pair loop", r"::pair_loop"),
+    ("pair loop: density pass (half-stencil search, lists, drho/dt, chunk sums)", r"::density_pass"),
+    ("pair loop: force pass (pressure, viscosity, XSPH, chunk sums)", r"::force_pass"),
+    ("chunk plan and density refresh between the passes", r"::plan_chunks|::refresh_packed_density|Packed::refresh"),
     ("mirrors (ghost generation)", r"MirrorGhosts<.*>::generate"),
     ("reorder (cell-list build + permute by cell)", r"::reorder|Particles<.*>::reorder|CellList<.*>::build"),
-    ("neighbour build + packing (cell list over fluid+ghosts, packed arrays, P/rho^2)", r"Fluid<.*>::evaluate"),
+    ("neighbour build + packing (ghost cell list, packed arrays, P/rho^2)", r"Fluid<.*>::evaluate"),
     ("integrator updates", r"LeapFrog::advance|Verlet<.*>::advance|reflect_into_tank"),
     ("end of step (EOS, CFL maxima, blow-up check)", r"Fluid<.*>::finish"),
     ("contact (search + solve + exchange)", r"sphfem::contact::"),
