@@ -247,11 +247,6 @@ class Fluid {
         for (int k = 0; k < dim; ++k) r[k] = px[k][t];
         return r;
       }
-      Vector v(Index t) const {
-        Vector r;
-        for (int k = 0; k < dim; ++k) r[k] = pv[k][t];
-        return r;
-      }
       /// `d = xi - x_t`, `e = vi - v_t` component by component: plain scalar code, which
       /// beats 2-wide packed Eigen arithmetic (lane shuffles) in the 2-D pair loops.
       void diff(const Arr& xi, const Arr& vi, Index t, Arr& d, Arr& e) const {
@@ -268,14 +263,6 @@ class Fluid {
         return r;
       }
       Scalar dist2(const Arr& xi, Index t) const {
-        Scalar r2 = 0;
-        for (int k = 0; k < dim; ++k) {
-          const Scalar d = xi[k] - px[k][t];
-          r2 += d * d;
-        }
-        return r2;
-      }
-      Scalar dist2(const Vector& xi, Index t) const {
         Scalar r2 = 0;
         for (int k = 0; k < dim; ++k) {
           const Scalar d = xi[k] - px[k][t];
