@@ -46,6 +46,7 @@ struct RunResult {
   double max_action_reaction_N = 0;       ///< max over steps |F_fluid + F_structure|
   double max_action_reaction_rel = 0;     ///< the same over max(|F_fluid|, 1 N)
   long long max_contacts = 0, unconverged_steps = 0;
+  long long newton_stalled_steps = 0;  ///< structure steps accepted with a stalled Newton residual (fem::Newton::stall_factor)
   double peak_contact_force_N = 0;        ///< max over steps |F_fluid|
   long long flushes = 0;                  ///< CSV rewrites during the run (the final one not counted)
   double flush_wall_s = 0;                ///< wall time spent in them, s

@@ -162,6 +162,7 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["peak_contact_force_N"] = or_null(plates, r.peak_contact_force_N);
   j["max_contacts"] = r.max_contacts;
   j["unconverged_contact_steps"] = r.unconverged_steps;
+  j["newton_stalled_steps"] = r.newton_stalled_steps;
   j["scene"] = nlohmann::ordered_json::parse(sphfem::scenes::to_json(s).dump());
   return j;
 }
@@ -202,9 +203,9 @@ int main(int argc, char** argv) try {
     if (scene.probes.plate_tip)
       std::printf("  peak tip displacement %.4g mm at t = %.4f s\n", 1e3 * r.peak_tip_displacement_m, r.peak_tip_time_s);
     std::printf("  energy transferred to the structure %.4g J/m; deepest particle %.3g dx (t = %.4f s); "
-                "max |F_fluid + F_structure| = %.3g N/m (relative %.2e); %lld unconverged contact steps\n",
+                "max |F_fluid + F_structure| = %.3g N/m (relative %.2e); %lld unconverged contact steps; %lld structure steps with a stalled Newton residual\n",
                 r.energy_transferred_J, r.max_penetration_over_dx, r.max_penetration_time_s, r.max_action_reaction_N,
-                r.max_action_reaction_rel, r.unconverged_steps);
+                r.max_action_reaction_rel, r.unconverged_steps, r.newton_stalled_steps);
   }
   if (r.has_pressure)
     std::printf("  peak wall pressure %.4g Pa at y = %.3g m, t = %.4f s\n", r.peak_pressure_Pa, r.peak_pressure_height_m,

@@ -284,6 +284,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         r.max_contacts = std::max<long long>(r.max_contacts, rec.contacts);
         last_contacts = rec.contacts;
         if (!rec.converged) ++r.unconverged_steps;
+        r.newton_stalled_steps = sys->structure().stalled_steps();
         if (want_tip) {
           const V u = mean_displacement(sys->structure(), tip);
           if (u.norm() > r.peak_tip_displacement_m) {

@@ -17,6 +17,12 @@ struct Newton {
   double force_tol = 1e-8;          ///< relative residual force (> 0)
   double displacement_tol = 1e-8;   ///< correction / step increment (> 0)
   int max_iterations = 40;          ///< give up (std::runtime_error) after this many (>= 1)
+  /// After `max_iterations`, a dynamic step whose residual has stalled at most this
+  /// many times `force_tol` (relative to the same force scale) is accepted and counted
+  /// (`Solver::stalled_steps`): round-off in a strongly deformed, contact-loaded plate
+  /// can keep the correction above `displacement_tol` although equilibrium holds to
+  /// 1e-6. Anything larger fails. (>= 1)
+  double stall_factor = 100;
   bool full = true;                 ///< refactorise every iteration
   int modified_iterations = 6;      ///< modified-Newton iterations before switching to full
 
@@ -26,6 +32,7 @@ struct Newton {
     require_positive(displacement_tol, "fem::Newton", "displacement_tol");
     require(max_iterations >= 1, "fem::Newton", "max_iterations", "be >= 1", max_iterations);
     require(modified_iterations >= 1, "fem::Newton", "modified_iterations", "be >= 1", modified_iterations);
+    require(stall_factor >= 1, "fem::Newton", "stall_factor", "be >= 1", stall_factor);
   }
 };
 

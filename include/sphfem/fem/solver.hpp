@@ -297,6 +297,9 @@ class Solver {
 
   /// Equilibrium iterations used by the last `solve_step`.
   [[nodiscard]] int last_iterations() const { return iterations_; }
+  /// Steps accepted with a stalled Newton residual (below `Newton::stall_factor` ×
+  /// `force_tol` of the force scale after `max_iterations`), since construction.
+  [[nodiscard]] long long stalled_steps() const { return stalled_steps_; }
   /// The current effective stiffness `K^` (reduced; the last one factorised).
   [[nodiscard]] const SparseMatrix& effective_stiffness() const { return Khat_; }
   /// Residual of the equation of motion at the solution point after the last solve (reduced), N.
@@ -379,16 +382,23 @@ class Solver {
         r_ -= damping_.C * vs;
       }
       if (!nonlinear && it == 1) break;  // linear: one correction is exact
+      Scalar scale = 0, dtol = 0;
       if (nonlinear && r_.size()) {
-        const Scalar scale = std::max({fs_max, fi_.cwiseAbs().maxCoeff(), Ma.cwiseAbs().maxCoeff()});
-        const Scalar dtol = std::max(Scalar(nw.displacement_tol) * du.cwiseAbs().maxCoeff(),
-                                     Scalar(1e-15) * structure_.size());
+        scale = std::max({fs_max, fi_.cwiseAbs().maxCoeff(), Ma.cwiseAbs().maxCoeff()});
+        dtol = std::max(Scalar(nw.displacement_tol) * du.cwiseAbs().maxCoeff(), Scalar(1e-15) * structure_.size());
         if (r_.cwiseAbs().maxCoeff() <= Scalar(nw.force_tol) * scale && last <= dtol) break;
       }
       if (!r_.size()) break;
-      if (it >= nw.max_iterations)
-        fail(sphfem::detail::cat("Newton did not converge in ", nw.max_iterations, " iterations (residual ",
-                         r_.cwiseAbs().maxCoeff(), " N)"));
+      if (it >= nw.max_iterations) {
+        const Scalar res = r_.cwiseAbs().maxCoeff();
+        if (res <= Scalar(nw.stall_factor * nw.force_tol) * scale) {  // stalled at round-off: accept, count
+          ++stalled_steps_;
+          break;
+        }
+        fail(sphfem::detail::cat("Newton did not converge in ", nw.max_iterations, " iterations (residual ", res,
+                                 " N, force scale ", scale, " N, last correction ", last, " m, displacement tolerance ",
+                                 dtol, " m)"));
+      }
       if (it > 0 && tangent) {
         build_khat();
         factorize();
@@ -423,6 +433,7 @@ class Solver {
   double t_ = 0, dt_ = 0, factor_dt_ = -1;
   long long step_ = 0;
   int iterations_ = 0;
+  long long stalled_steps_ = 0;
   bool in_step_ = false, solved_ = false, factorized_ = false;
 };
 
