@@ -6,7 +6,8 @@
 //   structure  central difference: measured edge vs 2/ω_max (× ζ × E, cantilever
 //              and rubber plate); Wilson-θ: θ × Δt/T_min map vs the critical ωΔt;
 //              the nonlinear rubber plate under the paper's 50 N tip load
-//   coupled    Δt × E × ζ × impact speed × plate density × dx/element size
+//   coupled    Δt × E × ζ × impact speed × plate density × dx/element size, and the
+//              added-mass edge (plate density) per structural integrator, Δt and speed
 // A run is unstable when its energy grows beyond what the loads put in, a value
 // goes non-finite, or a particle ends a step deeper than 0.5 dx inside the plate.
 #include <algorithm>
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -227,6 +229,11 @@ Edge find_edge(const std::vector<double>& grid, int bisections, Run&& unstable_a
   if (!std::isfinite(e.unstable)) return e;
   for (int k = 0; k < bisections; ++k) {
     const double m = 0.5 * (e.stable + e.unstable);
+    (unstable_at(m) ? e.unstable : e.stable) = m;
+  }
+  // Below the whole grid: halve on (up to 2⁻⁵ of the first point) until a stable value is found.
+  for (int k = 0; k < 5 && e.stable == 0; ++k) {
+    const double m = 0.5 * e.unstable;
     (unstable_at(m) ? e.unstable : e.stable) = m;
   }
   return e;
@@ -495,6 +502,7 @@ struct CoupledCase {
   double dx_over_element = 1.0;  // particle spacing / element length along the plate
   double dx = 0.02;
   double end_time = 0.08;
+  std::string integrator = "wilson";  // wilson (θ = 1.42) | newmark (average acceleration)
 };
 
 struct CoupledOutcome {
@@ -504,12 +512,22 @@ struct CoupledOutcome {
   double time = 0, dt = 0, max_penetration_dx = 0, added_mass_ratio = 0, energy_excess = 0, wall = 0;
 };
 
+constexpr double coupled_thickness = 0.02, coupled_depth = 0.1, coupled_span = 0.4;
+// ρ_f L/(ρ_s t) of the scene below, L = min(depth, span/π).
+double coupled_ratio(double rho_s) {
+  return contact::added_mass(1000, std::min(coupled_depth, coupled_span / std::numbers::pi), rho_s, coupled_thickness)
+      .ratio();
+}
+
 // A block of water (0.2 × 0.1 m) moving down at `speed` onto a plate 0.4 m long and
-// 0.02 m thick clamped at both ends; energy budget: fluid + structure energy may not
-// exceed the initial energy by more than 5 % of (initial kinetic + releasable potential).
-CoupledOutcome run_coupled(const CoupledCase& c) {
-  const double g = 9.81, dx = c.dx, thick = 0.02, span = 0.4;
-  const double H = 0.1, gap = 0.5 * dx;
+// 0.02 m thick clamped at both ends; contact::CoupledMonitor watches the energy
+// (fluid + structure, 5 % of the releasable energy) and check_penetration the depth.
+template <class I>
+CoupledOutcome run_coupled(const CoupledCase& c, I integrator) {
+  using Plate = fem::Solver<S, Eas, I, fem::RayleighModal>;
+  using System = contact::CoupledSystem<CFluid, Plate>;
+  const double g = 9.81, dx = c.dx, thick = coupled_thickness, span = coupled_span;
+  const double H = coupled_depth, gap = 0.5 * dx;
   const sph::Tait eos{.rho0 = 1000, .c0 = std::max(sph::default_sound_speed(g, H), 10 * c.speed), .gamma = 7};
   sph::FluidParams<S> fp{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g),
                          .tank = {.box = Box<S>{V(0, -3 * thick), V(span, 0.6)}}};
@@ -522,56 +540,50 @@ CoupledOutcome run_coupled(const CoupledCase& c) {
   fem::Constraints<S> cons;
   cons.clamp(r.edge_nodes(fem::Edge::left)).clamp(r.edge_nodes(fem::Edge::right));
   fem::Structure<S, Eas> st(fem::make_rectangle(r), {.E = c.E, .nu = 0.3, .rho = c.rho_s}, cons);
-  CPlate plate(std::move(st), fem::WilsonTheta{}, fem::RayleighModal{.zeta = c.zeta});
-  Coupled sys(fluid, plate);
+  Plate plate(std::move(st), integrator, fem::RayleighModal{.zeta = c.zeta});
+  System sys(fluid, plate);
   sys.set_structure_load(plate.structure().body_force(V(0, -g)));
   CoupledOutcome o;
   const auto t0 = std::chrono::steady_clock::now();
-  o.added_mass_ratio = contact::added_mass(1000, std::min(H, span / std::numbers::pi), c.rho_s, thick).ratio();
+  o.added_mass_ratio = coupled_ratio(c.rho_s);
   o.dt = c.courant * fp.h / (eos.c0 + c.speed + std::sqrt(2 * g * H));
-  const sph::FluidEnergy f0 = sph::fluid_energy(fluid);
-  const double scale = f0.kinetic + 1000 * g * H * 0.2 * (H + gap) + 1e-9;
-  auto total = [&] {
-    const fem::Energy e = plate.energy();
-    double pe = 0;
-    const VectorX nm = plate.structure().lumped_mass();
-    for (Index n = 0; n < plate.num_nodes(); ++n) pe += nm[2 * n] * g * plate.node_displacement(n).y();
-    return sph::fluid_energy(fluid).total() + e.kinetic + e.strain + pe + e.dissipated;
-  };
-  const double e0 = total();
+  contact::CoupledMonitor<System> monitor(sys, {.added_mass_ratio = o.added_mass_ratio});
   try {
     while (fluid.time() < c.end_time) {
-      const auto rec = sys.step(o.dt);
+      const auto rec = monitor.step(sys, o.dt);
       o.max_penetration_dx = std::max(o.max_penetration_dx, rec.max_penetration / dx);
       contact::check_penetration(rec, dx, {}, static_cast<double>(fluid.max_speed()));
-      const double ex = (total() - e0) / scale;
-      o.energy_excess = std::max(o.energy_excess, ex);
-      if (!std::isfinite(ex) || ex > 0.05)
-        run_failure("07_stability_map (coupled)", rec.step, rec.time,
-                    sphfem::detail::cat("total energy grew by ", 100 * ex, " % of the scale"));
     }
   } catch (const std::runtime_error& e) {
     o.stable = false;
     o.reason = first_words(e.what(), 300);
   }
+  o.energy_excess = monitor.max_excess();
   o.steps = fluid.step_count();
   o.time = fluid.time();
   o.wall = wall_since(t0);
   return o;
 }
 
+CoupledOutcome run_coupled(const CoupledCase& c) {
+  if (c.integrator == "newmark") return run_coupled(c, fem::Newmark{});
+  return run_coupled(c, fem::WilsonTheta{});
+}
+
 int coupled_sweep(const Options& o, bool quick) {
-  Table runs({"courant", "E_Pa", "zeta", "speed_m_s", "rho_s", "dx_over_element", "added_mass_ratio", "dt_s",
-                      "stable", "max_penetration_dx", "energy_excess", "steps", "wall_s", "reason"});
+  Table runs({"integrator", "courant", "E_Pa", "zeta", "speed_m_s", "rho_s", "dx_over_element", "added_mass_ratio",
+              "dt_s", "stable", "max_penetration_dx", "energy_excess", "steps", "wall_s", "reason"});
+  Table edges({"integrator", "courant", "speed_m_s", "ratio_stable", "ratio_unstable", "excess_at_stable",
+               "excess_at_unstable", "reason"});
   const auto t0 = std::chrono::steady_clock::now();
   int failures = 0;
   auto add = [&](const CoupledCase& c) {
     const CoupledOutcome r = run_coupled(c);
-    runs.add_row({c.courant, c.E, c.zeta, c.speed, c.rho_s, c.dx_over_element, r.added_mass_ratio, r.dt,
+    runs.add_row({c.integrator, c.courant, c.E, c.zeta, c.speed, c.rho_s, c.dx_over_element, r.added_mass_ratio, r.dt,
                   r.stable ? 1.0 : 0.0, r.max_penetration_dx, r.energy_excess, static_cast<double>(r.steps), r.wall,
                   r.reason});
-    std::printf("  coupled C %-4g E %-7g zeta %-4g v %-3g rho_s %-5g dx/el %-4g (added mass %.3g): %s, deepest %.3g dx (%.0f s)%s%s\n",
-                c.courant, c.E, c.zeta, c.speed, c.rho_s, c.dx_over_element, r.added_mass_ratio,
+    std::printf("  coupled %-7s C %-4g E %-7g zeta %-4g v %-3g rho_s %-5g dx/el %-4g (added mass %.3g): %s, deepest %.3g dx (%.0f s)%s%s\n",
+                c.integrator.c_str(), c.courant, c.E, c.zeta, c.speed, c.rho_s, c.dx_over_element, r.added_mass_ratio,
                 r.stable ? "bounded" : "STOPPED", r.max_penetration_dx, wall_since(t0), r.stable ? "" : ": ",
                 r.stable ? "" : r.reason.substr(0, 160).c_str());
     std::fflush(stdout);
@@ -591,7 +603,29 @@ int coupled_sweep(const Options& o, bool quick) {
   for (double rho : {10.0, 100.0, 1300.0})
     for (double C : {0.25, 1.0}) add({.courant = C, .speed = 1.0, .rho_s = rho});
   for (double de : {0.5, 1.0, 2.0, 4.0}) add({.courant = 0.5, .speed = 3.0, .dx_over_element = de});
+  // The added-mass edge: the lightest plate (largest ρ_f L/(ρ_s t)) that stays within
+  // the energy budget, per structural integrator, step and impact speed.
+  const std::vector<double> ratios = {2, 3.85, 5, 7, 10, 15, 25, 50, 100, 250, 500, 1000, 2000};
+  for (const std::string integ : {"wilson", "newmark"})
+    for (double C : {0.1, 0.25, 1.0})
+      for (double v : {1.0, 3.0}) {
+        std::map<double, CoupledOutcome> seen;
+        const Edge e = find_edge(ratios, 3, [&](double ratio) {
+          const double rho = contact::added_mass(1000, std::min(coupled_depth, coupled_span / std::numbers::pi), 1,
+                                                 coupled_thickness).ratio() / ratio;
+          const CoupledOutcome r = add({.courant = C, .speed = v, .rho_s = rho, .integrator = integ});
+          seen[ratio] = r;
+          return !r.stable;
+        });
+        const auto at = [&](double p) { return seen.count(p) ? seen[p] : CoupledOutcome{}; };
+        edges.add_row({integ, C, v, e.stable, e.unstable, at(e.stable).energy_excess,
+                       std::isfinite(e.unstable) ? at(e.unstable).energy_excess : 0.0,
+                       std::isfinite(e.unstable) ? at(e.unstable).reason.substr(0, 200) : std::string()});
+        std::printf("  added-mass edge %-7s C %-4g v %-3g: within the budget up to ratio %.4g, beyond it from %.4g\n",
+                    integ.c_str(), C, v, e.stable, e.unstable);
+      }
   runs.write(o.out / "coupled_runs.csv");
+  edges.write(o.out / "coupled_edges.csv");
   return failures;
 }
 

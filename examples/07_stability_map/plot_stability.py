@@ -115,21 +115,27 @@ def coupled(d):
         return
     rows = read(p)
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.5))
+    deepest = max(num(r["max_penetration_dx"]) for r in rows)
+    colours = {"wilson": "tab:blue", "newmark": "tab:orange"}
     for r in rows:
         ok = r["stable"] == "1"
         axs[0].scatter(num(r["courant"]), num(r["speed_m_s"]) + 0.05 * math.log10(num(r["E_Pa"])),
                        c="tab:green" if ok else "tab:red", marker="o" if ok else "x", s=14)
-        axs[1].scatter(num(r["added_mass_ratio"]), max(num(r["max_penetration_dx"]), 1e-4),
-                       c="tab:green" if ok else "tab:red", marker="o" if ok else "x", s=14)
+        integ = r.get("integrator", "wilson")
+        axs[1].scatter(num(r["added_mass_ratio"]), max(100 * num(r["energy_excess"]), 0.01),
+                       c=colours.get(integ, "k"), marker="o" if ok else "x", s=14)
     axs[0].set_xlabel("Courant number C")
     axs[0].set_ylabel("impact speed, m/s (offset by log E)")
-    axs[0].set_title("coupled: bounded (o) / stopped (x)", fontsize=9)
-    axs[1].axhline(0.5, color="k", lw=1)
+    axs[0].set_title(f"coupled: bounded (o) / stopped (x); deepest particle {deepest:.2g} dx", fontsize=9)
+    axs[1].axhline(5, color="k", lw=1)
     axs[1].set_xscale("log")
     axs[1].set_yscale("log")
     axs[1].set_xlabel("added-mass ratio ρ_f L/(ρ_s t)")
-    axs[1].set_ylabel("deepest particle, dx")
-    axs[1].set_title("penetration vs added mass", fontsize=9)
+    axs[1].set_ylabel("largest energy growth, % of scale")
+    for name, c in colours.items():
+        axs[1].scatter([], [], c=c, s=14, label=name)
+    axs[1].legend(fontsize=7)
+    axs[1].set_title("energy growth vs added mass (x: stopped; line: 5 %)", fontsize=9)
     save(fig, d, "stability_coupled.png")
 
 

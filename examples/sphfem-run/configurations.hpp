@@ -21,6 +21,9 @@ struct RunOptions {
   bool quick = false;          ///< --quick: enforce the validation checks (exit 1 when violated)
   double progress_s = 2.0;     ///< wall seconds between progress lines (> 0)
   double flush_s = 30.0;       ///< at most this many wall seconds between CSV rewrites (> 0; also at every frame)
+  /// contact::CoupledMonitor's tolerance (> 0, fraction of the releasable energy);
+  /// 0: record the energy growth without stopping.
+  double energy_tolerance = 0.05;
 };
 
 /// What a run did (the numbers of summary.json). Energies in J, forces in N,
@@ -47,6 +50,8 @@ struct RunResult {
   double max_action_reaction_rel = 0;     ///< the same over max(|F_fluid|, 1 N)
   long long max_contacts = 0, unconverged_steps = 0;
   long long newton_stalled_steps = 0;  ///< structure steps accepted with a stalled Newton residual (fem::Newton::stall_factor)
+  double max_energy_excess = 0;        ///< largest growth of fluid + structure energy, fraction of the monitor's scale
+  double energy_scale_J = 0;           ///< that scale (releasable energy), J
   double peak_contact_force_N = 0;        ///< max over steps |F_fluid|
   long long flushes = 0;                  ///< CSV rewrites during the run (the final one not counted)
   double flush_wall_s = 0;                ///< wall time spent in them, s

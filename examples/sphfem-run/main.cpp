@@ -31,12 +31,13 @@ struct Cli {
   int threads = 0;
   double end_time = -1;
   double flush_every = 30;
+  double energy_tolerance = 0.05;
   bool plots = true;
 };
 
 void usage() {
   std::cout << "usage: sphfem-run [SCENE.json] [--out DIR] [--quick] [--threads N] [--end-time T] [--flush-every S]\n"
-               "                 [--no-plots]\n"
+               "                 [--energy-tolerance F] [--no-plots]\n"
                "  Runs a scene (format: docs/scenes.md; default examples/scenes/quick_plate.json) and writes\n"
                "  summary.json, tip.csv, pressure.csv, energy.csv, front.csv, gauges.csv, contact.csv,\n"
                "  ParaView series (<fluid_folder>.pvd, <structure_folder>.pvd) and PNG plots into DIR\n"
@@ -48,6 +49,9 @@ void usage() {
                "  --flush-every S  rewrite the CSVs at least every S wall seconds (default 30; also at every\n"
                "                frame), so an interrupted run leaves them complete up to then (summary.json is\n"
                "                written at the end only)\n"
+               "  --energy-tolerance F  stop a coupled run whose fluid + structure energy grows by more than F\n"
+               "                times the energy the fluid can release (contact::CoupledMonitor, checked every\n"
+               "                10 steps; default 0.05; 0: only report the growth in summary.json)\n"
                "  --no-plots    do not call scripts/plot_run.py\n"
                "  Exit status: 0 done; 1 bad input (nothing written), an unstable run, or a failed --quick check.\n"
                "Configurations (chosen from the scene's numerics and plates):\n"
@@ -101,6 +105,11 @@ Cli parse(int argc, char** argv) {
       c.flush_every = number_arg(a, v);
       if (!(std::isfinite(c.flush_every) && c.flush_every > 0))
         throw std::invalid_argument(cat("sphfem-run: --flush-every must be a number > 0 in s (got ", v, ")"));
+    } else if (a == "--energy-tolerance") {
+      const std::string v = next();
+      c.energy_tolerance = number_arg(a, v);
+      if (!(std::isfinite(c.energy_tolerance) && c.energy_tolerance >= 0))
+        throw std::invalid_argument(cat("sphfem-run: --energy-tolerance must be a number >= 0 (got ", v, ")"));
     } else if (!a.empty() && a[0] == '-') {
       throw std::invalid_argument(cat("sphfem-run: unknown option ", a, " (see --help)"));
     } else {
@@ -163,6 +172,9 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["max_contacts"] = r.max_contacts;
   j["unconverged_contact_steps"] = r.unconverged_steps;
   j["newton_stalled_steps"] = r.newton_stalled_steps;
+  j["max_energy_growth_fraction"] = or_null(plates, r.max_energy_excess);
+  j["energy_monitor_scale_J"] = or_null(plates, r.energy_scale_J);
+  j["energy_tolerance"] = cli.energy_tolerance;
   j["scene"] = nlohmann::ordered_json::parse(sphfem::scenes::to_json(s).dump());
   return j;
 }
@@ -181,7 +193,7 @@ int main(int argc, char** argv) try {
   const sphfem_run::Configuration& config = sphfem_run::select_configuration(scene);
   if (cli.threads > 0) sphfem::set_num_threads(cli.threads);
   sphfem_run::RunOptions o{.out = cli.out.empty() ? fs::path("out") / scene.name : cli.out, .quick = cli.quick,
-                             .flush_s = cli.flush_every};
+                             .flush_s = cli.flush_every, .energy_tolerance = cli.energy_tolerance};
 
   std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, %d thread(s) -> %s\n",
               scene.name.c_str(), cli.quick ? " (quick)" : "", config.name, scene.dx, scene.numerics.end_time,
@@ -206,6 +218,11 @@ int main(int argc, char** argv) try {
                 "max |F_fluid + F_structure| = %.3g N/m (relative %.2e); %lld unconverged contact steps; %lld structure steps with a stalled Newton residual\n",
                 r.energy_transferred_J, r.max_penetration_over_dx, r.max_penetration_time_s, r.max_action_reaction_N,
                 r.max_action_reaction_rel, r.unconverged_steps, r.newton_stalled_steps);
+    char tol[32] = "off";
+    if (cli.energy_tolerance > 0) std::snprintf(tol, sizeof tol, "%g %%", 100 * cli.energy_tolerance);
+    std::printf("  largest growth of fluid + structure energy %.3g %% of the %.4g J the fluid can release "
+                "(tolerance %s)\n",
+                100 * r.max_energy_excess, r.energy_scale_J, tol);
   }
   if (r.has_pressure)
     std::printf("  peak wall pressure %.4g Pa at y = %.3g m, t = %.4f s\n", r.peak_pressure_Pa, r.peak_pressure_height_m,

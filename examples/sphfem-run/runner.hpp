@@ -25,6 +25,7 @@
 
 #include <sphfem/contact/contact_mechanics.hpp>
 #include <sphfem/contact/coupled.hpp>
+#include <sphfem/contact/stability.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
@@ -243,6 +244,13 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   long long last_contacts = 0;
   r.dt_min_s = std::numeric_limits<double>::infinity();
   auto due = [&](double next) { return fluid.time() >= next - 1e-9 / rate; };
+  // The energy of fluid + structure is checked every 10 steps (its sum over the
+  // particles costs about a tenth of a step); tolerance 0 only records it.
+  using Monitor = std::conditional_t<coupled, ct::CoupledMonitor<std::conditional_t<coupled, Sys, int>>, int>;
+  std::optional<Monitor> monitor;
+  if constexpr (coupled)
+    monitor.emplace(*sys, ct::CoupledMonitorParams{.energy_tolerance = o.energy_tolerance > 0 ? o.energy_tolerance : 1e300,
+                                                   .every = 10});
   try {
     for (;;) {
       const double t = fluid.time();
@@ -270,7 +278,8 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       r.dt_min_s = std::min(r.dt_min_s, dt);
       r.dt_max_s = std::max(r.dt_max_s, dt);
       if constexpr (coupled) {
-        const auto rec = sys->step(dt);
+        const auto rec = monitor->step(*sys, dt);
+        r.max_energy_excess = monitor->max_excess();
         const double ff = rec.force_on_fluid.norm();
         const double res = (rec.force_on_fluid + rec.force_on_structure).norm();
         r.max_action_reaction_N = std::max(r.max_action_reaction_N, res);
@@ -322,6 +331,10 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   } catch (const std::runtime_error& e) {
     r.completed = false;
     r.error = e.what();
+  }
+  if constexpr (coupled) {
+    r.max_energy_excess = monitor->max_excess();
+    r.energy_scale_J = monitor->energy_scale();
   }
   r.wall_time_s = wall();
   r.steps = fluid.step_count();

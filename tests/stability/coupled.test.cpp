@@ -25,8 +25,6 @@ using S = sphfem::Space2d;
 using V = S::Vector;
 using VectorX = Eigen::VectorXd;
 using Fluid = sph::Fluid<S>;
-using Plate = fem::Solver<S, fem::Q4Eas<S>, fem::WilsonTheta, fem::RayleighModal>;
-using Coupled = ct::CoupledSystem<Fluid, Plate>;
 
 namespace {
 
@@ -40,6 +38,9 @@ struct Impact {
   double E = 5e6;          // Pa
   double dx = 0.02;        // m
   double end = 0.04;       // s (the block touches the plate at once: gap 0.5 dx)
+  double rho_s = 1300;     // plate density, kg/m³
+  bool newmark = false;    // Newmark average acceleration instead of Wilson-θ 1.42
+  bool monitor = true;     // stop on energy growth (contact::CoupledMonitor); false: only record it
 };
 
 struct Result {
@@ -47,12 +48,17 @@ struct Result {
   double deepest = 0;      // deepest particle after any step, in dx
   Index below = 0;         // particles below the plate's bottom at the end
   double sag = 0;           // deepest point of the plate's bottom face below y = -t at the end, m
+  double excess = 0;        // largest energy growth, fraction of the monitor's scale
+  double ratio = 0;         // added-mass ratio ρ_f L/(ρ_s t), L = min(depth, span/π)
 };
 
 // A 0.2 × 0.1 m block of water moving down at `speed` onto a plate 0.4 m long
 // clamped at both ends (the stability map's coupled scene), watched by the
-// penetration monitor.
-Result impact(const Impact& c) {
+// penetration monitor and (unless c.monitor is false) the energy monitor.
+template <class I>
+Result impact_with(const Impact& c, I integrator) {
+  using Plate = fem::Solver<S, fem::Q4Eas<S>, I, fem::RayleighModal>;
+  using Coupled = ct::CoupledSystem<Fluid, Plate>;
   const double dx = c.dx, span = 0.4, H = 0.1, gap = 0.5 * dx;
   const sph::Tait eos{.rho0 = 1000, .c0 = std::max(sph::default_sound_speed(g, H), 10 * c.speed), .gamma = 7};
   sph::FluidParams<S> fp{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g),
@@ -64,21 +70,25 @@ Result impact(const Impact& c) {
   fem::Rectangle<S> r{.origin = V(0, -c.thickness), .width = span, .height = c.thickness, .nx = 20, .ny = c.ny};
   fem::Constraints<S> cons;
   cons.clamp(r.edge_nodes(fem::Edge::left)).clamp(r.edge_nodes(fem::Edge::right));
-  fem::Structure<S, fem::Q4Eas<S>> st(fem::make_rectangle(r), {.E = c.E, .nu = 0.3, .rho = 1300}, cons);
-  Plate plate(std::move(st), fem::WilsonTheta{}, fem::RayleighModal{.zeta = 0.12});
+  fem::Structure<S, fem::Q4Eas<S>> st(fem::make_rectangle(r), {.E = c.E, .nu = 0.3, .rho = c.rho_s}, cons);
+  Plate plate(std::move(st), integrator, fem::RayleighModal{.zeta = 0.12});
   Coupled sys(fluid, plate);
   sys.set_structure_load(plate.structure().body_force(V(0, -g)));
   const double dt = c.courant * fp.h / (eos.c0 + c.speed + std::sqrt(2 * g * H));
   Result out;
+  out.ratio = ct::added_mass(1000, std::min(H, span / std::numbers::pi), c.rho_s, c.thickness).ratio();
+  // Unwatched: the same monitor with a tolerance it never reaches, to record the growth.
+  ct::CoupledMonitor<Coupled> monitor(sys, {.energy_tolerance = c.monitor ? 0.05 : 1e30, .added_mass_ratio = out.ratio});
   try {
     while (fluid.time() < c.end) {
-      const auto rec = sys.step(dt);
+      const auto rec = monitor.step(sys, dt);
       out.deepest = std::max(out.deepest, rec.max_penetration / dx);
       ct::check_penetration(rec, dx, {}, static_cast<double>(fluid.max_speed()));
     }
   } catch (const std::runtime_error& e) {
     out.error = e.what();
   }
+  out.excess = monitor.max_excess();
   // Below the plate = below its deformed bottom face (the bottom edge's nodes,
   // interpolated in x): a particle resting on the bent plate may well be lower than
   // the undeformed bottom y = -t.
@@ -100,6 +110,10 @@ Result impact(const Impact& c) {
     if (x(1, i) < y_bottom) ++out.below;
   }
   return out;
+}
+
+Result impact(const Impact& c) {
+  return c.newmark ? impact_with(c, fem::Newmark{}) : impact_with(c, fem::WilsonTheta{});
 }
 
 bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
@@ -146,7 +160,7 @@ TEST_CASE("the added-mass ratio is rho_f L/(rho_s t), and a ratio above the limi
 
 TEST_CASE("an impact at 1 m/s with C = 0.25 stays bounded and outside the plate") {
   const Result r = impact({});
-  MESSAGE("deepest particle ", r.deepest, " dx, ", r.below, " below the plate", std::string(r.error.empty() ? "" : ": ") + r.error);
+  MESSAGE("deepest particle ", r.deepest, " dx, ", r.below, " below the plate, energy excess ", r.excess, std::string(r.error.empty() ? "" : ": ") + r.error);
   CHECK(r.error.empty());
   CHECK(r.deepest < 0.5);
   CHECK(r.below == 0);
@@ -162,15 +176,25 @@ TEST_CASE("an impact at 1 m/s with C = 0.25 stays bounded and outside the plate"
 // rule sends a particle out of the far face only if one step moves it, relative to
 // the plate, more than r_c + t/2 >= dx/2 past the contact surface, while c0 >= 10|v|
 // keeps |v|Δt <= 0.12 C dx. So no minimum thickness is imposed.
+// With Wilson-θ these light, thin plates (added-mass ratio 15 and 77) are beyond
+// the added-mass edge: the impact creates 11 % and 7 % of the energy scale, so they
+// run unwatched here (the penetration is what is tested). With Newmark the 0.25 dx
+// plate stays within the 5 % budget (4.2 %); the 0.05 dx plate (ratio 77, one
+// element 20× longer than thick) creates 9.3 % by 0.04 s where Wilson-θ's creates 123 %.
 TEST_CASE("plates 0.25 dx and 0.05 dx thick, one element through it, keep a falling block out") {
-  for (double t_over_dx : {0.25, 0.05}) {
-    const Result r = impact({.thickness = t_over_dx * 0.02, .ny = 1, .E = 2e8, .end = 0.04});
-    MESSAGE("plate ", t_over_dx, " dx thick, 1 element: deepest particle ", r.deepest, " dx, ", r.below,
-            " below the deformed plate, sag ", r.sag / 0.02, " dx", std::string(r.error.empty() ? "" : ": ") + r.error);
-    CHECK(r.error.empty());
-    CHECK(r.deepest < 0.5);
-    CHECK(r.below == 0);
-  }
+  for (double t_over_dx : {0.25, 0.05})
+    for (bool newmark : {false, true}) {
+      const Result r = impact({.thickness = t_over_dx * 0.02, .ny = 1, .E = 2e8, .end = 0.04, .newmark = newmark,
+                               .monitor = false});
+      MESSAGE("plate ", t_over_dx, " dx thick (added mass ", r.ratio, "), 1 element, ",
+              std::string(newmark ? "Newmark" : "Wilson-θ"), ": energy excess ", r.excess, ", deepest particle ", r.deepest,
+              " dx, ", r.below, " below the deformed plate, sag ", r.sag / 0.02, " dx",
+              std::string(r.error.empty() ? "" : ": ") + r.error);
+      CHECK(r.error.empty());
+      CHECK(r.deepest < 0.5);
+      CHECK(r.below == 0);
+      if (newmark && t_over_dx == 0.25) CHECK(r.excess < 0.05);  // measured 4.2 % (Wilson-θ: 11 %)
+    }
 }
 
 // Just outside the edge for a plate this thin: the 0.05 dx plate runs at C = 0.25
@@ -178,7 +202,7 @@ TEST_CASE("plates 0.25 dx and 0.05 dx thick, one element through it, keep a fall
 // elements are 20 times longer than thick); the run stops with the structure's
 // message plus what to change, naming step and time.
 TEST_CASE("a 0.05 dx plate at C = 1 stops in the structure with step, time and what to change") {
-  const Result r = impact({.courant = 1.0, .thickness = 0.001, .ny = 1, .E = 2e8, .end = 0.04});
+  const Result r = impact({.courant = 1.0, .thickness = 0.001, .ny = 1, .E = 2e8, .end = 0.04, .monitor = false});
   MESSAGE(r.error);
   CHECK(contains(r.error, "sphfem::fem::Solver: step "));
   CHECK(contains(r.error, ", t = "));
@@ -186,3 +210,37 @@ TEST_CASE("a 0.05 dx plate at C = 1 stops in the structure with step, time and w
   CHECK(r.below == 0);
 }
 
+
+// The added-mass edge of docs/stability.md: with Wilson-θ the impact at 1 m/s,
+// C = 0.25 stays within the 5 % energy budget up to ρ_f L/(ρ_s t) ≈ 6 and grows
+// without bound beyond ≈ 50; Newmark's average acceleration stays within it.
+TEST_CASE("the energy monitor passes a plate inside the added-mass edge and stops one outside it, naming the fix") {
+  const Result in = impact({.end = 0.08, .rho_s = 1300});  // ratio 3.85
+  MESSAGE("Wilson-θ, added mass ", in.ratio, ": energy excess ", in.excess, " ", in.error);
+  CHECK(in.error.empty());
+  CHECK(in.excess < 0.05);
+
+  const Result out = impact({.end = 0.08, .rho_s = 200});  // ratio 25
+  MESSAGE("Wilson-θ, added mass ", out.ratio, ": ", out.error);
+  CHECK(contains(out.error, "sphfem::contact::CoupledMonitor: step "));
+  CHECK(contains(out.error, "the total energy of fluid and structure grew by"));
+  CHECK(contains(out.error, "(this plate's: 25)"));
+  CHECK(contains(out.error, "use Newmark's average acceleration"));
+  CHECK(out.deepest < 0.5);
+
+  const Result unwatched = impact({.end = 0.08, .rho_s = 100, .monitor = false});  // ratio 50, no monitor
+  MESSAGE("Wilson-θ, added mass ", unwatched.ratio, ", unwatched: energy excess ", unwatched.excess);
+  CHECK(unwatched.excess > 0.3);  // what the monitor prevents: the energy runs away
+
+  const Result fixed = impact({.end = 0.08, .rho_s = 100, .newmark = true});  // ratio 50, the advice taken
+  MESSAGE("Newmark, added mass ", fixed.ratio, ": energy excess ", fixed.excess, " ", fixed.error);
+  CHECK(fixed.error.empty());
+  CHECK(fixed.excess < 0.05);
+  CHECK(fixed.deepest < 0.5);
+}
+
+TEST_CASE("CoupledMonitorParams are validated") {
+  CHECK_THROWS_AS(ct::CoupledMonitorParams{.energy_tolerance = 0}.validate(), std::invalid_argument);
+  CHECK_THROWS_AS(ct::CoupledMonitorParams{.every = 0}.validate(), std::invalid_argument);
+  CHECK_NOTHROW(ct::CoupledMonitorParams{}.validate());
+}

@@ -72,8 +72,8 @@ TEST_CASE("step_limits returns C h/(c0 + v_ff), C sqrt(h/|a|) and C h/(alpha c0)
   const sph::StepLimits lv = sph::step_limits(tank(3.0));
   CHECK(std::string(lv.binding()) == "viscous");
   CHECK((lv.limit()) / (0.25 * h / (3 * c0)) == doctest::Approx(1).epsilon(1e-12));
-  // Verlet: the viscous limit carries the factor 0.2 and binds at α = 1
-  // (measured edges C = 0.06-0.19, docs/stability.md).
+  // Verlet: the viscous limit carries the factor 0.1 and binds at α = 1
+  // (measured edges C = 0.06-0.19 at α = 1, 0.016-0.031 at α = 3, docs/stability.md).
   {
     const double dx = 0.01;
     const sph::Tait eos{.rho0 = 1000, .c0 = c0, .gamma = 7};
@@ -82,7 +82,7 @@ TEST_CASE("step_limits returns C h/(c0 + v_ff), C sqrt(h/|a|) and C h/(alpha c0)
     const FV fv(sph::water_block(Box<S>{V(0, 0), V(0.2, 0.2)}, dx, eos, g), p, eos);
     const sph::StepLimits l2 = sph::step_limits(fv);
     CHECK(std::string(l2.binding()) == "viscous");
-    CHECK((l2.limit()) / (0.2 * 0.25 * h / c0) == doctest::Approx(1).epsilon(1e-12));
+    CHECK((l2.limit()) / (0.1 * 0.25 * h / c0) == doctest::Approx(1).epsilon(1e-12));
   }
   // A large external acceleration: the force limit binds.
   Fluid fa = tank();

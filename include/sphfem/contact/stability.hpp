@@ -13,15 +13,30 @@
 /// Nobile 2005). The paper's contact solve (eq. 22) takes the structure's effective
 /// stiffness and the particles' inertia 2m/Δt² together in one Schur complement, so
 /// the force is implicit in both sides; the measured edge is in docs/stability.md.
+///
+/// Energy. `CoupledMonitor` checks, after each coupled step, that the total
+/// mechanical energy of fluid and structure has not grown beyond what the loads
+/// put in. The coupling forces are internal to the pair (the work the fluid does
+/// on the plate is the plate's transferred energy), so the budget is
+///
+///     E_f + K_s + U_s + D_s − W_load  ≤  E(0) + tolerance · scale,
+///
+/// E_f the fluid's kinetic + gravitational + Tait compression energy, K_s, U_s
+/// the plate's kinetic and strain energy, D_s its damping work, W_load the work
+/// of the structure's other loads (gravity, point loads) and `scale` the energy
+/// the fluid can release plus the plate's initial energy. SPH viscosity only
+/// removes energy, so growth means the step created it.
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/guard.hpp>
 #include <sphfem/core/space.hpp>
+#include <sphfem/sph/stability.hpp>
 
 namespace sphfem::contact {
 
@@ -85,5 +100,118 @@ inline void check_added_mass(const AddedMass& m, double limit, Override override
         " kg/m² of plate): the plate is too light for the water it moves; use a smaller Δt with more contact "
         "passes, a heavier or thicker plate, or pass Override::allow to run anyway"));
 }
+
+/// Parameters of the coupled energy monitor.
+struct CoupledMonitorParams {
+  double energy_tolerance = 0.05;  ///< allowed growth of the total energy, fraction of the energy scale (> 0)
+  int every = 1;                   ///< check every `every` steps (>= 1)
+  /// The scene's added-mass ratio ρ_f L/(ρ_s t) (`added_mass(...).ratio()`), quoted
+  /// in the advice; < 0: not known.
+  double added_mass_ratio = -1;
+  /// Throws `std::invalid_argument` on a value outside its range.
+  void validate() const {
+    require_positive(energy_tolerance, "contact::CoupledMonitorParams", "energy_tolerance");
+    require(every >= 1, "contact::CoupledMonitorParams", "every", "be >= 1", every);
+  }
+};
+
+/// The smallest added-mass ratio ρ_f L/(ρ_s t) at which Wilson-θ (θ = 1.37…2)
+/// let an impact create more than 5 % of the releasable energy in docs/stability.md's
+/// sweep (edges 4.1–21 over C = 0.1…1 and 1–3 m/s; runaway growth from 50–100;
+/// Newmark's average acceleration: edges 10 to beyond 2000).
+inline constexpr double wilson_added_mass_edge = 4.0;
+
+/// Watches the total energy of a `CoupledSystem` (see the file comment) and stops
+/// a run whose energy grows beyond the budget with a `std::runtime_error` that
+/// names step, time, the energies and what to change. Holds no reference.
+template <class System>
+class CoupledMonitor {
+ public:
+  /// Records the initial energy of `system`. Throws `std::invalid_argument` on bad params.
+  explicit CoupledMonitor(System& system, CoupledMonitorParams params = {}) : params_(params) {
+    params_.validate();
+    auto& fluid = system.fluid();
+    const sph::FluidEnergy fe = sph::fluid_energy(fluid);
+    const auto g = fluid.gravity();
+    const auto x = fluid.particles().x();
+    const auto m = fluid.particles().m();
+    double lowest = std::numeric_limits<double>::infinity();
+    for (Index i = 0; i < x.cols(); ++i) lowest = std::min(lowest, -static_cast<double>(g.dot(x.col(i))));
+    double release = 0;
+    for (Index i = 0; i < x.cols(); ++i)
+      release += static_cast<double>(m[i]) * (-static_cast<double>(g.dot(x.col(i))) - lowest);
+    const auto es = system.structure().energy();
+    w0_ = es.external_work - system.transferred_energy();
+    e0_ = total_energy(system);
+    scale_ = fe.kinetic + std::abs(fe.internal) + release + std::abs(es.kinetic + es.strain);
+    if (!(scale_ > 0)) scale_ = std::numeric_limits<double>::min();
+  }
+
+  /// The monitored total energy of the present state, J (2-D: per m of depth).
+  [[nodiscard]] double total_energy(System& system) const {
+    const auto es = system.structure().energy();
+    const double load_work = es.external_work - system.transferred_energy() - w0_;
+    return sph::fluid_energy(system.fluid()).total() + es.kinetic + es.strain + es.dissipated - load_work;
+  }
+
+  /// Checks the state after the step `record` (every `params.every` calls).
+  template <class Record>
+  void check(System& system, const Record& record) {
+    if (++calls_ % params_.every != 0) return;
+    const double now = total_energy(system);
+    const double excess = (now - e0_) / scale_;
+    max_excess_ = std::max(max_excess_, excess);
+    if (!std::isfinite(now)) fail(system, record, "the coupled energy is not finite");
+    if (excess > params_.energy_tolerance)
+      fail(system, record,
+           sphfem::detail::cat("the total energy of fluid and structure grew by ", now - e0_, " J, ", 100 * excess,
+                               " % of the ", scale_, " J scale (tolerance ", 100 * params_.energy_tolerance,
+                               " %): the run is unstable"));
+  }
+
+  /// `system.step(dt)` then `check`; returns the step's record.
+  auto step(System& system, typename System::Scalar dt) {
+    auto r = system.step(dt);
+    check(system, r);
+    return r;
+  }
+
+  /// Largest growth seen, as a fraction of the scale (negative: below the start).
+  [[nodiscard]] double max_excess() const { return max_excess_; }
+  /// Initial total energy, J.
+  [[nodiscard]] double initial_energy() const { return e0_; }
+  /// The scale of the tolerance, J.
+  [[nodiscard]] double energy_scale() const { return scale_; }
+
+ private:
+  template <class Record>
+  [[noreturn]] void fail(System& system, const Record& r, const std::string& what) const {
+    const sph::StepLimits l = sph::step_limits(system.fluid());
+    std::string advice;
+    if (r.dt > l.limit())
+      advice = sphfem::detail::cat("Δt = ", r.dt, " s exceeds ", l.describe(), ": use Δt <= ", l.limit(), " s");
+    else
+      advice = sphfem::detail::cat("Δt = ", r.dt, " s is within ", l.describe());
+    const auto& integrator = system.structure().integrator();
+    const std::string ratio =
+        params_.added_mass_ratio >= 0 ? sphfem::detail::cat(" (this plate's: ", params_.added_mass_ratio, ")") : std::string();
+    if constexpr (requires { integrator.theta; }) {
+      advice += sphfem::detail::cat(
+          "; the plate is integrated with Wilson-θ (θ = ", integrator.theta,
+          "), which created energy at impacts once the water's added mass exceeds about ", wilson_added_mass_edge,
+          " × the plate's mass (ρ_f L/(ρ_s t), contact::added_mass", ratio,
+          "; docs/stability.md): use Newmark's average acceleration for a plate this light, or a heavier plate");
+    } else {
+      advice += sphfem::detail::cat("; the added-mass ratio ρ_f L/(ρ_s t)", ratio,
+                                    " sets how hard the contact works: halve Δt, or make the plate heavier");
+    }
+    run_failure("contact::CoupledMonitor", r.step, r.time, what + "; " + advice);
+  }
+
+  CoupledMonitorParams params_;
+  double e0_ = 0, w0_ = 0, scale_ = 1;
+  double max_excess_ = -std::numeric_limits<double>::infinity();
+  long long calls_ = 0;
+};
 
 }  // namespace sphfem::contact

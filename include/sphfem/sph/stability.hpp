@@ -10,7 +10,7 @@
 ///   force      Δt ≤ C · √(h/|a|max)
 ///   viscous    Δt ≤ C · 0.125 h²/ν = C · h/(α c₀)   (artificial viscosity ν = α h c₀/8, 2-D;
 ///              Morris et al. 1997: Δt ≤ 0.125 h²/ν; only with an enabled viscosity, α > 0;
-///              × 0.2 for the Verlet integrator, from its measured edges)
+///              × 0.1 for the Verlet integrator, from its measured edges)
 /// Before a run |v|max is not known: the guard takes the larger of the present
 /// maximum and the free-fall speed √(2 |g| H) over the fluid's height H (the
 /// fastest a particle can move on the potential energy the fluid holds), unless
@@ -114,8 +114,9 @@ template <class F>
     // Verlet's two-step update v⁺ = v⁻ + 2Δt a amplifies a velocity-proportional
     // force (|λ| = γΔt + √(1 + γ²Δt²) > 1) between its Euler steps: its measured
     // edge is 0.06-0.16 h/(α c₀) against leap-frog's > h/(α c₀) (docs/stability.md), so
-    // its viscous limit carries the factor 0.2 (below every measured Verlet edge at α >= 1).
-    const double verlet = requires(const typename F::IntegratorType& i) { i.euler_every; } ? 0.2 : 1.0;
+    // its viscous limit carries the factor 0.1 (below every measured Verlet edge at α >= 1:
+    // 0.06-0.19 at α = 1, down to 0.016-0.031 at α = 3, docs/stability.md).
+    const double verlet = requires(const typename F::IntegratorType& i) { i.euler_every; } ? 0.1 : 1.0;
     if (l.alpha > 0) l.viscous = verlet * l.courant * l.h / (l.alpha * l.c0);
   }
   return l;
