@@ -130,21 +130,10 @@ class CoupledMonitor {
   /// Records the initial energy of `system`. Throws `std::invalid_argument` on bad params.
   explicit CoupledMonitor(System& system, CoupledMonitorParams params = {}) : params_(params) {
     params_.validate();
-    auto& fluid = system.fluid();
-    const sph::FluidEnergy fe = sph::fluid_energy(fluid);
-    const auto g = fluid.gravity();
-    const auto x = fluid.particles().x();
-    const auto m = fluid.particles().m();
-    double lowest = std::numeric_limits<double>::infinity();
-    for (Index i = 0; i < x.cols(); ++i) lowest = std::min(lowest, -static_cast<double>(g.dot(x.col(i))));
-    double release = 0;
-    for (Index i = 0; i < x.cols(); ++i)
-      release += static_cast<double>(m[i]) * (-static_cast<double>(g.dot(x.col(i))) - lowest);
     const auto es = system.structure().energy();
     w0_ = es.external_work - system.transferred_energy();
     e0_ = total_energy(system);
-    scale_ = fe.kinetic + std::abs(fe.internal) + release + std::abs(es.kinetic + es.strain);
-    if (!(scale_ > 0)) scale_ = std::numeric_limits<double>::min();
+    scale_ = sph::releasable_energy(system.fluid()) + std::abs(es.kinetic + es.strain);
   }
 
   /// The monitored total energy of the present state, J (2-D: per m of depth).

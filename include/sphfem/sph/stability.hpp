@@ -201,6 +201,24 @@ struct MonitorParams {
   }
 };
 
+/// The energy the fluid can release, J (2-D: per m): its kinetic energy, the
+/// magnitude of its Tait compression energy and the gravitational energy of every
+/// particle above the lowest one (what falling can turn into motion). The scale of
+/// the energy monitors' tolerances; never below the smallest positive double.
+template <class F>
+[[nodiscard]] double releasable_energy(const F& fluid) {
+  const FluidEnergy e = fluid_energy(fluid);
+  const auto g = fluid.gravity();
+  const auto x = fluid.particles().x();
+  const auto m = fluid.particles().m();
+  double lowest = std::numeric_limits<double>::infinity();
+  for (Index i = 0; i < x.cols(); ++i) lowest = std::min(lowest, -static_cast<double>(g.dot(x.col(i))));
+  double release = 0;
+  for (Index i = 0; i < x.cols(); ++i) release += static_cast<double>(m[i]) * (-static_cast<double>(g.dot(x.col(i))) - lowest);
+  const double scale = e.kinetic + std::abs(e.internal) + release;
+  return scale > 0 ? scale : std::numeric_limits<double>::min();
+}
+
 /// Run-time stability monitor of a fluid: the total energy may not grow beyond what
 /// the fluid holds at the start, and |v|max may not exceed a multiple of the
 /// free-fall speed. `check` throws `std::runtime_error` naming step, time, what went
@@ -213,20 +231,9 @@ class FluidMonitor {
   /// `std::invalid_argument` on bad params.
   explicit FluidMonitor(const F& fluid, MonitorParams params = {}) : params_(params) {
     params_.validate();
-    const FluidEnergy e = fluid_energy(fluid);
-    e0_ = e.total();
+    e0_ = fluid_energy(fluid).total();
     limits_ = step_limits(fluid);
-    // Gravitational energy above the lowest particle: what falling can release.
-    const auto g = fluid.gravity();
-    const auto x = fluid.particles().x();
-    const auto m = fluid.particles().m();
-    double lowest = std::numeric_limits<double>::infinity();
-    for (Index i = 0; i < x.cols(); ++i) lowest = std::min(lowest, -static_cast<double>(g.dot(x.col(i))));
-    double release = 0;
-    for (Index i = 0; i < x.cols(); ++i)
-      release += static_cast<double>(m[i]) * (-static_cast<double>(g.dot(x.col(i))) - lowest);
-    scale_ = e.kinetic + std::abs(e.internal) + release;
-    if (!(scale_ > 0)) scale_ = std::numeric_limits<double>::min();
+    scale_ = releasable_energy(fluid);
     speed_cap_ = params_.speed_factor * std::max(free_fall_speed(fluid), static_cast<double>(fluid.max_speed()));
   }
 
