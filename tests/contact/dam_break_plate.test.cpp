@@ -4,6 +4,7 @@
 // 10 m/s impact, zeta = 0 and 1) run to their end time.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
@@ -105,6 +106,24 @@ TEST_CASE("Extremes: a very soft (1e4 Pa) plate is crushed at its clamped corner
   CHECK(full.time > 0.15);  // the surge reaches the plate at about 0.15 s: nothing fails before
   CHECK(half.time == doctest::Approx(full.time).epsilon(0.01));
   CHECK(quarter.time == doctest::Approx(full.time).epsilon(0.01));
+}
+
+// The same 1e4 Pa plate with the neo-Hookean law (Q4Eas<S, NeoHookeanLaw>): its
+// pressure grows like λ ln J / J in compression, so the upstream corner element
+// that St Venant-Kirchhoff crushes at 0.17 s holds, and the run reaches the
+// scene's end time (0.2 s). Not further: run on, it stops at t = 0.2046 s (Δt/2:
+// 0.2052 s) when the downstream corner element 1 is squeezed to det F ≈ 5e-6 in
+// the plate's Newton iterates (docs/validation.md).
+TEST_CASE("Extremes: a very soft (1e4 Pa) neo-Hookean plate runs to the end without NaN, penetration or energy growth") {
+  DamBreakSpec s = extreme();
+  s.plate.E = 1e4;
+  double peak_speed = 0;  // the plate's fastest node, m/s
+  const auto r = run_dam_break<NeoHookeanPlate>(
+      s, [&](const Fluid&, const NeoHookeanPlate& p, auto) { peak_speed = std::max(peak_speed, p.velocity().cwiseAbs().maxCoeff()); });
+  report("E = 1e4 Pa, neo-Hookean", s, r);
+  MESSAGE("E = 1e4 Pa, neo-Hookean: peak tip ", 1e3 * r.peak_tip, " mm, fastest node ", peak_speed, " m/s");
+  check_common(s, r);
+  CHECK(r.peak_tip > 1e-3);
 }
 
 TEST_CASE("Extremes: the advised stiffer plate (1e5 Pa) runs to the end without NaN, penetration or energy growth") {

@@ -2,6 +2,8 @@
 // Small coupled scenes shared by the coupling validation tests (not a test program itself).
 #include <cmath>
 #include <memory>
+#include <type_traits>
+#include <utility>
 
 #include <sphfem/contact.hpp>
 #include <sphfem/fem.hpp>
@@ -19,6 +21,8 @@ namespace ct = sphfem::contact;
 using Fluid = sph::Fluid<S>;
 using Plate = fem::Solver<S, fem::Q4Eas<S>, fem::WilsonTheta, fem::RayleighModal>;
 using Coupled = ct::CoupledSystem<Fluid, Plate>;
+/// The same plate with the neo-Hookean stress law (for very soft plates).
+using NeoHookeanPlate = fem::Solver<S, fem::Q4Eas<S, fem::NeoHookeanLaw>, fem::WilsonTheta, fem::RayleighModal>;
 
 /// Fluid energy: kinetic + gravitational (above y = 0) + Tait compression energy
 /// m ∫_{ρ0}^{ρ} P/ρ'² dρ', J per m of depth.
@@ -40,7 +44,8 @@ inline double fluid_energy(const Fluid& f) {
 }
 
 /// Structure energy: kinetic + strain + gravitational potential of its nodes (lumped), J per m.
-inline double structure_energy(const Plate& p, const V& g) {
+template <class P>
+double structure_energy(const P& p, const V& g) {
   const fem::Energy e = p.energy();
   const VectorX nm = p.structure().lumped_mass();
   double pe = 0;
@@ -57,13 +62,15 @@ struct PlateSpec {
   bool clamp_bottom = true;  // else clamp left and right ends
 };
 
-inline Plate make_plate(const PlateSpec& s) {
+template <class P = Plate>
+P make_plate(const PlateSpec& s) {
+  using Structure = std::remove_cvref_t<decltype(std::declval<P&>().structure())>;
   fem::Rectangle<S> r{.origin = s.origin, .width = s.width, .height = s.height, .nx = s.nx, .ny = s.ny};
   fem::Constraints<S> c;
   if (s.clamp_bottom) c.clamp(r.edge_nodes(fem::Edge::bottom));
   else c.clamp(r.edge_nodes(fem::Edge::left)).clamp(r.edge_nodes(fem::Edge::right));
-  fem::Structure<S, fem::Q4Eas<S>> st(fem::make_rectangle(r), {.E = s.E, .nu = s.nu, .rho = s.rho}, c);
-  return Plate(std::move(st), fem::WilsonTheta{}, fem::RayleighModal{.zeta = s.zeta});
+  Structure st(fem::make_rectangle(r), {.E = s.E, .nu = s.nu, .rho = s.rho}, c);
+  return P(std::move(st), fem::WilsonTheta{}, fem::RayleighModal{.zeta = s.zeta});
 }
 
 }  // namespace scenes
@@ -105,7 +112,7 @@ struct DamBreakResult {
   long long unconverged = 0;
 };
 
-template <class Observe>
+template <class P = Plate, class Observe>
 DamBreakResult run_dam_break(const DamBreakSpec& s, Observe&& observe) {
   const double g = 9.81;
   const double c0 = s.c0 > 0 ? s.c0 : sph::default_sound_speed(g, s.column_h);
@@ -115,8 +122,8 @@ DamBreakResult run_dam_break(const DamBreakSpec& s, Observe&& observe) {
   auto water = sph::water_block(sphfem::Box<S>{V(s.column_x, 0), V(s.column_x + s.column_w, s.column_h)}, s.dx, eos, g);
   for (Index i = 0; i < water.size(); ++i) water.v().col(i) = s.v0;
   Fluid fluid(std::move(water), fp, eos);
-  Plate plate = make_plate(s.plate);
-  Coupled sys(fluid, plate, ct::ContactMechanics<S>{}, ct::CoupledParams{.structure_substeps = s.structure_substeps});
+  P plate = make_plate<P>(s.plate);
+  ct::CoupledSystem<Fluid, P> sys(fluid, plate, ct::ContactMechanics<S>{}, ct::CoupledParams{.structure_substeps = s.structure_substeps});
   if (s.plate_gravity) sys.set_structure_load(plate.structure().body_force(V(0, -g)));
   const Index tip = plate.nearest_node(s.plate.origin + V(0.5 * s.plate.width, s.plate.height));
   const double dt = s.cfl * fp.h / (c0 + s.v0.norm());
@@ -159,8 +166,9 @@ DamBreakResult run_dam_break(const DamBreakSpec& s, Observe&& observe) {
   return r;
 }
 
-inline DamBreakResult run_dam_break(const DamBreakSpec& s) {
-  return run_dam_break(s, [](const Fluid&, const Plate&, const Coupled::Record*) {});
+template <class P = Plate>
+DamBreakResult run_dam_break(const DamBreakSpec& s) {
+  return run_dam_break<P>(s, [](const Fluid&, const P&, auto) {});
 }
 
 }  // namespace scenes

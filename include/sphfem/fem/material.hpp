@@ -1,9 +1,16 @@
 #pragma once
 /// \file
-/// St Venant–Kirchhoff material (linear `S = C : E` between the second
-/// Piola–Kirchhoff stress and the Green–Lagrange strain) in plane strain or stress.
+/// Material parameters (`StVenantKirchhoff`: E, ν, ρ, thickness, plane strain or
+/// stress, and its small-strain elasticity `C`) and the stress laws an element
+/// evaluates with them: `SvkLaw` (linear `S = C : E` between the second
+/// Piola–Kirchhoff stress and the Green–Lagrange strain, the paper's) and
+/// `NeoHookeanLaw` (compressible neo-Hookean in plane strain, which stiffens
+/// without bound in compression: for very soft plates).
+
+#include <cmath>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/space.hpp>
@@ -47,6 +54,63 @@ struct StVenantKirchhoff {
   }
   /// Bending stiffness modulus `E' = E/(1 - nu²)` (plane strain) or `E` (plane stress), Pa.
   [[nodiscard]] Scalar bending_modulus() const { return plane == Plane::strain ? E / (1 - nu * nu) : E; }
+};
+
+/// St Venant–Kirchhoff stress law: `S = C E` (Voigt, engineering shear strain).
+/// Linear in E, so an element may condense enhanced modes exactly. It softens in
+/// compression: past a stretch of 1/√3 the stress falls back towards zero.
+struct SvkLaw {
+  static constexpr bool linear = true;  ///< S is linear in E
+  static constexpr const char* name = "St Venant-Kirchhoff";
+  /// Stress `S` (Pa), tangent `Ct = dS/dE` (Pa) and energy density `W` (J/m³) at
+  /// Green–Lagrange strain `E` for the small-strain elasticity `C`; returns false
+  /// never (the law has no inadmissible strain).
+  template <class Scalar>
+  static bool evaluate(const Eigen::Matrix<Scalar, 3, 3>& C, const Eigen::Matrix<Scalar, 3, 1>& E,
+                       Eigen::Matrix<Scalar, 3, 1>& S, Eigen::Matrix<Scalar, 3, 3>& Ct, Scalar& W) {
+    S.noalias() = C * E;
+    Ct = C;
+    W = Scalar(0.5) * E.dot(S);
+    return true;
+  }
+};
+
+/// Compressible neo-Hookean law in plane strain (C₃₃ = 1):
+/// `W = μ/2 (tr C − 3) − μ ln J + λ/2 (ln J)²`, `S = μ (I − C⁻¹) + λ ln J C⁻¹`,
+/// with `C = I + 2E` and `J = √det C`. Lamé's λ and μ are read from the
+/// small-strain elasticity (`C(0,1)`, `C(2,2)`: plane strain), so the law equals
+/// St Venant–Kirchhoff to first order; the pressure grows like λ ln J / J as
+/// J → 0, so an element cannot be crushed flat. Plane strain only (the element
+/// refuses plane stress).
+struct NeoHookeanLaw {
+  static constexpr bool linear = false;  ///< S is nonlinear in E: enhanced modes need a local Newton
+  static constexpr const char* name = "neo-Hookean";
+  /// As `SvkLaw::evaluate`; returns false when `det C <= 0` (no admissible state:
+  /// S, Ct and W are then left unset).
+  template <class Scalar>
+  static bool evaluate(const Eigen::Matrix<Scalar, 3, 3>& C, const Eigen::Matrix<Scalar, 3, 1>& E,
+                       Eigen::Matrix<Scalar, 3, 1>& S, Eigen::Matrix<Scalar, 3, 3>& Ct, Scalar& W) {
+    const Scalar lambda = C(0, 1), mu = C(2, 2);
+    Eigen::Matrix<Scalar, 2, 2> Cr;
+    Cr << 1 + 2 * E[0], E[2], E[2], 1 + 2 * E[1];
+    const Scalar det = Cr.determinant();
+    if (!(det > 0)) return false;
+    const Scalar lnJ = Scalar(0.5) * std::log(det);
+    Eigen::Matrix<Scalar, 2, 2> Ci;
+    Ci << Cr(1, 1) / det, -Cr(0, 1) / det, -Cr(1, 0) / det, Cr(0, 0) / det;
+    const Eigen::Matrix<Scalar, 2, 2> Sm = mu * (Eigen::Matrix<Scalar, 2, 2>::Identity() - Ci) + lambda * lnJ * Ci;
+    S << Sm(0, 0), Sm(1, 1), Sm(0, 1);
+    W = mu / 2 * (Cr.trace() - 2) - mu * lnJ + lambda / 2 * lnJ * lnJ;
+    // dS_ij/dE_kl = λ Ci_ij Ci_kl + (μ − λ ln J)(Ci_ik Ci_jl + Ci_il Ci_jk); Voigt pairs (0,0), (1,1), (0,1).
+    static constexpr int I[3] = {0, 1, 0}, J[3] = {0, 1, 1};
+    const Scalar m = mu - lambda * lnJ;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        const int i = I[a], j = J[a], k = I[b], l = J[b];
+        Ct(a, b) = lambda * Ci(i, j) * Ci(k, l) + m * (Ci(i, k) * Ci(j, l) + Ci(i, l) * Ci(j, k));
+      }
+    return true;
+  }
 };
 
 }  // namespace sphfem::fem

@@ -314,7 +314,9 @@ class Solver {
 
   // Reduced internal force at `full`; with `tangent`, also the tangent into KT_;
   // with `damping` (nonlinear, active damping), the damping matrix at `full` too.
-  VectorX internal_force_at(const VectorX& full, const VectorX& reduced, bool tangent, bool damping = false) {
+  // `inverted` (optional) receives an inverted element instead of failing on it.
+  VectorX internal_force_at(const VectorX& full, const VectorX& reduced, bool tangent, bool damping = false,
+                            Inversion* inverted = nullptr) {
     if (!structure_.options().nonlinear) return structure_.initial_stiffness() * reduced;
     VectorX f;
     Scalar w;
@@ -323,6 +325,10 @@ class Solver {
     else (void)damping;
     const Inversion bad = tangent ? structure_.template assemble<true>(full, f, w, &KT_, Kmat)
                                   : structure_.template assemble<false>(full, f, w, nullptr);
+    if (bad && inverted) {
+      *inverted = bad;
+      return VectorX();
+    }
     if (bad) fail(sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F, ")"));
     if constexpr (D::active)
       if (tangent && damping) build_damping();
@@ -365,13 +371,28 @@ class Solver {
     const auto& M = structure_.mass();
     VectorX as, vs;
     Scalar last = 0;
+    VectorX d;
     iterations_ = 0;
     for (int it = 0;; ++it) {
       const bool tangent = nonlinear && (nw.full || it >= nw.modified_iterations);
       if (it > 0) {
         // A linear structure needs no full-vector expansion for K0 us.
-        if (nonlinear) fi_ = internal_force_at(structure_.expand(us_, structure_.prescribed()), us_, tangent);
-        else fi_ = structure_.initial_stiffness() * us_;
+        if (nonlinear) {
+          // A correction that inverts an element (Newton overshooting a soft,
+          // strongly compressed plate) is halved, up to 10 times, before the step fails.
+          for (int cut = 0;; ++cut) {
+            Inversion bad;
+            fi_ = internal_force_at(structure_.expand(us_, structure_.prescribed()), us_, tangent, false, &bad);
+            if (!bad) break;
+            if (cut == 10)
+              fail(sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F,
+                                       ") even with the last Newton correction cut to 2^-10"));
+            d *= Scalar(0.5);
+            us_ -= d;
+          }
+        } else {
+          fi_ = structure_.initial_stiffness() * us_;
+        }
       }
       const VectorX du = us_ - u_;
       as = Scalar(coef_.a_u) * du + Scalar(coef_.a_v) * v_ + Scalar(coef_.a_a) * a_;
@@ -403,7 +424,7 @@ class Solver {
         build_khat();
         factorize();
       }
-      const VectorX d = ldlt_.solve(r_);
+      d = ldlt_.solve(r_);
       last = d.cwiseAbs().maxCoeff();
       us_ += d;
       if (!us_.allFinite()) fail("the displacement is not finite");

@@ -65,6 +65,11 @@ class Structure {
             StructureOptions options = {})
       : mesh_(std::move(mesh)), material_(material), constraints_(std::move(constraints)), options_(options) {
     material_.validate();
+    if constexpr (requires { E::plane_strain_only; })
+      if constexpr (E::plane_strain_only)
+        require(material_.plane == Plane::strain, "fem::Structure", "material.plane",
+                "be Plane::strain for this element's stress law (it reads Lamé's λ, μ from the plane-strain C)",
+                static_cast<int>(material_.plane));
     require(!constraints_.empty(), "fem::Structure", "constraints",
             "be non-empty (an unconstrained body has a singular stiffness)", 0);
     const Index n = num_dofs();

@@ -3,11 +3,15 @@
 /// Q4 with four enhanced assumed strain modes (EAS-4, the finite-strain form of
 /// Simo–Rifai's Q1/E4: the enhanced Green–Lagrange strain is added to the
 /// compatible one). The modes are condensed at element level: for St
-/// Venant–Kirchhoff the enhanced equilibrium is linear in the mode amplitudes,
-/// so they are solved exactly from the nodal displacements and the element
-/// needs no history. Free of shear locking in bending; passes the patch test.
+/// Venant–Kirchhoff (`SvkLaw`, the default) the enhanced equilibrium is linear in
+/// the mode amplitudes, so they are solved exactly from the nodal displacements;
+/// for a nonlinear law (`NeoHookeanLaw`) by a local Newton iteration started from
+/// the linear solution. Either way the element needs no history. Free of shear
+/// locking in bending; passes the patch test.
 
 #include <algorithm>
+#include <array>
+#include <limits>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -15,11 +19,13 @@
 #include <sphfem/core/space.hpp>
 #include <sphfem/fem/element.hpp>
 #include <sphfem/fem/elements/quad.hpp>
+#include <sphfem/fem/material.hpp>
 
 namespace sphfem::fem {
 
-/// Q4Eas: bilinear quad with 4 condensed enhanced strain modes (a model of `Element`).
-template <SpaceLike S>
+/// Q4Eas: bilinear quad with 4 condensed enhanced strain modes (a model of
+/// `Element`); `Law` is the stress law (`SvkLaw` or `NeoHookeanLaw`, material.hpp).
+template <SpaceLike S, class Law = SvkLaw>
 struct Q4Eas {
   static_assert(S::dim == 2, "sphfem::fem::Q4Eas is a 2-D element");
   using Space = S;
@@ -29,6 +35,12 @@ struct Q4Eas {
   using NodeBlock = Eigen::Matrix<Scalar, 2, 4>;
   using Result = ElementResult<Scalar, dofs, nodes>;
   using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
+  using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+  using StressLaw = Law;
+  /// The law reads λ, μ from a plane-strain elasticity (Structure checks it).
+  static constexpr bool plane_strain_only = !Law::linear;
+  /// Local Newton iterations for the enhanced modes of a nonlinear law (at most).
+  static constexpr int mode_iterations = 60;
 
   /// Reference geometry plus the enhanced-strain operators `G_q` (3 x 4 per
   /// Gauss point) and, as they do not depend on the displacement, the weighted
@@ -74,6 +86,10 @@ struct Q4Eas {
   /// Internal force, energy, det F and (when `Tangent`) the condensed material and the geometric tangents at `u`.
   template <bool Tangent>
   static void evaluate(const Cache& c, const Mat3& C, const NodeBlock& u, bool nonlinear, Result& r) {
+    if constexpr (!Law::linear) {
+      evaluate_nonlinear<Tangent>(c, C, u, nonlinear, r);
+      return;
+    }
     const auto& g = c.quad;
     std::array<Eigen::Matrix<Scalar, 3, 1>, 4> E;
     std::array<Eigen::Matrix<Scalar, 3, 8>, 4> B;
@@ -113,6 +129,19 @@ struct Q4Eas {
   /// Second Piola–Kirchhoff stress (Voigt `S_11, S_22, S_12`, Pa) at Gauss point `q`.
   static Eigen::Matrix<Scalar, 3, 1> stress(const Cache& c, const Mat3& C, const NodeBlock& u,
                                             bool nonlinear, int q) {
+    if constexpr (!Law::linear) {
+      std::array<Vec3, 4> E;
+      std::array<Eigen::Matrix<Scalar, 3, 8>, 4> B;
+      Scalar min_det = 0;
+      Eigen::Matrix<Scalar, 4, 1> alpha;
+      Eigen::Matrix<Scalar, 4, 4> Kaa;
+      std::array<Vec3, 4> Sq;
+      std::array<Mat3, 4> Cq;
+      Scalar W = 0;
+      if (!solve_modes(c, C, u, nonlinear, E, B, min_det, alpha, Kaa, Sq, Cq, W))
+        return Vec3::Constant(std::numeric_limits<Scalar>::quiet_NaN());
+      return Sq[static_cast<std::size_t>(q)];
+    }
     const auto& g = c.quad;
     std::array<Eigen::Matrix<Scalar, 3, 1>, 4> E;
     Eigen::Matrix<Scalar, 3, 8> B;
@@ -124,6 +153,115 @@ struct Q4Eas {
     }
     const Eigen::Matrix<Scalar, 4, 1> alpha = -c.Kaa_inv * h;
     return C * (E[q] + c.G[q] * alpha);
+  }
+
+  /// Compatible strains and operators at the Gauss points, then the enhanced
+  /// modes `alpha` from `Σ_q w G_qᵀ S(E_q + G_q alpha) = 0` by a damped Newton
+  /// iteration from alpha = 0; leaves the stresses, tangents and the energy at the
+  /// solution. Returns false on an inadmissible state (det C <= 0 at a Gauss
+  /// point, or no convergence): the element counts as inverted.
+  static bool solve_modes(const Cache& c, const Mat3& C, const NodeBlock& u, bool nonlinear,
+                          std::array<Vec3, 4>& E, std::array<Eigen::Matrix<Scalar, 3, 8>, 4>& B, Scalar& min_det,
+                          Eigen::Matrix<Scalar, 4, 1>& alpha, Eigen::Matrix<Scalar, 4, 4>& Kaa,
+                          std::array<Vec3, 4>& Sq, std::array<Mat3, 4>& Cq, Scalar& W) {
+    const auto& g = c.quad;
+    Eigen::Matrix<Scalar, 2, 2> F;
+    min_det = 1e300;
+    for (int q = 0; q < 4; ++q) {
+      detail::quad_kinematics(g.dNdX[q], u, nonlinear, E[q], F, B[q]);
+      min_det = std::min(min_det, nonlinear ? F.determinant() : Scalar(1));
+    }
+    // alpha = 0 is the compatible strain (C = FᵀF, admissible whenever det F > 0);
+    // a Newton correction that leaves the law's admissible set is halved.
+    Scalar scale = 0;  // size of the stress terms, for the convergence test
+    auto at = [&](const Eigen::Matrix<Scalar, 4, 1>& a, Eigen::Matrix<Scalar, 4, 1>& res) {
+      res.setZero();
+      Kaa.setZero();
+      W = 0;
+      scale = 0;
+      for (int q = 0; q < 4; ++q) {
+        const Vec3 Et = E[q] + c.G[q] * a;
+        Scalar w = 0;
+        if (!Law::evaluate(C, Et, Sq[q], Cq[q], w)) return false;
+        W += g.wJt[q] * w;
+        const Eigen::Matrix<Scalar, 4, 3> GtW = g.wJt[q] * c.G[q].transpose();
+        res.noalias() += GtW * Sq[q];
+        Kaa.noalias() += GtW * Cq[q] * c.G[q];
+        scale += (GtW * Sq[q]).cwiseAbs().sum();
+      }
+      return true;
+    };
+    // The small-strain solution is the better start when it is admissible and lower
+    // in energy (it is exact at small strain); else alpha = 0.
+    Eigen::Matrix<Scalar, 4, 1> res, h = Eigen::Matrix<Scalar, 4, 1>::Zero();
+    for (int q = 0; q < 4; ++q) h.noalias() += c.GtC[q] * E[q];
+    const Eigen::Matrix<Scalar, 4, 1> linear = -c.Kaa_inv * h;
+    Scalar W_linear = 0;
+    const bool linear_ok = at(linear, res);
+    if (linear_ok) W_linear = W;
+    alpha.setZero();
+    if (!at(alpha, res)) return false;
+    if (linear_ok && W_linear < W) {
+      alpha = linear;
+      (void)at(alpha, res);
+    }
+    for (int it = 0; it < mode_iterations; ++it) {
+      if (res.norm() <= Scalar(1e-10) * scale + std::numeric_limits<Scalar>::min()) return true;
+      const Eigen::Matrix<Scalar, 4, 1> d = Kaa.partialPivLu().solve(res);
+      if (!d.allFinite()) return false;
+      // alpha minimises the element energy W(alpha) (res = dW/dalpha, Kaa its
+      // positive definite Hessian for a polyconvex law): backtrack until the step is
+      // admissible and decreases W enough (Armijo) or the residual, so it cannot cycle.
+      const Scalar W0 = W, slope = res.dot(d);
+      Scalar step = 1;
+      bool moved = false;
+      for (int cut = 0; cut < 30 && !moved; ++cut, step /= 2) {
+        const Eigen::Matrix<Scalar, 4, 1> trial = alpha - step * d;
+        Eigen::Matrix<Scalar, 4, 1> rt;
+        if (at(trial, rt) && (W <= W0 - Scalar(1e-4) * step * slope || rt.norm() < res.norm())) {
+          alpha = trial;
+          res = rt;
+          moved = true;
+        }
+      }
+      if (!moved) return false;
+    }
+    return res.norm() <= Scalar(1e-6) * scale;
+  }
+
+  // evaluate() for a nonlinear law: the condensed tangent at the converged modes.
+  template <bool Tangent>
+  static void evaluate_nonlinear(const Cache& c, const Mat3& C, const NodeBlock& u, bool nonlinear, Result& r) {
+    const auto& g = c.quad;
+    std::array<Vec3, 4> E, Sq;
+    std::array<Eigen::Matrix<Scalar, 3, 8>, 4> B;
+    std::array<Mat3, 4> Cq;
+    Eigen::Matrix<Scalar, 4, 1> alpha;
+    Eigen::Matrix<Scalar, 4, 4> Kaa;
+    Scalar W = 0, min_det = 0;
+    r.f.setZero();
+    if constexpr (Tangent) {
+      r.K.setZero();
+      r.G.setZero();
+    }
+    if (!solve_modes(c, C, u, nonlinear, E, B, min_det, alpha, Kaa, Sq, Cq, W)) {
+      r.energy = 0;
+      r.min_det_F = std::min(min_det, Scalar(0));  // no admissible state: report as inverted
+      return;
+    }
+    r.min_det_F = min_det;
+    r.energy = W;
+    Eigen::Matrix<Scalar, 8, 4> Kua = Eigen::Matrix<Scalar, 8, 4>::Zero();
+    for (int q = 0; q < 4; ++q) {
+      r.f.noalias() += g.wJt[q] * (B[q].transpose() * Sq[q]);
+      if constexpr (Tangent) {
+        const Eigen::Matrix<Scalar, 8, 3> BtC = g.wJt[q] * (B[q].transpose() * Cq[q]);
+        r.K.noalias() += BtC * B[q];
+        Kua.noalias() += BtC * c.G[q];
+        if (nonlinear) detail::add_geometric_stiffness(g.dNdX[q], Sq[q], g.wJt[q], r.G);
+      }
+    }
+    if constexpr (Tangent) r.K.noalias() -= Kua * Kaa.partialPivLu().solve(Kua.transpose());
   }
 
   /// Consistent scalar mass matrix for density `rho` (kg/m³; thickness in the cache).
