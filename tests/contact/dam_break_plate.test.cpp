@@ -111,8 +111,8 @@ TEST_CASE("Extremes: a very soft (1e4 Pa) plate is crushed at its clamped corner
 // The same 1e4 Pa plate with the neo-Hookean law (Q4Eas<S, NeoHookeanLaw>): its
 // pressure grows like λ ln J / J in compression, so the upstream corner element
 // that St Venant-Kirchhoff crushes at 0.17 s holds, and the run reaches the
-// scene's end time (0.2 s). Not further: run on, it stops at t = 0.2046 s (Δt/2:
-// 0.2052 s) when the downstream corner element 1 is squeezed to det F ≈ 5e-6 in
+// scene's end time (0.2 s). Not further: run on, it stops at t = 0.2043 s (Δt/2:
+// 0.2049 s) when the downstream corner element 1 is squeezed to det F ≈ 5e-6 in
 // the plate's Newton iterates (docs/validation.md).
 TEST_CASE("Extremes: a very soft (1e4 Pa) neo-Hookean plate runs to the end without NaN, penetration or energy growth") {
   DamBreakSpec s = extreme();

@@ -70,7 +70,8 @@ P make_plate(const PlateSpec& s) {
   if (s.clamp_bottom) c.clamp(r.edge_nodes(fem::Edge::bottom));
   else c.clamp(r.edge_nodes(fem::Edge::left)).clamp(r.edge_nodes(fem::Edge::right));
   Structure st(fem::make_rectangle(r), {.E = s.E, .nu = s.nu, .rho = s.rho}, c);
-  return P(std::move(st), fem::WilsonTheta{}, fem::RayleighModal{.zeta = s.zeta});
+  using Integrator = std::remove_cvref_t<decltype(std::declval<P&>().integrator())>;  // default-constructed
+  return P(std::move(st), Integrator{}, fem::RayleighModal{.zeta = s.zeta});
 }
 
 }  // namespace scenes

@@ -91,16 +91,18 @@ struct NeoHookeanLaw {
   static bool evaluate(const Eigen::Matrix<Scalar, 3, 3>& C, const Eigen::Matrix<Scalar, 3, 1>& E,
                        Eigen::Matrix<Scalar, 3, 1>& S, Eigen::Matrix<Scalar, 3, 3>& Ct, Scalar& W) {
     const Scalar lambda = C(0, 1), mu = C(2, 2);
-    Eigen::Matrix<Scalar, 2, 2> Cr;
-    Cr << 1 + 2 * E[0], E[2], E[2], 1 + 2 * E[1];
-    const Scalar det = Cr.determinant();
+    // det C − 1 and I − C⁻¹ written in E, free of the cancellation of 1 − (1 + ε)
+    // at small strain (so the law keeps full relative precision as E → 0).
+    const Scalar e12 = E[2] / 2, detE = E[0] * E[1] - e12 * e12;
+    const Scalar det_minus_1 = 2 * (E[0] + E[1]) + 4 * detE;
+    const Scalar det = 1 + det_minus_1;
     if (!(det > 0)) return false;
-    const Scalar lnJ = Scalar(0.5) * std::log(det);
+    const Scalar lnJ = Scalar(0.5) * std::log1p(det_minus_1);
     Eigen::Matrix<Scalar, 2, 2> Ci;
-    Ci << Cr(1, 1) / det, -Cr(0, 1) / det, -Cr(1, 0) / det, Cr(0, 0) / det;
-    const Eigen::Matrix<Scalar, 2, 2> Sm = mu * (Eigen::Matrix<Scalar, 2, 2>::Identity() - Ci) + lambda * lnJ * Ci;
-    S << Sm(0, 0), Sm(1, 1), Sm(0, 1);
-    W = mu / 2 * (Cr.trace() - 2) - mu * lnJ + lambda / 2 * lnJ * lnJ;
+    Ci << (1 + 2 * E[1]) / det, -E[2] / det, -E[2] / det, (1 + 2 * E[0]) / det;
+    const Scalar d00 = (2 * E[0] + 4 * detE) / det, d11 = (2 * E[1] + 4 * detE) / det, d01 = E[2] / det;  // I − C⁻¹
+    S << mu * d00 + lambda * lnJ * Ci(0, 0), mu * d11 + lambda * lnJ * Ci(1, 1), mu * d01 + lambda * lnJ * Ci(0, 1);
+    W = mu * (E[0] + E[1]) - mu * lnJ + lambda / 2 * lnJ * lnJ;  // μ/2 (tr C − 3) = μ tr E
     // dS_ij/dE_kl = λ Ci_ij Ci_kl + (μ − λ ln J)(Ci_ik Ci_jl + Ci_il Ci_jk); Voigt pairs (0,0), (1,1), (0,1).
     static constexpr int I[3] = {0, 1, 0}, J[3] = {0, 1, 1};
     const Scalar m = mu - lambda * lnJ;

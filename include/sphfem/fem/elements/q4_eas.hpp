@@ -224,7 +224,7 @@ struct Q4Eas {
           moved = true;
         }
       }
-      if (!moved) return false;
+      if (!moved) break;  // at the round-off floor: nothing lowers energy or residual
     }
     return res.norm() <= Scalar(1e-6) * scale;
   }
