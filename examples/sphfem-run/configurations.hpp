@@ -84,6 +84,7 @@ RunResult run_delta_sph(const sphfem::scenes::Scene&, const RunOptions&);
 RunResult run_newmark(const sphfem::scenes::Scene&, const RunOptions&);
 RunResult run_central_difference(const sphfem::scenes::Scene&, const RunOptions&);
 RunResult run_q4(const sphfem::scenes::Scene&, const RunOptions&);
+RunResult run_neo_hookean(const sphfem::scenes::Scene&, const RunOptions&);
 
 /// The set. Every configuration: Tait EOS, Monaghan viscosity, XSPH, leap-frog,
 /// contact-mechanics coupling.
@@ -107,6 +108,9 @@ inline const std::vector<Configuration>& configurations() {
        run_central_difference},
       {"q4", "cubic spline, no diffusion; Q4 (full integration), Wilson-theta, Rayleigh damping",
        KernelType::cubic_spline, false, ElementType::q4, StructureIntegrator::wilson, true, run_q4},
+      {"neo_hookean", "cubic spline, no diffusion; Q4-EAS neo-Hookean, Wilson-theta, Rayleigh damping",
+       KernelType::cubic_spline, false, ElementType::q4_eas_neo_hookean, StructureIntegrator::wilson, true,
+       run_neo_hookean},
   };
   return set;
 }

@@ -269,7 +269,7 @@ inline Plate plate(const json& v, const std::string& path) {
     p.material = {.E = m.num("E", "> 0 in Pa"), .nu = m.num("nu", "in (-1, 0.5)"), .rho = m.num("rho", "> 0 in kg/m^3")};
   }
   if (const json* d = o.find("damping")) p.damping = damping(*d, o.at("damping"));
-  p.element = o.enum_or<ElementType>("element", 2, ElementType::q4_eas);
+  p.element = o.enum_or<ElementType>("element", 3, ElementType::q4_eas);
   {
     const std::string dp = o.at("divisions");
     const json& d = o.need("divisions", "[nx, ny]: elements along x and y");

@@ -26,8 +26,8 @@ Mat3 plane_strain_C(double E, double nu) {
 
 template <class Law>
 double energy(const Mat3& C, const Vec3& e) {
-  Vec3 s;
-  Mat3 ct;
+  Vec3 s = Vec3::Zero();
+  Mat3 ct = Mat3::Zero();
   double w = 0;
   REQUIRE(Law::evaluate(C, e, s, ct, w));
   return w;
@@ -38,8 +38,8 @@ double energy(const Mat3& C, const Vec3& e) {
 TEST_CASE("NeoHookeanLaw: S = dW/dE and Ct = dS/dE by central differences; at E = 0 Ct is the plane-strain C") {
   const Mat3 C = plane_strain_C(1e4, 0.45);
   const Vec3 e(-0.21, 0.13, 0.17);  // Voigt, engineering shear: a large strain
-  Vec3 s;
-  Mat3 ct;
+  Vec3 s = Vec3::Zero();
+  Mat3 ct = Mat3::Zero();
   double w = 0;
   REQUIRE(fem::NeoHookeanLaw::evaluate(C, e, s, ct, w));
   const double h = 1e-6;
@@ -50,8 +50,8 @@ TEST_CASE("NeoHookeanLaw: S = dW/dE and Ct = dS/dE by central differences; at E 
     // dW/dE_b equals S_b for the normal strains and S_12 for the engineering shear.
     const double dw = (energy<fem::NeoHookeanLaw>(C, ep) - energy<fem::NeoHookeanLaw>(C, em)) / (2 * h);
     CHECK(dw == doctest::Approx(s[b]).epsilon(1e-6));
-    Vec3 sp, sm;
-    Mat3 tmp;
+    Vec3 sp = Vec3::Zero(), sm = Vec3::Zero();
+    Mat3 tmp = Mat3::Zero();
     double wt = 0;
     fem::NeoHookeanLaw::evaluate(C, ep, sp, tmp, wt);
     fem::NeoHookeanLaw::evaluate(C, em, sm, tmp, wt);
@@ -65,8 +65,8 @@ TEST_CASE("NeoHookeanLaw: S = dW/dE and Ct = dS/dE by central differences; at E 
   // Small strain: S − C E is second order in E, so its relative size falls tenfold per decade.
   auto rel = [&](double scale) {
     const Vec3 small = scale * Vec3(1, -0.4, 0.6);
-    Vec3 sv;
-    Mat3 c2;
+    Vec3 sv = Vec3::Zero();
+    Mat3 c2 = Mat3::Zero();
     double w2 = 0;
     REQUIRE(fem::NeoHookeanLaw::evaluate(C, small, sv, c2, w2));
     return (sv - C * small).norm() / (C * small).norm();
@@ -84,8 +84,8 @@ TEST_CASE("Confined compression: St Venant-Kirchhoff's Cauchy stress collapses p
   double last_nh = 0, peak_svk = 0, svk_at_02 = 0;
   for (double stretch = 0.98; stretch > 0.1; stretch -= 0.02) {
     const Vec3 e(0.5 * (stretch * stretch - 1), 0, 0);
-    Vec3 s;
-    Mat3 ct;
+    Vec3 s = Vec3::Zero();
+    Mat3 ct = Mat3::Zero();
     double w = 0;
     REQUIRE(fem::NeoHookeanLaw::evaluate(C, e, s, ct, w));
     const double sigma_nh = stretch * s[0];  // Cauchy σ_11 = F S Fᵀ / J = s² S_11 / s

@@ -169,7 +169,10 @@ TEST_CASE("wrong types are rejected with the path and the offending value") {
   CHECK(error_of(with(j, "/numerics/dt", "fast")) ==
         R"(sphfem::scene: /numerics/dt must be a number > 0 (s) or "adaptive" (got "fast"))");
   CHECK(error_of(with(j, "/plates/0/element", "q8")) ==
-        R"(sphfem::scene: /plates/0/element must be one of "q4", "q4_eas" (got "q8"))");
+        R"(sphfem::scene: /plates/0/element must be one of "q4", "q4_eas", "q4_eas_neo_hookean" (got "q8"))");
+  CHECK(error_of(with(j, "/plates/0/element", "q4_eas_neo_hookean")) == "no error");
+  CHECK(error_of(with(with(j, "/plates/0/element", "q4_eas_neo_hookean"), "/plates/0/plane", "stress")) ==
+        R"(sphfem::scene: /plates/0/plane must be "strain" for the element "q4_eas_neo_hookean" (its law is plane strain) (got stress))");
   CHECK(error_of(with(j, "/numerics/kernel", "gaussian")) ==
         R"(sphfem::scene: /numerics/kernel must be one of "cubic_spline", "wendland_c2", "quintic" (got "gaussian"))");
   CHECK(error_of(with(j, "/plates/0/clamped", "bottom")).find("sphfem::scene: /plates/0/clamped must be a list") == 0);

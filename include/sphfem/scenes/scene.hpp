@@ -98,8 +98,10 @@ struct Damping {
 };
 
 /// Finite element of the plate: full-integration bilinear quad (locks in bending),
-/// or the enhanced-strain / incompatible-modes quad that does not lock.
-enum class ElementType { q4, q4_eas };
+/// the enhanced-strain quad that does not lock (St Venant–Kirchhoff), or the same
+/// quad with the compressible neo-Hookean law (plane strain only; for plates too soft
+/// for St Venant–Kirchhoff, which is crushed under a pressure above ≈ 0.7 E).
+enum class ElementType { q4, q4_eas, q4_eas_neo_hookean };
 
 /// 2-D reduction of the plate: plane strain (spans the tank) or plane stress.
 enum class PlaneModel { strain, stress };
@@ -242,6 +244,7 @@ struct Scene {
   switch (t) {
     case ElementType::q4: return "q4";
     case ElementType::q4_eas: return "q4_eas";
+    case ElementType::q4_eas_neo_hookean: return "q4_eas_neo_hookean";
   }
   return "?";
 }
@@ -420,6 +423,8 @@ inline void validate(const Scene& s) {
     }
     check_enum(pl.element, p + "/element");
     check_enum(pl.plane, p + "/plane");
+    require(pl.element != ElementType::q4_eas_neo_hookean || pl.plane == PlaneModel::strain, where, p + "/plane",
+            "be \"strain\" for the element \"q4_eas_neo_hookean\" (its law is plane strain)", to_string(pl.plane));
     require(pl.nx >= 1 && pl.nx <= 100000, where, p + "/divisions/0", "be in [1, 100000]", pl.nx);
     require(pl.ny >= 1 && pl.ny <= 100000, where, p + "/divisions/1", "be in [1, 100000]", pl.ny);
   }
