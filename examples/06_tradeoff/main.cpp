@@ -26,8 +26,11 @@
 #include <string>
 #include <vector>
 
+#include <sphfem/contact.hpp>
 #include <sphfem/fem.hpp>
 #include <sphfem/io/atomic_file.hpp>
+#include <sphfem/scenes/build.hpp>
+#include <sphfem/scenes/scene.hpp>
 #include <sphfem/sph.hpp>
 
 namespace fs = std::filesystem;
@@ -297,6 +300,52 @@ Record vibration(const char* name, double per_period, Index k, double cd_fractio
   return r;
 }
 
+// ---- the paper's plate scene ---------------------------------------------------------
+
+// The paper's 10 mm plate (E = 5 MPa, ζ = 12 % on modes 1, 2; 4 × 30 elements) under the
+// 0.2 × 0.4 m column in the 0.8 × 0.6 m tank (docs/scenes.md), Δt = dt, to t = 0.3 s
+// (the peak tip displacement comes at 0.27–0.28 s). Fills the peak tip displacement,
+// m, into `error` (turned into the error against the finest run by plate_grid).
+template <class Element, class Integrator>
+Record plate(double dx, double dt, const char* integrator, const char* element) {
+  namespace sc = sphfem::scenes;
+  Record rec{.problem = "plate", .kernel = "cubic", .integrator = integrator, .element = element,
+             .resolution = 0.2 / dx, .cfl = dt};
+  timed(rec, [&](Record& r) {
+    sc::Scene s;
+    s.dx = dx;
+    sc::Plate pl;
+    pl.damping = {.type = sc::DampingType::zeta, .zeta = 0.12, .mode_i = 1, .mode_j = 2};
+    s.plates = {pl};
+    s.numerics.dt = dt;
+    s.numerics.end_time = 0.3;
+    sc::validate(s);
+    const sph::Tait eos{.rho0 = s.numerics.eos.rho0, .c0 = sc::sound_speed(s), .gamma = s.numerics.eos.gamma};
+    sph::Fluid<S> fluid(sc::water<S>(s, eos), sc::fluid_params<S>(s), eos);
+    sc::PlateMesh<S> pm = sc::plate_mesh<S>(s);
+    fem::Structure<S, Element> st(std::move(pm.mesh), pm.material, std::move(pm.constraints));
+    const Eigen::VectorXd omega = st.natural_frequencies(4).template cast<double>();
+    const fem::RayleighCoefficients rc = sc::rayleigh_coefficients(s.plates.front().damping, omega);
+    using Solver = fem::Solver<S, Element, Integrator, fem::Rayleigh>;
+    Solver solver(std::move(st), Integrator{}, fem::Rayleigh{.alpha0 = rc.alpha0, .alpha1 = rc.alpha1});
+    contact::CoupledSystem<sph::Fluid<S>, Solver> sys(fluid, solver);
+    sys.set_structure_load(solver.structure().body_force(V(0, -kG)));
+    const std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());
+    double peak = 0;
+    while (fluid.time() < 0.3 - 1e-9) {
+      (void)sys.step(dt);
+      V u = V::Zero();
+      for (Index n : tip) u += solver.node_displacement(n);
+      peak = std::max(peak, (u / static_cast<double>(tip.size())).norm());
+    }
+    r.size = fluid.particles().size();
+    r.steps = fluid.step_count();
+    r.particle_steps = static_cast<double>(r.size) * static_cast<double>(r.steps);
+    r.error = peak;
+  });
+  return rec;
+}
+
 // ---- the grids -------------------------------------------------------------------
 using Cubic = sph::CubicSpline<S>;
 using Wendland = sph::WendlandC2<S>;
@@ -352,6 +401,31 @@ void structure_grid(const Options& o, std::vector<Record>& rows) {
   }
 }
 
+// Resolution (a/dx = 20, 28, 40, 57 against the finest, 80 = the paper's dx = 2.5 mm
+// … 2 mm: here 2.5 mm), Δt, structural integrator and element on the plate scene; the
+// error is the peak tip displacement's deviation from the finest Wilson-θ/Q4Eas run,
+// which is kept as the reference row (note "reference", error 0).
+void plate_grid(const Options& o, std::vector<Record>& rows) {
+  if (o.quick || !(o.only.empty() || o.only == "plate")) return;
+  std::vector<Record> p;
+  for (double dx : {0.01, 0.007, 0.005, 0.0035}) p.push_back(plate<fem::Q4Eas<S>, fem::WilsonTheta>(dx, 2e-5, "wilson", "Q4Eas"));
+  p.push_back(plate<fem::Q4Eas<S>, fem::WilsonTheta>(0.005, 4e-5, "wilson", "Q4Eas"));
+  p.push_back(plate<fem::Q4Eas<S>, fem::Newmark>(0.005, 2e-5, "newmark", "Q4Eas"));
+  p.push_back(plate<fem::Q4<S>, fem::WilsonTheta>(0.005, 2e-5, "wilson", "Q4"));
+  Record ref = plate<fem::Q4Eas<S>, fem::WilsonTheta>(0.0025, 2e-5, "wilson", "Q4Eas");
+  const double peak_ref = ref.error;
+  for (Record& r : p) {
+    r.error2 = r.error;  // the peak itself, m
+    r.error = std::abs(r.error - peak_ref) / peak_ref;
+  }
+  ref.error2 = peak_ref;
+  ref.error = 0;
+  ref.note = "reference";
+  std::printf("  plate: reference peak tip %.4g mm (dx = 2.5 mm)\n", 1e3 * peak_ref);
+  rows.insert(rows.end(), p.begin(), p.end());
+  rows.push_back(ref);
+}
+
 void write_csv(const fs::path& file, const std::vector<Record>& rows) {
   io::write_atomically(file, [&](std::ostream& os) {
     os << "problem,kernel,integrator,element,resolution,cfl,size,steps,particle_steps,wall_s,cpu_s,error,error2,note\n";
@@ -396,7 +470,8 @@ bool converges(const std::vector<Record>& rows, const char* what, const std::fun
 
 void usage() {
   std::cout << "06_tradeoff [--out DIR] [--quick] [--threads N] [--only PROBLEM] [--no-plot] [--tank-time S]\n"
-               "  PROBLEM: dam_break, tank, cantilever, vibration. Writes DIR/tradeoff.csv and PNG plots.\n"
+               "  PROBLEM: dam_break, tank, cantilever, vibration, plate (full grid only). Writes DIR/tradeoff.csv\n"
+               "  and PNG plots.\n"
                "  --quick: tiny grid (< 1 min); exits 1 unless every error falls as resolution rises.\n";
 }
 
@@ -419,9 +494,9 @@ Options parse(int argc, char** argv) {
   }
   require(o.threads >= 1, "06_tradeoff", "--threads", "be >= 1", o.threads);
   require_positive(o.tank_time, "06_tradeoff", "--tank-time");
-  for (const char* p : {"", "dam_break", "tank", "cantilever", "vibration"})
+  for (const char* p : {"", "dam_break", "tank", "cantilever", "vibration", "plate"})
     if (o.only == p) return o;
-  invalid("06_tradeoff", "--only", "be dam_break, tank, cantilever or vibration", o.only);
+  invalid("06_tradeoff", "--only", "be dam_break, tank, cantilever, vibration or plate", o.only);
 }
 
 }  // namespace
@@ -436,6 +511,7 @@ int main(int argc, char** argv) try {
   std::vector<Record> rows;
   structure_grid(o, rows);
   fluid_grid(o, rows);
+  plate_grid(o, rows);
   write_csv(o.out / "tradeoff.csv", rows);
   std::printf("wrote %s (%zu runs, %.1f s)\n", (o.out / "tradeoff.csv").c_str(), rows.size(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -454,6 +530,9 @@ int main(int argc, char** argv) try {
   });
   ok &= converges(rows, "tank bottom pressure vs rho g H (H/dx)", series("tank", "cubic", "leapfrog", "-", 0.25));
   ok &= converges(rows, "dam-break front vs Martin & Moyce (a/dx)", series("dam_break", "cubic", "leapfrog", "-", 0.25));
+  ok &= converges(rows, "plate peak tip displacement vs the finest run (a/dx)", [](const Record& r) {
+    return r.problem == "plate" && r.integrator == "wilson" && r.element == "Q4Eas" && r.cfl == 2e-5 && r.note.empty();
+  });
 
   if (o.plot) {
     const std::string cmd = "/usr/bin/python3 \"" SPHFEM_SOURCE_DIR "/examples/06_tradeoff/plot_tradeoff.py\" \"" +

@@ -31,6 +31,8 @@ def label(r):
         return f'{r["kernel"]} / {r["integrator"]} / CFL {r["cfl"]:g}'
     if r["problem"] == "cantilever":
         return r["element"]
+    if r["problem"] == "plate":
+        return f'{r["integrator"]} / {r["element"]} / dt {r["cfl"]:g} s'
     return r["integrator"] + (" (mesh %d dofs)" % r["size"] if r["size"] != 306 else "")
 
 
@@ -52,6 +54,8 @@ def describe(r):
     if r["problem"] == "cantilever":
         k = int(r["resolution"])
         return f'{r["element"]}, {4 * k} x {k} elements'
+    if r["problem"] == "plate":
+        return f'{r["integrator"]}, {r["element"]}, dx = {0.2 / r["resolution"] * 1e3:.3g} mm, dt = {r["cfl"]:g} s'
     return f'{r["integrator"]}, T1/dt = {r["resolution"]:.3g}, {int(r["size"])} dofs'
 
 
@@ -63,6 +67,7 @@ def main():
         "tank": "Hydrostatic tank: bottom pressure vs rho g H",
         "cantilever": "Cantilever: tip deflection vs 0.0089",
         "vibration": "Cantilever vibration: first period vs Euler-Bernoulli",
+        "plate": "Paper's plate scene: peak tip displacement vs the finest run",
     }
     md = []
     for problem, title in titles.items():
