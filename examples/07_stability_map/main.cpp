@@ -611,8 +611,7 @@ int coupled_sweep(const Options& o, bool quick) {
       for (double v : {1.0, 3.0}) {
         std::map<double, CoupledOutcome> seen;
         const Edge e = find_edge(ratios, 3, [&](double ratio) {
-          const double rho = contact::added_mass(1000, std::min(coupled_depth, coupled_span / std::numbers::pi), 1,
-                                                 coupled_thickness).ratio() / ratio;
+          const double rho = coupled_ratio(1.0) / ratio;  // the ratio is ∝ 1/ρ_s
           const CoupledOutcome r = add({.courant = C, .speed = v, .rho_s = rho, .integrator = integ});
           seen[ratio] = r;
           return !r.stable;

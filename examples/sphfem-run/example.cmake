@@ -17,25 +17,23 @@ if(TARGET sphfem-run)
                      --no-plots
                      --out "${CMAKE_CURRENT_BINARY_DIR}/quick/sphfem-run-plate_10mm_damped")
     set_tests_properties(example.sphfem-run.plate_10mm_damped.quick PROPERTIES LABELS example TIMEOUT 900)
+    # Script tests: sphfem-run on quick_plate.json driven by a CMake script,
+    # one test per case.
+    function(_sphfem_run_script_test group script timeout)
+      foreach(_case ${ARGN})
+        add_test(NAME example.sphfem-run.${group}.${_case}
+                 COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>
+                         -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/quick_plate.json -DCASE=${_case}
+                         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${group}/${_case}
+                         -P "${CMAKE_CURRENT_LIST_DIR}/${script}")
+        set_tests_properties(example.sphfem-run.${group}.${_case} PROPERTIES LABELS example TIMEOUT ${timeout})
+      endforeach()
+    endfunction()
     # Bad scene files: exit 1, the message, nothing written in --out.
-    foreach(_case negative_size water_overlaps_plate unknown_configuration)
-      add_test(NAME example.sphfem-run.bad_scene.${_case}
-               COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>
-                       -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/quick_plate.json -DCASE=${_case}
-                       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/bad_scene/${_case}
-                       -P "${CMAKE_CURRENT_LIST_DIR}/bad_scene_test.cmake")
-      set_tests_properties(example.sphfem-run.bad_scene.${_case} PROPERTIES LABELS example TIMEOUT 60)
-    endforeach()
+    _sphfem_run_script_test(bad_scene bad_scene_test.cmake 60 negative_size water_overlaps_plate unknown_configuration)
     # The CSVs on disk are complete while a run goes on: a finished short run has
     # one row per probe sample, an interrupted one (killed after 8 s) has its CSVs
     # complete up to the last flush and no summary.json.
-    foreach(_case complete interrupted)
-      add_test(NAME example.sphfem-run.flush.${_case}
-               COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>
-                       -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/quick_plate.json -DCASE=${_case}
-                       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/flush/${_case}
-                       -P "${CMAKE_CURRENT_LIST_DIR}/flush_test.cmake")
-      set_tests_properties(example.sphfem-run.flush.${_case} PROPERTIES LABELS example TIMEOUT 120)
-    endforeach()
+    _sphfem_run_script_test(flush flush_test.cmake 120 complete interrupted)
   endif()
 endif()

@@ -192,18 +192,21 @@ struct Q4Eas {
       return true;
     };
     // The small-strain solution is the better start when it is admissible and lower
-    // in energy (it is exact at small strain); else alpha = 0.
+    // in energy (it is exact at small strain); else alpha = 0. alpha = 0 is
+    // evaluated first (it decides admissibility), the small-strain solution last, so
+    // the usual choice leaves its state in place and needs no third evaluation.
     Eigen::Matrix<Scalar, 4, 1> res, h = Eigen::Matrix<Scalar, 4, 1>::Zero();
-    for (int q = 0; q < 4; ++q) h.noalias() += c.GtC[q] * E[q];
-    const Eigen::Matrix<Scalar, 4, 1> linear = -c.Kaa_inv * h;
-    Scalar W_linear = 0;
-    const bool linear_ok = at(linear, res);
-    if (linear_ok) W_linear = W;
     alpha.setZero();
     if (!at(alpha, res)) return false;
-    if (linear_ok && W_linear < W) {
+    const Scalar W_zero = W;
+    for (int q = 0; q < 4; ++q) h.noalias() += c.GtC[q] * E[q];
+    const Eigen::Matrix<Scalar, 4, 1> linear = -c.Kaa_inv * h;
+    Eigen::Matrix<Scalar, 4, 1> res_linear;
+    if (at(linear, res_linear) && W < W_zero) {
       alpha = linear;
-      (void)at(alpha, res);
+      res = res_linear;
+    } else {
+      (void)at(alpha, res);  // back to alpha = 0's state
     }
     for (int it = 0; it < mode_iterations; ++it) {
       if (res.norm() <= Scalar(1e-10) * scale + std::numeric_limits<Scalar>::min()) return true;
