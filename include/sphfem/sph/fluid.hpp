@@ -262,9 +262,13 @@ class Fluid {
         for (int k = 0; k < dim; ++k) r[k] = pv[k][t];
         return r;
       }
+      /// Starts from the first square, not from 0: without fast-math `0 + d²` is an
+      /// add the compiler must keep (it is not `d²` for d² = -0), one more latency in
+      /// the hottest loop of a step.
       Scalar dist2(const Arr& xi, Index t) const {
-        Scalar r2 = 0;
-        for (int k = 0; k < dim; ++k) {
+        const Scalar d0 = xi[0] - px[0][t];
+        Scalar r2 = d0 * d0;
+        for (int k = 1; k < dim; ++k) {
           const Scalar d = xi[k] - px[k][t];
           r2 += d * d;
         }
@@ -412,6 +416,19 @@ class Fluid {
     force_pass();
   }
 
+  /// The candidate ranges of one particle's search: at most one per row of a 3^D
+  /// stencil (empty ones dropped), with their total length.
+  struct Ranges {
+    static constexpr int capacity = dim == 2 ? 3 : 9;
+    std::array<Index, capacity> lo, hi;
+    int count = 0;
+    Index total = 0;
+    void add(Index b, Index e) {
+      if (e <= b) return;
+      lo[static_cast<std::size_t>(count)] = b, hi[static_cast<std::size_t>(count)] = e, ++count, total += e - b;
+    }
+  };
+
   /// Calls `f(begin, end)` for the ranges of packed fluid particles that particle `s`
   /// (in cell `c`) pairs with: the later ones of its own cell and of the next cell
   /// along axis 0, and the "forward" half of the other neighbour cells, so that every
@@ -512,30 +529,30 @@ class Fluid {
         const Scalar rho_i = F.rho[s], m_i = F.m[s];
         const IVector cell = cells_.cell_coords(F.x(s));
         const IVector glo = cell - IVector::Ones(), ghi = cell + IVector::Ones();
-        // Room for every candidate, so the distance pass below can store without a branch.
-        Index candidates = 0;
-        for_each_forward_range(s, cell, [&](Index lo, Index hi) { candidates += std::max<Index>(hi - lo, 0); });
-        ghost_cells_.for_each_range(glo, ghi, [&](Index lo, Index hi) { candidates += hi - lo; });
+        // The candidate ranges once (forward fluid cells, all ghost cells), then room for
+        // every candidate, so the distance pass below can store without a branch.
+        Ranges fr, gr;
+        for_each_forward_range(s, cell, [&](Index lo, Index hi) { fr.add(lo, hi); });
+        ghost_cells_.for_each_range(glo, ghi, [&](Index lo, Index hi) { gr.add(lo, hi); });
+        const Index candidates = fr.total + gr.total;
         if (used + static_cast<std::size_t>(candidates) > ids.size())
           ids.resize(std::max(2 * ids.size(), used + static_cast<std::size_t>(candidates)));
         std::int32_t* __restrict bl = ids.data() + used;
         Index nf = 0;
-        for_each_forward_range(s, cell, [&](Index lo, Index hi) {
-          for (Index t = lo; t < hi; ++t) {
+        for (int k = 0; k < fr.count; ++k)
+          for (Index t = fr.lo[static_cast<std::size_t>(k)], hi = fr.hi[static_cast<std::size_t>(k)]; t < hi; ++t) {
             const Scalar r2 = F.dist2(xi, t);
             bl[nf] = static_cast<std::int32_t>(t);
             nf += (r2 < r2max) & (r2 > Scalar(0));
           }
-        });
         Index ng = 0;
         std::int32_t* __restrict bg = bl + nf;
-        ghost_cells_.for_each_range(glo, ghi, [&](Index lo, Index hi) {
-          for (Index t = lo; t < hi; ++t) {
+        for (int k = 0; k < gr.count; ++k)
+          for (Index t = gr.lo[static_cast<std::size_t>(k)], hi = gr.hi[static_cast<std::size_t>(k)]; t < hi; ++t) {
             const Scalar r2 = G.dist2(xi, t);
             bg[ng] = static_cast<std::int32_t>(t);
             ng += (r2 < r2max) & (r2 > Scalar(0));
           }
-        });
         nb_begin_[static_cast<std::size_t>(s)] = static_cast<Index>(used);
         nb_count_[static_cast<std::size_t>(2 * s)] = nf;
         nb_count_[static_cast<std::size_t>(2 * s + 1)] = ng;
