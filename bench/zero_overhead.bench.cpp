@@ -20,12 +20,23 @@
 // (repetitions of policy and baseline alternate, so load from other processes
 // hits both alike) and compare medians and minima; items per second =
 // particle-steps (fluid) or steps (structure). One-thread runs report CPU time.
+//
+// `--paired R` (before the Google Benchmark flags) first runs a paired comparison:
+// policy and baseline live side by side and take turns, R rounds of a burst each
+// (40 fluid steps, 400 structural steps), and each round gives one ratio of the two
+// bursts' CPU times (process CPU time, so two threads count both). The median of
+// those ratios is what docs/performance.md quotes: a burst pair is a few tens of
+// milliseconds apart, so the host's slow drift (±20 % here over minutes) cancels in
+// each ratio, which interleaved repetitions seconds apart do not achieve.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <numbers>
 #include <vector>
 
@@ -715,6 +726,63 @@ bool check_equal() {
   return ok;
 }
 
+// ---- paired comparison -----------------------------------------------------------
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+// `step_a()` / `step_b()` advance policy and baseline by one step; R rounds of
+// `burst` steps each, alternating which side goes first so neither always runs on
+// a warmed-up or a cooled-down machine.
+template <class A, class B>
+void paired(const char* name, int rounds, int burst, A&& step_a, B&& step_b) {
+  for (int i = 0; i < burst; ++i) step_a(), step_b();
+  std::vector<double> ta, tb, ratio;
+  for (int r = 0; r < rounds; ++r) {
+    double a = 0, b = 0;
+    for (int side = 0; side < 2; ++side) {
+      const bool run_a = (side == 0) == (r % 2 == 0);
+      const double t0 = process_cpu_ms();
+      for (int i = 0; i < burst; ++i) run_a ? step_a() : step_b();
+      (run_a ? a : b) = (process_cpu_ms() - t0) / burst;
+    }
+    ta.push_back(a), tb.push_back(b), ratio.push_back(a / b);
+  }
+  std::vector<double> sorted = ratio;
+  std::sort(sorted.begin(), sorted.end());
+  std::printf("paired %-34s policy %8.4f ms  baseline %8.4f ms  ratio median %.4f  (quartiles %.4f %.4f, %d rounds)\n", name,
+              median(ta), median(tb), median(ratio), sorted[sorted.size() / 4], sorted[(3 * sorted.size()) / 4], rounds);
+}
+void run_paired(int rounds) {
+  for (const int threads : {1, 2}) {
+    set_num_threads(threads);
+    char name[64];
+    {
+      auto lib = full_fluid(flowing_particles());
+      HandFluid hand(flowing_particles(), true);
+      std::snprintf(name, sizeof name, "fluid_step paper/%d thread(s)", threads);
+      paired(name, rounds, 40, [&] { lib.step(kDt); }, [&] { hand.step(kDt); });
+    }
+    {
+      auto lib = bare_fluid(flowing_particles());
+      HandFluid hand(flowing_particles(), false);
+      std::snprintf(name, sizeof name, "fluid_step bare/%d thread(s)", threads);
+      paired(name, rounds, 40, [&] { lib.step(kDt); }, [&] { hand.step(kDt); });
+    }
+  }
+  set_num_threads(1);
+  fem::Solver<S, Eas, fem::WilsonTheta, fem::NoDamping> lib(plate(), fem::WilsonTheta{.theta = 1.42});
+  HandWilson hand(plate());
+  const VectorX f = side_load(lib.structure());
+  paired("wilson_step no damping/1 thread", rounds, 400, [&] { lib.step(kFemDt, f); }, [&] { hand.step(kFemDt, f); });
+}
+
 }  // namespace
 
 // One thread: CPU time of the benchmark thread is the whole work, and it does not
@@ -736,11 +804,22 @@ BENCHMARK(BM_fem_hand_no_damping)->Name("wilson_step/hand/no_damping")->Unit(ben
 BENCHMARK(BM_fem_policy_rayleigh)->Name("wilson_step/policy/rayleigh")->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", min_of);
 
 int main(int argc, char** argv) {
+  int paired_rounds = 0;
+  if (argc > 2 && std::strcmp(argv[1], "--paired") == 0) {
+    paired_rounds = std::atoi(argv[2]);
+    if (paired_rounds < 1) {
+      std::fprintf(stderr, "zero_overhead: --paired needs a number of rounds >= 1 (got %s)\n", argv[2]);
+      return 2;
+    }
+    for (int i = 3; i < argc; ++i) argv[i - 2] = argv[i];
+    argc -= 2;
+  }
   benchmark::Initialize(&argc, argv);
   if (!check_equal()) {
     std::fprintf(stderr, "zero_overhead: a hand-written baseline does not compute what the library computes\n");
     return 1;
   }
+  if (paired_rounds > 0) run_paired(paired_rounds);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

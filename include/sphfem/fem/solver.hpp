@@ -367,7 +367,10 @@ class Solver {
     const Newton& nw = options_.newton;
     const bool nonlinear = structure_.options().nonlinear;
     const VectorX fs = structure_.restrict(f_n_ + Scalar(coef_.theta) * (f_end_ - f_n_));
-    const Scalar fs_max = fs.size() ? fs.cwiseAbs().maxCoeff() : Scalar(0);
+    // The force scale and the correction size only steer Newton: a linear structure's
+    // single correction needs neither (nor the per-iteration finiteness check, which
+    // the end-of-step state check covers).
+    const Scalar fs_max = nonlinear && fs.size() ? fs.cwiseAbs().maxCoeff() : Scalar(0);
     const auto& M = structure_.mass();
     VectorX as, vs;
     Scalar last = 0;
@@ -425,9 +428,11 @@ class Solver {
         factorize();
       }
       d = ldlt_.solve(r_);
-      last = d.cwiseAbs().maxCoeff();
       us_ += d;
-      if (!us_.allFinite()) fail("the displacement is not finite");
+      if (nonlinear) {
+        last = d.cwiseAbs().maxCoeff();
+        if (!us_.allFinite()) fail("the displacement is not finite");
+      }
       ++iterations_;
     }
     integrator_.finish(dt_, u_, v_, a_, us_, as, u1_, v1_, a1_);

@@ -11,6 +11,7 @@
 
 #include <sphfem/core/box.hpp>
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
 
 namespace sphfem::sph {
@@ -66,11 +67,11 @@ class CellList {
     cell_of_.resize(static_cast<std::size_t>(n));
     order_.resize(static_cast<std::size_t>(n));
     std::fill(cell_start_.begin(), cell_start_.end(), 0);
-    for (Index k = 0; k < n; ++k) {
-      const Index c = cell_index(pos(k));
-      cell_of_[static_cast<std::size_t>(k)] = c;
-      ++cell_start_[static_cast<std::size_t>(c) + 1];
-    }
+    // The cells in parallel (the floating-point part); the counting sort itself,
+    // integer increments, stays serial and so in point order.
+    SPHFEM_OMP_FOR
+    for (Index k = 0; k < n; ++k) cell_of_[static_cast<std::size_t>(k)] = cell_index(pos(k));
+    for (Index k = 0; k < n; ++k) ++cell_start_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)]) + 1];
     for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
     fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
     for (Index k = 0; k < n; ++k) order_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)])]++)] = k;
@@ -78,11 +79,15 @@ class CellList {
   /// After the points were permuted into `order()` (point k is now the old point
   /// `order()[k]`): the same bins, with `order()` the identity. Saves a rebuild.
   void mark_sorted() {
-    const std::size_t n = order_.size();
-    fill_.resize(n);
-    for (std::size_t k = 0; k < n; ++k) fill_[k] = cell_of_[static_cast<std::size_t>(order_[k])];
+    const Index n = static_cast<Index>(order_.size());
+    fill_.resize(static_cast<std::size_t>(n));
+    SPHFEM_OMP_FOR
+    for (Index k = 0; k < n; ++k) {
+      const std::size_t u = static_cast<std::size_t>(k);
+      fill_[u] = cell_of_[static_cast<std::size_t>(order_[u])];
+      order_[u] = k;
+    }
     cell_of_.swap(fill_);
-    for (std::size_t k = 0; k < n; ++k) order_[k] = static_cast<Index>(k);
   }
   /// Bins the columns of a `D × n` matrix of positions.
   template <class Derived>

@@ -5,6 +5,7 @@
 /// reflected normal velocity, the same tangential velocity and the same ρ, P, m as
 /// its source; near a corner a particle is mirrored across each wall and across both.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -58,17 +59,17 @@ class MirrorGhosts {
   static constexpr int dim = S::dim;
 
   /// Regenerates the ghosts of every particle closer than `radius` to an active wall.
+  /// Two passes over fixed blocks of particles (count, then write at the block's
+  /// offset), in parallel: the ghosts come out in particle order, the same on any
+  /// number of threads.
   void generate(const Tank<S>& tank, const Particles<S>& particles, Scalar radius) {
-    source_.clear();
-    mask_.clear();
-    x_.clear();
     const auto x = particles.x();
     const Vector lo = tank.box.lo, hi = tank.box.hi;
-    for (Index i = 0; i < particles.size(); ++i) {
-      // Per axis: which wall (if any) the particle is near; at most one per axis
-      // unless the tank is narrower than 2·radius.
-      std::array<std::uint32_t, dim> options{};
-      std::array<int, dim> count{};
+    const Index n = particles.size();
+    // Per axis: which wall (if any) particle i is near, as bits 2k (lower) and 2k+1
+    // (upper); at most one per axis unless the tank is narrower than 2·radius.
+    // Returns the number of its ghosts.
+    const auto options_of = [&](Index i, std::array<std::uint32_t, dim>& options, std::array<int, dim>& count) {
       int total = 1;
       for (int k = 0; k < dim; ++k) {
         count[k] = 1;
@@ -77,28 +78,54 @@ class MirrorGhosts {
         if (tank.wall(k, 1) && hi[k] - x(k, i) < radius) options[k] |= 1u << (2 * k + 1), ++count[k];
         total *= count[k];
       }
-      if (total == 1) continue;
-      // Enumerate every non-empty combination of one choice per axis (none/lower/upper).
-      for (int combo = 1; combo < total; ++combo) {
-        int rest = combo;
-        std::uint32_t m = 0;
-        for (int k = 0; k < dim; ++k) {
-          const int choice = rest % count[k];
-          rest /= count[k];
-          if (choice == 0) continue;
-          // choice 1 = first set bit of options[k], choice 2 = second.
-          std::uint32_t bits = options[k];
-          if (choice == 2) bits &= bits - 1;
-          m |= bits & (~bits + 1);
+      return total - 1;
+    };
+    const Index block = 2048;
+    const Index blocks = (n + block - 1) / block;
+    offset_.assign(static_cast<std::size_t>(blocks) + 1, 0);
+    SPHFEM_OMP_FOR
+    for (Index b = 0; b < blocks; ++b) {
+      std::array<std::uint32_t, dim> options;
+      std::array<int, dim> count;
+      Index c = 0;
+      for (Index i = b * block, e = std::min(n, i + block); i < e; ++i) c += options_of(i, options, count);
+      offset_[static_cast<std::size_t>(b) + 1] = c;
+    }
+    for (std::size_t b = 1; b < offset_.size(); ++b) offset_[b] += offset_[b - 1];
+    const std::size_t total = static_cast<std::size_t>(offset_.back());
+    source_.resize(total);
+    mask_.resize(total);
+    x_.resize(total * dim);
+    SPHFEM_OMP_FOR
+    for (Index b = 0; b < blocks; ++b) {
+      std::array<std::uint32_t, dim> options;
+      std::array<int, dim> count;
+      std::size_t g = static_cast<std::size_t>(offset_[static_cast<std::size_t>(b)]);
+      for (Index i = b * block, e = std::min(n, i + block); i < e; ++i) {
+        const int ghosts = options_of(i, options, count);
+        // Every non-empty combination of one choice per axis (none/lower/upper).
+        for (int combo = 1; combo <= ghosts; ++combo) {
+          int rest = combo;
+          std::uint32_t m = 0;
+          for (int k = 0; k < dim; ++k) {
+            const int choice = rest % count[k];
+            rest /= count[k];
+            if (choice == 0) continue;
+            // choice 1 = first set bit of options[k], choice 2 = second.
+            std::uint32_t bits = options[k];
+            if (choice == 2) bits &= bits - 1;
+            m |= bits & (~bits + 1);
+          }
+          for (int k = 0; k < dim; ++k) {
+            Scalar gk = x(k, i);
+            if (m & (1u << (2 * k))) gk = 2 * lo[k] - gk;
+            else if (m & (1u << (2 * k + 1))) gk = 2 * hi[k] - gk;
+            x_[g * dim + static_cast<std::size_t>(k)] = gk;
+          }
+          source_[g] = i;
+          mask_[g] = m;
+          ++g;
         }
-        Vector g = x.col(i);
-        for (int k = 0; k < dim; ++k) {
-          if (m & (1u << (2 * k))) g[k] = 2 * lo[k] - g[k];
-          else if (m & (1u << (2 * k + 1))) g[k] = 2 * hi[k] - g[k];
-        }
-        source_.push_back(i);
-        mask_.push_back(m);
-        for (int k = 0; k < dim; ++k) x_.push_back(g[k]);
       }
     }
   }
@@ -124,6 +151,7 @@ class MirrorGhosts {
   std::vector<Index> source_;
   std::vector<std::uint32_t> mask_;
   std::vector<Scalar> x_;
+  std::vector<Index> offset_;  // first ghost of each block of particles
 };
 
 /// Keeps particles inside the tank: a particle that crossed a solid wall during a
