@@ -110,20 +110,30 @@ TEST_CASE("Extremes: a very soft (1e4 Pa) plate is crushed at its clamped corner
 
 // The same 1e4 Pa plate with the neo-Hookean law (Q4Eas<S, NeoHookeanLaw>): its
 // pressure grows like λ ln J / J in compression, so the upstream corner element
-// that St Venant-Kirchhoff crushes at 0.17 s holds, and the run reaches the
-// scene's end time (0.2 s). Not further: run on, it stops at t = 0.2043 s (Δt/2:
-// 0.2049 s) when the downstream corner element 1 is squeezed to det F ≈ 5e-6 in
-// the plate's Newton iterates (docs/validation.md).
-TEST_CASE("Extremes: a very soft (1e4 Pa) neo-Hookean plate runs to the end without NaN, penetration or energy growth") {
+// that St Venant-Kirchhoff crushes at 0.17 s holds. The surge then lays the plate
+// flat: without walls for the plate it passes through the tank floor and stops at
+// t = 0.2043 s (lowest node 3.8 mm below the floor, downstream corner element
+// inverted). With the tank's floor and side walls (fem::RigidWalls, penalty 1000 E)
+// it lies on the floor and the run goes on to the end, 0.5 s (docs/validation.md).
+// A node that lands on the floor at speed v sinks about v sqrt(m / k) before the
+// penalty stops it (m its lumped mass, k = 1000 E = 1e7 N/m²): 0.3 mm at the 8.5 m/s
+// of the fastest node, so the bound is 5 % of the 10 mm thickness.
+TEST_CASE("Extremes: a very soft (1e4 Pa) neo-Hookean plate in the tank's walls is laid flat on the floor and runs on, without NaN, penetration or energy growth") {
   DamBreakSpec s = extreme();
   s.plate.E = 1e4;
-  double peak_speed = 0;  // the plate's fastest node, m/s
-  const auto r = run_dam_break<NeoHookeanPlate>(
-      s, [&](const Fluid&, const NeoHookeanPlate& p, auto) { peak_speed = std::max(peak_speed, p.velocity().cwiseAbs().maxCoeff()); });
-  report("E = 1e4 Pa, neo-Hookean", s, r);
-  MESSAGE("E = 1e4 Pa, neo-Hookean: peak tip ", 1e3 * r.peak_tip, " mm, fastest node ", peak_speed, " m/s");
+  s.plate.tank_walls = sphfem::Box<S>{V(0, 0), V(s.tank_w, s.tank_h)};
+  s.end_time = 0.5;
+  double lowest = 1, peak_speed = 0;  // the plate's lowest node (m) and fastest node (m/s)
+  const auto r = run_dam_break<NeoHookeanPlate>(s, [&](const Fluid&, const NeoHookeanPlate& p, auto) {
+    peak_speed = std::max(peak_speed, p.velocity().cwiseAbs().maxCoeff());
+    for (Index n = 0; n < p.num_nodes(); ++n) lowest = std::min(lowest, p.node_position(n).y());
+  });
+  report("E = 1e4 Pa, neo-Hookean, tank walls", s, r);
+  MESSAGE("E = 1e4 Pa, neo-Hookean, tank walls: peak tip ", 1e3 * r.peak_tip, " mm, lowest node ", 1e3 * lowest,
+          " mm, fastest node ", peak_speed, " m/s");
   check_common(s, r);
-  CHECK(r.peak_tip > 1e-3);
+  CHECK(r.peak_tip > 0.05);  // laid down: the 80 mm plate's tip moves more than 50 mm
+  CHECK(lowest > -0.05 * s.plate.width);  // and its nodes stay within 0.5 mm of the floor
 }
 
 TEST_CASE("Extremes: the advised stiffer plate (1e5 Pa) runs to the end without NaN, penetration or energy growth") {

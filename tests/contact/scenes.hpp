@@ -2,6 +2,7 @@
 // Small coupled scenes shared by the coupling validation tests (not a test program itself).
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <type_traits>
 #include <utility>
 
@@ -60,6 +61,8 @@ struct PlateSpec {
   Index nx = 4, ny = 30;
   double E = 5e6, nu = 0.45, rho = 1300, zeta = 0.12;
   bool clamp_bottom = true;  // else clamp left and right ends
+  // The tank (floor and side walls, fem::RigidWalls) keeps the plate's nodes inside.
+  std::optional<sphfem::Box<S>> tank_walls = std::nullopt;
 };
 
 template <class P = Plate>
@@ -70,6 +73,11 @@ P make_plate(const PlateSpec& s) {
   if (s.clamp_bottom) c.clamp(r.edge_nodes(fem::Edge::bottom));
   else c.clamp(r.edge_nodes(fem::Edge::left)).clamp(r.edge_nodes(fem::Edge::right));
   Structure st(fem::make_rectangle(r), {.E = s.E, .nu = s.nu, .rho = s.rho}, c);
+  if (s.tank_walls) {
+    fem::RigidWalls<S> w{.box = *s.tank_walls};
+    w.walls = {true, true, true, false};  // sides and floor; open top
+    st.set_walls(w);
+  }
   using Integrator = std::remove_cvref_t<decltype(std::declval<P&>().integrator())>;  // default-constructed
   return P(std::move(st), Integrator{}, fem::RayleighModal{.zeta = s.zeta});
 }

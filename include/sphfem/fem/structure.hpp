@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,6 +19,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include <sphfem/core/box.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/space.hpp>
 #include <sphfem/fem/constraints.hpp>
@@ -34,6 +36,28 @@ namespace sphfem::fem {
 struct StructureOptions {
   bool nonlinear = true;     ///< geometric nonlinearity (TL, Green–Lagrange)
   bool lumped_mass = false;  ///< diagonal (row-sum) mass
+};
+
+/// Rigid planar walls the structure's nodes may not cross: the tank around a plate,
+/// whose floor a soft plate is pressed onto. Wall `2k` is the plane
+/// `x_k = box.lo[k]` (the structure on its upper side), wall `2k+1` the plane
+/// `x_k = box.hi[k]`. Enforced by a penalty on each node: a node at depth `g` behind
+/// a wall feels `stiffness_factor · E · g` (N per m of depth, 2-D) pushing it back,
+/// stored as `½ stiffness_factor · E · g²` (counted in the strain energy, so energy
+/// balances still close). With the default factor 1000 a plate under water
+/// pressure p sinks about `p h / (1000 E)` (h: the element edge) into a wall.
+template <SpaceLike S>
+struct RigidWalls {
+  Box<S> box;                                  ///< the inside of the walls, m
+  std::array<bool, 2 * S::dim> walls{};        ///< which of the 2·D planes are solid
+  double stiffness_factor = 1e3;               ///< penalty stiffness / E, > 0 (dimensionless in 2-D)
+
+  /// Throws `std::invalid_argument` on a box without extent or a factor <= 0 or not finite.
+  void validate() const {
+    box.validate("fem::RigidWalls", "box");
+    require(std::isfinite(stiffness_factor) && stiffness_factor > 0, "fem::RigidWalls", "stiffness_factor",
+            "be finite and > 0", stiffness_factor);
+  }
 };
 
 /// The first element found inverted by an assembly (`element < 0`: none).
@@ -98,6 +122,29 @@ class Structure {
   [[nodiscard]] const StVenantKirchhoff<S>& material() const { return material_; }
   /// The options.
   [[nodiscard]] const StructureOptions& options() const { return options_; }
+
+  /// Keeps the nodes inside `walls` from now on (see `RigidWalls`). Only for a
+  /// geometrically nonlinear structure (the small-strain model is `K0 u`, with no
+  /// place for a contact term). Throws `std::invalid_argument` on bad walls, a linear
+  /// structure, or a node that is not inside the walls now.
+  void set_walls(const RigidWalls<S>& walls) {
+    walls.validate();
+    require(options_.nonlinear, "fem::Structure::set_walls", "options.nonlinear",
+            "be true (walls act through the nonlinear assembly)", 0);
+    for (Index n = 0; n < mesh_.num_nodes(); ++n) {
+      const Vector x = mesh_.node(n) + u_prescribed_.template segment<dim>(dim * n);
+      for (int k = 0; k < dim; ++k) {
+        const bool out = (walls.walls[static_cast<std::size_t>(2 * k)] && x[k] < walls.box.lo[k]) ||
+                         (walls.walls[static_cast<std::size_t>(2 * k + 1)] && x[k] > walls.box.hi[k]);
+        require(!out, "fem::Structure::set_walls", sphfem::detail::cat("node ", n),
+                "be inside the walls", x.transpose());
+      }
+    }
+    walls_ = walls;
+    wall_stiffness_ = static_cast<Scalar>(walls.stiffness_factor * double(material_.E));
+  }
+  /// The walls set by `set_walls`, if any.
+  [[nodiscard]] const std::optional<RigidWalls<S>>& walls() const { return walls_; }
   /// The constraints.
   [[nodiscard]] const Constraints<S>& constraints() const { return constraints_; }
   /// Number of dofs, `dim * num_nodes`.
@@ -171,6 +218,7 @@ class Structure {
           }
       }
     }
+    if (walls_) add_walls<Tangent>(u, f, energy, K);
     return bad;
   }
 
@@ -380,7 +428,33 @@ class Structure {
   Mesh<S> mesh_;
   StVenantKirchhoff<S> material_;
   Constraints<S> constraints_;
+  // The wall penalty: force, energy and (with Tangent) the diagonal stiffness of
+  // every node behind a wall.
+  template <bool Tangent>
+  void add_walls(const VectorX& u, VectorX& f, Scalar& energy, SparseMatrix* K) const {
+    const RigidWalls<S>& w = *walls_;
+    const Scalar kp = wall_stiffness_;
+    for (Index n = 0; n < mesh_.num_nodes(); ++n)
+      for (int k = 0; k < dim; ++k) {
+        const Index d = dim * n + k;
+        const Scalar x = mesh_.node(n)[k] + u[d];
+        // Signed depth behind the lower / upper wall (> 0: behind it).
+        Scalar depth = 0, sign = 0;
+        if (w.walls[static_cast<std::size_t>(2 * k)] && x < Scalar(w.box.lo[k])) depth = Scalar(w.box.lo[k]) - x, sign = -1;
+        else if (w.walls[static_cast<std::size_t>(2 * k + 1)] && x > Scalar(w.box.hi[k])) depth = x - Scalar(w.box.hi[k]), sign = 1;
+        if (depth <= 0) continue;
+        f[d] += sign * kp * depth;
+        energy += kp * depth * depth / 2;
+        if constexpr (Tangent) {
+          const Index r = free_[static_cast<std::size_t>(d)];
+          if (r >= 0) K->coeffRef(r, r) += kp;
+        }
+      }
+  }
+
   StructureOptions options_;
+  std::optional<RigidWalls<S>> walls_;
+  Scalar wall_stiffness_ = 0;
   Eigen::Matrix<Scalar, 3, 3> C_;
   Scalar size_ = 1;
   std::vector<Index> free_;
