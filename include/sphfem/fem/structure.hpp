@@ -21,6 +21,7 @@
 
 #include <sphfem/core/box.hpp>
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
 #include <sphfem/fem/constraints.hpp>
 #include <sphfem/fem/element.hpp>
@@ -196,12 +197,21 @@ class Structure {
       if (Kmat) std::fill(Kmat->valuePtr(), Kmat->valuePtr() + Kmat->nonZeros(), Scalar(0));
     }
     Inversion bad;
-    typename E::Result r;
-    for (Index e = 0; e < mesh_.num_elements(); ++e) {
+    // The elements in parallel (each into its own result), the sums and the scatter
+    // serially in element order: the same bits on any thread count.
+    const Index ne = mesh_.num_elements();
+    results_.resize(static_cast<std::size_t>(ne));
+    SPHFEM_PRAGMA(omp parallel for schedule(static) if (ne >= 32))
+    for (Index e = 0; e < ne; ++e) {
       const auto& q = mesh_.element(e);
       NodeBlock ue;
       for (int a = 0; a < E::nodes; ++a) ue.col(a) = u.template segment<dim>(dim * q[a]);
-      E::template evaluate<Tangent>(cache_[static_cast<std::size_t>(e)], C_, ue, options_.nonlinear, r);
+      E::template evaluate<Tangent>(cache_[static_cast<std::size_t>(e)], C_, ue, options_.nonlinear,
+                                    results_[static_cast<std::size_t>(e)]);
+    }
+    for (Index e = 0; e < ne; ++e) {
+      const auto& q = mesh_.element(e);
+      const typename E::Result& r = results_[static_cast<std::size_t>(e)];
       if (!(r.min_det_F > 0) && !bad) bad = {e, double(r.min_det_F)};
       energy += r.energy;
       for (int a = 0; a < E::nodes; ++a) f.template segment<dim>(dim * q[a]) += r.f.template segment<dim>(dim * a);
@@ -453,6 +463,9 @@ class Structure {
   }
 
   StructureOptions options_;
+  // Per-element results of the last assembly (scratch: `assemble` is const but not
+  // safe to call concurrently on one structure).
+  mutable std::vector<typename E::Result> results_;
   std::optional<RigidWalls<S>> walls_;
   Scalar wall_stiffness_ = 0;
   Eigen::Matrix<Scalar, 3, 3> C_;
