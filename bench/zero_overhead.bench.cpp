@@ -28,6 +28,7 @@
 // those ratios is what docs/performance.md quotes: a burst pair is a few tens of
 // milliseconds apart, so the host's slow drift (±20 % here over minutes) cancels in
 // each ratio, which interleaved repetitions seconds apart do not achieve.
+// `--paired-filter=S` right after it keeps the pairs whose name contains S.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -38,6 +39,8 @@
 #include <cstring>
 #include <ctime>
 #include <numbers>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <sphfem/fem.hpp>
@@ -740,8 +743,11 @@ double median(std::vector<double> v) {
 // `step_a()` / `step_b()` advance policy and baseline by one step; R rounds of
 // `burst` steps each, alternating which side goes first so neither always runs on
 // a warmed-up or a cooled-down machine.
+// Only the pairs whose name contains this (`--paired-filter=S`; empty: all).
+std::string g_paired_filter;
 template <class A, class B>
 void paired(const char* name, int rounds, int burst, A&& step_a, B&& step_b) {
+  if (std::string_view(name).find(g_paired_filter) == std::string_view::npos) return;
   for (int i = 0; i < burst; ++i) step_a(), step_b();
   std::vector<double> ta, tb, ratio;
   for (int r = 0; r < rounds; ++r) {
@@ -813,6 +819,12 @@ int main(int argc, char** argv) {
     }
     for (int i = 3; i < argc; ++i) argv[i - 2] = argv[i];
     argc -= 2;
+    constexpr std::string_view flag = "--paired-filter=";
+    if (argc > 1 && std::string_view(argv[1]).starts_with(flag)) {
+      g_paired_filter = std::string(argv[1] + flag.size());
+      for (int i = 2; i < argc; ++i) argv[i - 1] = argv[i];
+      argc -= 1;
+    }
   }
   benchmark::Initialize(&argc, argv);
   if (!check_equal()) {

@@ -250,7 +250,8 @@ class Fluid {
       /// `d = xi - x_t`, `e = vi - v_t` component by component: plain scalar code, which
       /// beats 2-wide packed Eigen arithmetic (lane shuffles) in the 2-D pair loops.
       void diff(const Arr& xi, const Arr& vi, Index t, Arr& d, Arr& e) const {
-        for (int k = 0; k < dim; ++k) d[k] = xi[k] - px[k][t], e[k] = vi[k] - pv[k][t];
+        for (int k = 0; k < dim; ++k) d[k] = xi[k] - px[k][t];
+        for (int k = 0; k < dim; ++k) e[k] = vi[k] - pv[k][t];
       }
       Arr xa(Index t) const {
         Arr r;
@@ -502,8 +503,8 @@ class Fluid {
     const Scalar h_shared = params_.h, r2max_shared = radius2_, eta2_shared = eta2_, diff_shared = diff_coef_;
     const K kernel_shared = models_.kernel;
     const Index chunks = static_cast<Index>(reach_.size());
-    const auto F = fluid_.view();
-    const auto G = ghost_.view();
+    const auto F_shared = fluid_.view();
+    const auto G_shared = ghost_.view();
     lists_.resize(static_cast<std::size_t>(chunks));
     nb_begin_.resize(static_cast<std::size_t>(n));
     nb_count_.resize(static_cast<std::size_t>(2 * n));
@@ -521,6 +522,10 @@ class Fluid {
       // bound to h: no division for the kernel in the pair loop.
       const auto kernel = kernel_shared.bind(h_shared);
       const Scalar r2max = r2max_shared, eta2 = eta2_shared, diff_coef = diff_shared;
+      // The views too: the shared ones live in the spawning frame, and their pointers
+      // would be reloaded through it after every store to `buf`.
+      const auto F = F_shared;
+      const auto G = G_shared;
       // The chunk's lists, back to back: fluid neighbours, then ghost neighbours.
       std::vector<std::int32_t>& ids = lists_[static_cast<std::size_t>(c)];
       std::size_t used = 0;
@@ -620,8 +625,8 @@ class Fluid {
     const K kernel_shared = models_.kernel;
     const Scalar eta2_shared = eta2_, alpha_half_shared = alpha_half_, beta_shared = beta_;
     const Index chunks = static_cast<Index>(reach_.size());
-    const auto F = fluid_.view();
-    const auto G = ghost_.view();
+    const auto F_shared = fluid_.view();
+    const auto G_shared = ghost_.view();
     if (buffer_.size() < static_cast<std::size_t>(offset_.back() * width))
       buffer_.resize(static_cast<std::size_t>(offset_.back() * width));
     SPHFEM_PRAGMA(omp parallel for schedule(dynamic, 1))
@@ -652,6 +657,8 @@ class Fluid {
         pf = pij * f;
         if constexpr (X::enabled) xw = kernel.value(r) * (inv * r * e2);
       };
+      const auto F = F_shared;
+      const auto G = G_shared;
       for (Index s = b; s < e; ++s) {
         const Arr xi = F.xa(s), vi = F.va(s);
         const Scalar rho_i = F.rho[s], pr2_i = F.pr2[s], c_i = F.c[s], m_i = F.m[s];
@@ -667,9 +674,14 @@ class Fluid {
           pair(x_ij, v_ij, rho_i, pr2_i, c_i, F.rho[t], F.pr2[t], F.c[t], pf, xw);
           const Scalar m_j = F.m[t];
           Scalar* bt = buf + t * width;
-          for (int k = 0; k < dim; ++k) acc[k] -= (m_j * pf) * x_ij[k], bt[k] += (m_i * pf) * x_ij[k];
-          if constexpr (X::enabled)
-            for (int k = 0; k < dim; ++k) xs[k] -= (m_j * xw) * v_ij[k], bt[dim + k] += (m_i * xw) * v_ij[k];
+          // Own sums first, then the neighbour's: the stores to `bt` stay adjacent, so
+          // the compiler can pack them into one vector update.
+          for (int k = 0; k < dim; ++k) acc[k] -= (m_j * pf) * x_ij[k];
+          for (int k = 0; k < dim; ++k) bt[k] += (m_i * pf) * x_ij[k];
+          if constexpr (X::enabled) {
+            for (int k = 0; k < dim; ++k) xs[k] -= (m_j * xw) * v_ij[k];
+            for (int k = 0; k < dim; ++k) bt[dim + k] += (m_i * xw) * v_ij[k];
+          }
         }
         for (Index q = 0; q < ng; ++q) {
           const Index t = bg[q];

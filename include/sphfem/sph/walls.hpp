@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -59,36 +60,37 @@ class MirrorGhosts {
   static constexpr int dim = S::dim;
 
   /// Regenerates the ghosts of every particle closer than `radius` to an active wall.
-  /// Two passes over fixed blocks of particles (count, then write at the block's
-  /// offset), in parallel: the ghosts come out in particle order, the same on any
-  /// number of threads.
+  /// Two passes over fixed blocks of particles, in parallel: the first records which
+  /// walls each particle is near and counts its ghosts, the second writes the ghosts
+  /// of the few particles that have any at the block's offset. The ghosts come out in
+  /// particle order, the same on any number of threads.
   void generate(const Tank<S>& tank, const Particles<S>& particles, Scalar radius) {
     const auto x = particles.x();
     const Vector lo = tank.box.lo, hi = tank.box.hi;
     const Index n = particles.size();
-    // Per axis: which wall (if any) particle i is near, as bits 2k (lower) and 2k+1
-    // (upper); at most one per axis unless the tank is narrower than 2·radius.
-    // Returns the number of its ghosts.
-    const auto options_of = [&](Index i, std::array<std::uint32_t, dim>& options, std::array<int, dim>& count) {
-      int total = 1;
-      for (int k = 0; k < dim; ++k) {
-        count[k] = 1;
-        options[k] = 0;
-        if (tank.wall(k, 0) && x(k, i) - lo[k] < radius) options[k] |= 1u << (2 * k), ++count[k];
-        if (tank.wall(k, 1) && hi[k] - x(k, i) < radius) options[k] |= 1u << (2 * k + 1), ++count[k];
-        total *= count[k];
-      }
-      return total - 1;
-    };
+    std::array<bool, 2 * dim> on;
+    for (int k = 0; k < 2 * dim; ++k) on[static_cast<std::size_t>(k)] = tank.wall(k / 2, k % 2);
     const Index block = 2048;
     const Index blocks = (n + block - 1) / block;
     offset_.assign(static_cast<std::size_t>(blocks) + 1, 0);
+    near_.resize(static_cast<std::size_t>(n));
     SPHFEM_OMP_FOR
     for (Index b = 0; b < blocks; ++b) {
-      std::array<std::uint32_t, dim> options;
-      std::array<int, dim> count;
       Index c = 0;
-      for (Index i = b * block, e = std::min(n, i + block); i < e; ++i) c += options_of(i, options, count);
+      for (Index i = b * block, e = std::min(n, i + block); i < e; ++i) {
+        // Bit 2k: near the lower wall of axis k, bit 2k+1: near the upper one (both only
+        // if the tank is narrower than 2·radius). Branch-free: most particles have none.
+        std::uint32_t bits = 0;
+        int total = 1;
+        for (int k = 0; k < dim; ++k) {
+          const bool l = on[static_cast<std::size_t>(2 * k)] && x(k, i) - lo[k] < radius;
+          const bool u = on[static_cast<std::size_t>(2 * k + 1)] && hi[k] - x(k, i) < radius;
+          bits |= (static_cast<std::uint32_t>(l) << (2 * k)) | (static_cast<std::uint32_t>(u) << (2 * k + 1));
+          total *= 1 + static_cast<int>(l) + static_cast<int>(u);
+        }
+        near_[static_cast<std::size_t>(i)] = bits;
+        c += total - 1;
+      }
       offset_[static_cast<std::size_t>(b) + 1] = c;
     }
     for (std::size_t b = 1; b < offset_.size(); ++b) offset_[b] += offset_[b - 1];
@@ -98,13 +100,20 @@ class MirrorGhosts {
     x_.resize(total * dim);
     SPHFEM_OMP_FOR
     for (Index b = 0; b < blocks; ++b) {
-      std::array<std::uint32_t, dim> options;
-      std::array<int, dim> count;
       std::size_t g = static_cast<std::size_t>(offset_[static_cast<std::size_t>(b)]);
       for (Index i = b * block, e = std::min(n, i + block); i < e; ++i) {
-        const int ghosts = options_of(i, options, count);
+        const std::uint32_t near = near_[static_cast<std::size_t>(i)];
+        if (near == 0) continue;
+        std::array<std::uint32_t, dim> options;
+        std::array<int, dim> count;
+        int ghosts = 1;
+        for (int k = 0; k < dim; ++k) {
+          options[k] = near & (3u << (2 * k));
+          count[k] = 1 + std::popcount(options[k]);
+          ghosts *= count[k];
+        }
         // Every non-empty combination of one choice per axis (none/lower/upper).
-        for (int combo = 1; combo <= ghosts; ++combo) {
+        for (int combo = 1; combo < ghosts; ++combo) {
           int rest = combo;
           std::uint32_t m = 0;
           for (int k = 0; k < dim; ++k) {
@@ -151,7 +160,8 @@ class MirrorGhosts {
   std::vector<Index> source_;
   std::vector<std::uint32_t> mask_;
   std::vector<Scalar> x_;
-  std::vector<Index> offset_;  // first ghost of each block of particles
+  std::vector<Index> offset_;         // first ghost of each block of particles
+  std::vector<std::uint32_t> near_;  // per particle: the walls it is near (bits as in mask)
 };
 
 /// Keeps particles inside the tank: a particle that crossed a solid wall during a
