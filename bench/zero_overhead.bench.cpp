@@ -221,59 +221,41 @@ class HandFluid {
       }
     }
   }
-  void per_particle() {
-    const Index n = n_;
-    SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      const double r = rho_[static_cast<std::size_t>(i)];
-      pr2_[static_cast<std::size_t>(i)] = pressure(r) / (r * r);
-      cs_[static_cast<std::size_t>(i)] = sound_speed(r);
-    }
-  }
   void evaluate(double density_dt) {
     ghosts();
     const Index n = n_, g = static_cast<Index>(gsrc_.size());
     bin(n, x_.data(), y_.data(), cell_start_, order_);
     bin(g, gx_.data(), gy_.data(), gcell_start_, gorder_);
-    pr2_.resize(static_cast<std::size_t>(n)), cs_.resize(static_cast<std::size_t>(n));
-    per_particle();
     const std::size_t un = static_cast<std::size_t>(n), ug = static_cast<std::size_t>(g);
     fx_.resize(un), fy_.resize(un), fvx_.resize(un), fvy_.resize(un);
     frho_.resize(un), fpr2_.resize(un), fc_.resize(un), fm_.resize(un), fsrc_.resize(un);
     qx_.resize(ug), qy_.resize(ug), qvx_.resize(ug), qvy_.resize(ug);
     qrho_.resize(ug), qpr2_.resize(ug), qc_.resize(ug), qm_.resize(ug), qsrc_.resize(ug);
-    SPHFEM_OMP_FOR
-    for (Index s = 0; s < n; ++s) {
-      const std::size_t us = static_cast<std::size_t>(s), i = static_cast<std::size_t>(order_[us]);
-      fx_[us] = x_[i], fy_[us] = y_[i], fvx_[us] = vx_[i], fvy_[us] = vy_[i];
-      frho_[us] = rho_[i], fpr2_[us] = pr2_[i], fc_[us] = cs_[i], fm_[us] = m_[i], fsrc_[us] = static_cast<Index>(i);
-    }
-    SPHFEM_OMP_FOR
-    for (Index s = 0; s < g; ++s) {
-      const std::size_t us = static_cast<std::size_t>(s), k = static_cast<std::size_t>(gorder_[us]);
-      const std::size_t i = static_cast<std::size_t>(gsrc_[k]);
-      qx_[us] = gx_[k], qy_[us] = gy_[k];
-      qvx_[us] = gflip_x_[k] ? -vx_[i] : vx_[i];
-      qvy_[us] = gflip_y_[k] ? -vy_[i] : vy_[i];
-      qrho_[us] = rho_[i], qpr2_[us] = pr2_[i], qc_[us] = cs_[i], qm_[us] = m_[i], qsrc_[us] = static_cast<Index>(i);
+    // P/ρ² and c from the EOS as each entry is packed; one parallel region.
+    SPHFEM_PRAGMA(omp parallel)
+    {
+      SPHFEM_PRAGMA(omp for schedule(static) nowait)
+      for (Index s = 0; s < n; ++s) {
+        const std::size_t us = static_cast<std::size_t>(s), i = static_cast<std::size_t>(order_[us]);
+        const double r = rho_[i];
+        fx_[us] = x_[i], fy_[us] = y_[i], fvx_[us] = vx_[i], fvy_[us] = vy_[i];
+        frho_[us] = r, fpr2_[us] = pressure(r) / (r * r), fc_[us] = sound_speed(r), fm_[us] = m_[i];
+        fsrc_[us] = static_cast<Index>(i);
+      }
+      SPHFEM_PRAGMA(omp for schedule(static))
+      for (Index s = 0; s < g; ++s) {
+        const std::size_t us = static_cast<std::size_t>(s), k = static_cast<std::size_t>(gorder_[us]);
+        const std::size_t i = static_cast<std::size_t>(gsrc_[k]);
+        const double r = rho_[i];
+        qx_[us] = gx_[k], qy_[us] = gy_[k];
+        qvx_[us] = gflip_x_[k] ? -vx_[i] : vx_[i];
+        qvy_[us] = gflip_y_[k] ? -vy_[i] : vy_[i];
+        qrho_[us] = r, qpr2_[us] = pressure(r) / (r * r), qc_[us] = sound_speed(r), qm_[us] = m_[i];
+        qsrc_[us] = static_cast<Index>(i);
+      }
     }
     plan_chunks();
-    density_pass();
-    if (density_dt > 0) {
-      SPHFEM_OMP_FOR
-      for (Index i = 0; i < n; ++i) rho_[static_cast<std::size_t>(i)] += density_dt * drho_[static_cast<std::size_t>(i)];
-      per_particle();
-      SPHFEM_OMP_FOR
-      for (Index s = 0; s < n; ++s) {
-        const std::size_t us = static_cast<std::size_t>(s), i = static_cast<std::size_t>(fsrc_[us]);
-        frho_[us] = rho_[i], fpr2_[us] = pr2_[i], fc_[us] = cs_[i];
-      }
-      SPHFEM_OMP_FOR
-      for (Index s = 0; s < g; ++s) {
-        const std::size_t us = static_cast<std::size_t>(s), i = static_cast<std::size_t>(qsrc_[us]);
-        qrho_[us] = rho_[i], qpr2_[us] = pr2_[i], qc_[us] = cs_[i];
-      }
-    }
+    full_ ? density_pass<true>(density_dt) : density_pass<false>(density_dt);
     full_ ? force_pass<true>() : force_pass<false>();
   }
   // Fixed chunks of packed particles; chunk c scatters into its buffer over [c·B, reach_c).
@@ -321,10 +303,14 @@ class HandFluid {
     return q < 2 ? sig * v : 0.0;
   }
   // Pass 1: neighbour lists (forward fluid cells, all ghost cells) and dρ/dt, each fluid pair once.
-  void density_pass() {
+  // With density_dt > 0, then ρ += density_dt · dρ/dt and the packed ρ, P/ρ², c.
+  template <bool full>
+  void density_pass(double density_dt) {
     const Index n = n_;
     const Index chunks = static_cast<Index>(reach_.size());
     lists_.resize(static_cast<std::size_t>(chunks));
+    pair_f_.resize(static_cast<std::size_t>(chunks));
+    pair_r_.resize(static_cast<std::size_t>(chunks));
     nb_begin_.resize(static_cast<std::size_t>(n));
     nb_count_.resize(static_cast<std::size_t>(2 * n));
     buf_.assign(static_cast<std::size_t>(offset_.back()), 0.0);
@@ -334,6 +320,8 @@ class HandFluid {
       double* __restrict buf = buf_.data() + offset_[static_cast<std::size_t>(c)] - b;
       const double ih = 1 / h_, sig = sigma_, r2max = radius2_;
       std::vector<std::int32_t>& ids = lists_[static_cast<std::size_t>(c)];
+      std::vector<double>& fs = pair_f_[static_cast<std::size_t>(c)];
+      std::vector<double>& rs = pair_r_[static_cast<std::size_t>(c)];
       std::size_t used = 0;
       for (Index s = b; s < e; ++s) {
         const std::size_t us = static_cast<std::size_t>(s);
@@ -352,7 +340,11 @@ class HandFluid {
           candidates += gcell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)] - gcell_start_[static_cast<std::size_t>(yy * ncx_ + x0)];
         if (used + static_cast<std::size_t>(candidates) > ids.size())
           ids.resize(std::max(2 * ids.size(), used + static_cast<std::size_t>(candidates)));
+        if (fs.size() < ids.size()) fs.resize(ids.size());
+        if (full && rs.size() < ids.size()) rs.resize(ids.size());
         std::int32_t* __restrict bf = ids.data() + used;
+        double* __restrict fl = fs.data() + used;
+        double* __restrict rl = full ? rs.data() + used : nullptr;
         Index nf = 0, ng = 0;
         auto scan_fluid = [&](Index lo, Index hi) {
           for (Index t = lo; t < hi; ++t) {
@@ -383,6 +375,8 @@ class HandFluid {
           const double dx = xi - fx_[t], dy = yi - fy_[t], dvx = vxi - fvx_[t], dvy = vyi - fvy_[t];
           const double r = std::sqrt(dx * dx + dy * dy);
           const double f = dwdr(r, ih, sig) / r;
+          fl[q] = f;
+          if constexpr (full) rl[q] = r;
           const double w = f * (dvx * dx + dvy * dy);
           dr += fm_[t] * w;
           buf[t] += m_i * w;
@@ -392,16 +386,40 @@ class HandFluid {
           const double dx = xi - qx_[t], dy = yi - qy_[t], dvx = vxi - qvx_[t], dvy = vyi - qvy_[t];
           const double r = std::sqrt(dx * dx + dy * dy);
           const double f = dwdr(r, ih, sig) / r;
+          fl[nf + q] = f;
+          if constexpr (full) rl[nf + q] = r;
           dr += qm_[t] * f * (dvx * dx + dvy * dy);
         }
         buf[s] += dr;
       }
     }
-    SPHFEM_OMP_FOR
-    for (Index s = 0; s < n; ++s) {
-      double d;
-      gather<1>(s, &d);
-      drho_[static_cast<std::size_t>(fsrc_[static_cast<std::size_t>(s)])] = d;
+    if (!(density_dt > 0)) {
+      SPHFEM_OMP_FOR
+      for (Index s = 0; s < n; ++s) {
+        double d;
+        gather<1>(s, &d);
+        drho_[static_cast<std::size_t>(fsrc_[static_cast<std::size_t>(s)])] = d;
+      }
+      return;
+    }
+    const Index g = static_cast<Index>(qsrc_.size());
+    SPHFEM_PRAGMA(omp parallel)
+    {
+      SPHFEM_PRAGMA(omp for schedule(static))
+      for (Index s = 0; s < n; ++s) {
+        double d;
+        gather<1>(s, &d);
+        const std::size_t us = static_cast<std::size_t>(s), i = static_cast<std::size_t>(fsrc_[us]);
+        drho_[i] = d;
+        const double r = rho_[i] += density_dt * d;
+        frho_[us] = r, fpr2_[us] = pressure(r) / (r * r), fc_[us] = sound_speed(r);
+      }
+      SPHFEM_PRAGMA(omp for schedule(static) nowait)
+      for (Index s = 0; s < g; ++s) {
+        const std::size_t us = static_cast<std::size_t>(s), i = static_cast<std::size_t>(qsrc_[us]);
+        const double r = rho_[i];
+        qrho_[us] = r, qpr2_[us] = pressure(r) / (r * r), qc_[us] = sound_speed(r);
+      }
     }
   }
   // Pass 2 over the stored lists, each fluid pair once: pressure, and with `full`
@@ -417,21 +435,20 @@ class HandFluid {
       const Index b = c * chunk_, e = std::min(n, b + chunk_);
       double* __restrict buf = buf_.data() + (offset_[static_cast<std::size_t>(c)] - b) * width;
       // Copies in the closure, local to the thread's loop: stores through `buf` cannot alias them.
+      // f = ∇W/r and r come from the density pass.
       const auto pair = [ih = 1 / h_, sig = sigma_, h = h_, eta2 = eta2_, ah = alpha_half_, be = beta_](
-                            double dx, double dy, double dvx, double dvy, double rho_i, double pr2_i, double c_i,
-                            double rho_j, double pr2_j, double c_j, double& pf, double& xw) {
-        const double r2 = dx * dx + dy * dy, r = std::sqrt(r2);
-        const double rho_sum = rho_i + rho_j;
-        const double e2 = r2 + eta2;
-        const double inv = 1 / (r * rho_sum * e2);
-        const double f = dwdr(r, ih, sig) * (inv * rho_sum * e2);
+                            double dx, double dy, double dvx, double dvy, double f, double r, double rho_i, double pr2_i,
+                            double c_i, double rho_j, double pr2_j, double c_j, double& pf, double& xw) {
         double pij = pr2_i + pr2_j;
         if constexpr (full) {
-          const double mu = h * std::min(dvx * dx + dvy * dy, 0.0) * (inv * r * rho_sum);
-          pij += (-ah * (c_i + c_j) * mu + be * mu * mu) * 2.0 * (inv * r * e2);
+          const double rho_sum = rho_i + rho_j;
+          const double e2 = (dx * dx + dy * dy) + eta2;
+          const double inv = 1 / (rho_sum * e2);
+          const double mu = h * std::min(dvx * dx + dvy * dy, 0.0) * (inv * rho_sum);
+          pij += (-ah * (c_i + c_j) * mu + be * mu * mu) * 2.0 * (inv * e2);
+          xw = w(r, ih, sig) * (inv * e2);
         }
         pf = pij * f;
-        if constexpr (full) xw = w(r, ih, sig) * (inv * r * e2);
       };
       for (Index s = b; s < e; ++s) {
         const std::size_t us = static_cast<std::size_t>(s);
@@ -440,12 +457,14 @@ class HandFluid {
         const Index nf = nb_count_[2 * us], ng = nb_count_[2 * us + 1];
         const std::int32_t* __restrict bf = lists_[static_cast<std::size_t>(c)].data() + nb_begin_[us];
         const std::int32_t* __restrict bg = bf + nf;
+        const double* __restrict ff = pair_f_[static_cast<std::size_t>(c)].data() + nb_begin_[us];
+        const double* __restrict rr = full ? pair_r_[static_cast<std::size_t>(c)].data() + nb_begin_[us] : nullptr;
         double accx = 0, accy = 0, xsx = 0, xsy = 0;
         for (Index q = 0; q < nf; ++q) {
           const std::size_t t = static_cast<std::size_t>(bf[q]);
           const double dx = xi - fx_[t], dy = yi - fy_[t], dvx = vxi - fvx_[t], dvy = vyi - fvy_[t];
           double pf, xw = 0;
-          pair(dx, dy, dvx, dvy, rho_i, pr2_i, c_i, frho_[t], fpr2_[t], fc_[t], pf, xw);
+          pair(dx, dy, dvx, dvy, ff[q], full ? rr[q] : 0.0, rho_i, pr2_i, c_i, frho_[t], fpr2_[t], fc_[t], pf, xw);
           const double m_j = fm_[t];
           accx -= (m_j * pf) * dx, accy -= (m_j * pf) * dy;
           double* bt = buf + static_cast<Index>(t) * width;
@@ -459,7 +478,7 @@ class HandFluid {
           const std::size_t t = static_cast<std::size_t>(bg[q]);
           const double dx = xi - qx_[t], dy = yi - qy_[t], dvx = vxi - qvx_[t], dvy = vyi - qvy_[t];
           double pf, xw = 0;
-          pair(dx, dy, dvx, dvy, rho_i, pr2_i, c_i, qrho_[t], qpr2_[t], qc_[t], pf, xw);
+          pair(dx, dy, dvx, dvy, ff[nf + q], full ? rr[nf + q] : 0.0, rho_i, pr2_i, c_i, qrho_[t], qpr2_[t], qc_[t], pf, xw);
           accx -= (qm_[t] * pf) * dx, accy -= (qm_[t] * pf) * dy;
           if constexpr (full) xsx -= (qm_[t] * xw) * dvx, xsy -= (qm_[t] * xw) * dvy;
         }
@@ -504,9 +523,10 @@ class HandFluid {
   std::vector<Index> cell_start_, gcell_start_, cell_of_, order_, gorder_, fill_, gsrc_, fsrc_, qsrc_, nb_count_;
   std::vector<Index> reach_, offset_;
   std::vector<std::vector<std::int32_t>> lists_;
+  std::vector<std::vector<double>> pair_f_, pair_r_;  // per listed pair: ∇W/r, and r (full set)
   std::vector<Index> nb_begin_;
   std::vector<double> buf_;
-  std::vector<double> gx_, gy_, pr2_, cs_;
+  std::vector<double> gx_, gy_;
   std::vector<char> gflip_x_, gflip_y_;
   std::vector<double> fx_, fy_, fvx_, fvy_, frho_, fpr2_, fc_, fm_;
   std::vector<double> qx_, qy_, qvx_, qvy_, qrho_, qpr2_, qc_, qm_;

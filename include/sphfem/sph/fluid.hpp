@@ -216,22 +216,27 @@ class Fluid {
       for (int k = 0; k < dim; ++k) xs[k].resize(u), vs[k].resize(u);
       rho.resize(u), pr2.resize(u), c.resize(u), m.resize(u), source.resize(u);
     }
-    void set(Index s, Index src, const Vector& x, const Vector& v, Scalar rho_s, Scalar pr2_s, Scalar c_s, Scalar m_s) {
+    void set(Index s, Index src, const Vector& x, const Vector& v, Scalar rho_s, const E& eos, Scalar m_s) {
       const std::size_t u = static_cast<std::size_t>(s);
       for (int k = 0; k < dim; ++k) xs[k][u] = x[k], vs[k][u] = v[k];
-      rho[u] = rho_s, pr2[u] = pr2_s, c[u] = c_s, m[u] = m_s, source[u] = src;
+      m[u] = m_s, source[u] = src;
+      set_density(u, rho_s, eos);
     }
-    /// ρ, P/ρ², c again from the fluid particles behind the entries.
+    /// ρ, and P/ρ² and c from the EOS.
+    void set_density(std::size_t u, Scalar rho_s, const E& eos) {
+      rho[u] = rho_s;
+      pr2[u] = eos.pressure(rho_s) / (rho_s * rho_s);
+      c[u] = eos.sound_speed(rho_s);
+    }
+    /// ρ, P/ρ², c again from the fluid particles behind the entries. Inside a parallel
+    /// region; no barrier at its end.
     template <class Rho>
-    void refresh(const Rho& rho_f, const std::vector<Scalar>& pr2_f, const std::vector<Scalar>& c_f) {
+    void refresh_nowait(const Rho& rho_f, const E& eos) {
       const Index count = static_cast<Index>(source.size());
-      SPHFEM_OMP_FOR
+      SPHFEM_PRAGMA(omp for schedule(static) nowait)
       for (Index s = 0; s < count; ++s) {
         const std::size_t u = static_cast<std::size_t>(s);
-        const Index i = source[u];
-        rho[u] = rho_f[i];
-        pr2[u] = pr2_f[static_cast<std::size_t>(i)];
-        c[u] = c_f[static_cast<std::size_t>(i)];
+        set_density(u, rho_f[source[u]], eos);
       }
     }
 
@@ -377,43 +382,30 @@ class Fluid {
     sorted_ = false;
     ghost_cells_.build(g, [&](Index k) -> Vector { return ghosts_.position(k); });
 
-    // Per-particle quantities the pair loop reads: P/ρ², c (once per particle).
-    pr2_.resize(static_cast<std::size_t>(n));
-    cs_.resize(static_cast<std::size_t>(n));
-    SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      const Scalar r = rho[i];
-      pr2_[static_cast<std::size_t>(i)] = models_.eos.pressure(r) / (r * r);
-      cs_[static_cast<std::size_t>(i)] = models_.eos.sound_speed(r);
-    }
-
-    // Packed arrays in cell order, one per component, so the pair loops stream.
+    // Packed arrays in cell order, one per component, so the pair loops stream; P/ρ²
+    // and c from the EOS as each entry is packed (a ghost repeats its source's: cheaper
+    // than a pass over the particles and one more barrier).
     fluid_.resize(n);
     ghost_.resize(g);
     const auto forder = cells_.order();
-    SPHFEM_OMP_FOR
-    for (Index s = 0; s < n; ++s) {
-      const Index i = forder[static_cast<std::size_t>(s)];
-      fluid_.set(s, i, x.col(i), v.col(i), rho[i], pr2_[static_cast<std::size_t>(i)], cs_[static_cast<std::size_t>(i)], m[i]);
-    }
     const auto gorder = ghost_cells_.order();
-    SPHFEM_OMP_FOR
-    for (Index s = 0; s < g; ++s) {
-      const Index k = gorder[static_cast<std::size_t>(s)];
-      const Index i = ghosts_.source(k);
-      const std::size_t u = static_cast<std::size_t>(i);
-      ghost_.set(s, i, ghosts_.position(k), MirrorGhosts<S>::reflect_velocity(v.col(i), ghosts_.mask(k)), rho[i], pr2_[u],
-                 cs_[u], m[i]);
+    const E& eos = models_.eos;
+    SPHFEM_PRAGMA(omp parallel)
+    {
+      SPHFEM_PRAGMA(omp for schedule(static) nowait)
+      for (Index s = 0; s < n; ++s) {
+        const Index i = forder[static_cast<std::size_t>(s)];
+        fluid_.set(s, i, x.col(i), v.col(i), rho[i], eos, m[i]);
+      }
+      SPHFEM_PRAGMA(omp for schedule(static))
+      for (Index s = 0; s < g; ++s) {
+        const Index k = gorder[static_cast<std::size_t>(s)];
+        const Index i = ghosts_.source(k);
+        ghost_.set(s, i, ghosts_.position(k), MirrorGhosts<S>::reflect_velocity(v.col(i), ghosts_.mask(k)), rho[i], eos, m[i]);
+      }
     }
     plan_chunks();
-    density_pass();
-    if (density_dt > Scalar(0)) {
-      auto rho_w = particles_.rho();
-      const auto drho = particles_.drho();
-      SPHFEM_OMP_FOR
-      for (Index i = 0; i < n; ++i) rho_w[i] += density_dt * drho[i];
-      refresh_packed_density();
-    }
+    density_pass(density_dt);
     force_pass();
   }
 
@@ -497,7 +489,8 @@ class Fluid {
   /// Pass 1 at the new positions: neighbour lists (a branch-free distance pass keeps
   /// the forward fluid candidates and every ghost candidate inside the support) and the
   /// density rate `dρ/dt` (continuity, plus δ-SPH diffusion), each fluid pair once.
-  void density_pass() {
+  /// With `density_dt > 0`, then `ρ += density_dt · dρ/dt` and the packed ρ, P/ρ², c.
+  void density_pass(Scalar density_dt) {
     const Index n = particles_.size();
     auto drho = particles_.drho();
     const Scalar h_shared = params_.h, r2max_shared = radius2_, eta2_shared = eta2_, diff_shared = diff_coef_;
@@ -506,6 +499,8 @@ class Fluid {
     const auto F_shared = fluid_.view();
     const auto G_shared = ghost_.view();
     lists_.resize(static_cast<std::size_t>(chunks));
+    pair_f_.resize(static_cast<std::size_t>(chunks));
+    if constexpr (X::enabled) pair_r_.resize(static_cast<std::size_t>(chunks));
     nb_begin_.resize(static_cast<std::size_t>(n));
     nb_count_.resize(static_cast<std::size_t>(2 * n));
     // Grown, never shrunk: the force pass needs `width` times more, and resizing back
@@ -528,6 +523,8 @@ class Fluid {
       const auto G = G_shared;
       // The chunk's lists, back to back: fluid neighbours, then ghost neighbours.
       std::vector<std::int32_t>& ids = lists_[static_cast<std::size_t>(c)];
+      // Per listed pair, what the force pass reuses: ∇W/r, and r where XSPH needs W(r).
+      std::vector<Scalar>& fs = pair_f_[static_cast<std::size_t>(c)];
       std::size_t used = 0;
       for (Index s = b; s < e; ++s) {
         const Arr xi = F.xa(s), vi = F.va(s);
@@ -542,6 +539,14 @@ class Fluid {
         const Index candidates = fr.total + gr.total;
         if (used + static_cast<std::size_t>(candidates) > ids.size())
           ids.resize(std::max(2 * ids.size(), used + static_cast<std::size_t>(candidates)));
+        if (fs.size() < ids.size()) fs.resize(ids.size());
+        Scalar* __restrict fl = fs.data() + used;
+        [[maybe_unused]] Scalar* __restrict rl = nullptr;
+        if constexpr (X::enabled) {
+          std::vector<Scalar>& rs = pair_r_[static_cast<std::size_t>(c)];
+          if (rs.size() < ids.size()) rs.resize(ids.size());
+          rl = rs.data() + used;
+        }
         std::int32_t* __restrict bl = ids.data() + used;
         Index nf = 0;
         for (int k = 0; k < fr.count; ++k)
@@ -569,6 +574,8 @@ class Fluid {
           F.diff(xi, vi, t, x_ij, v_ij);
           const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
           const Scalar f = kernel.derivative(r) / r;  // ∇_i W_ij = f x_ij
+          fl[q] = f;
+          if constexpr (X::enabled) rl[q] = r;
           const Scalar w = f * dot(v_ij, x_ij);
           Scalar to_i = F.m[t] * w, to_j = m_i * w;
           if constexpr (Dd::enabled) {
@@ -585,32 +592,41 @@ class Fluid {
           G.diff(xi, vi, t, x_ij, v_ij);
           const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
           const Scalar f = kernel.derivative(r) / r;
+          fl[nf + q] = f;
+          if constexpr (X::enabled) rl[nf + q] = r;
           dr += G.m[t] * f * dot(v_ij, x_ij);
           if constexpr (Dd::enabled) dr += diff_coef * (G.rho[t] - rho_i) * (-f * r2) / (r2 + eta2) * G.m[t] / G.rho[t];
         }
         buf[s] += dr;
       }
     }
-    SPHFEM_OMP_FOR
-    for (Index s = 0; s < n; ++s) {
-      Scalar d;
-      gather_chunks<1>(s, &d);
-      drho[fluid_.source[static_cast<std::size_t>(s)]] = d;
+    if (!(density_dt > Scalar(0))) {
+      SPHFEM_OMP_FOR
+      for (Index s = 0; s < n; ++s) {
+        Scalar d;
+        gather_chunks<1>(s, &d);
+        drho[fluid_.source[static_cast<std::size_t>(s)]] = d;
+      }
+      return;
     }
-  }
-
-  /// Refreshes the packed ρ, P/ρ², c after the densities changed between the passes.
-  void refresh_packed_density() {
-    const Index n = particles_.size();
-    const auto rho = particles_.rho();
-    SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      const Scalar r = rho[i];
-      pr2_[static_cast<std::size_t>(i)] = models_.eos.pressure(r) / (r * r);
-      cs_[static_cast<std::size_t>(i)] = models_.eos.sound_speed(r);
+    // The density update and the packed fluid entries in the same loop as the sums;
+    // the ghosts read their sources' new ρ after the barrier.
+    auto rho = particles_.rho();
+    const E& eos = models_.eos;
+    SPHFEM_PRAGMA(omp parallel)
+    {
+      SPHFEM_PRAGMA(omp for schedule(static))
+      for (Index s = 0; s < n; ++s) {
+        Scalar d;
+        gather_chunks<1>(s, &d);
+        const std::size_t u = static_cast<std::size_t>(s);
+        const Index i = fluid_.source[u];
+        drho[i] = d;
+        rho[i] += density_dt * d;
+        fluid_.set_density(u, rho[i], eos);
+      }
+      ghost_.refresh_nowait(rho, eos);
     }
-    fluid_.refresh(rho, pr2_, cs_);
-    ghost_.refresh(rho, pr2_, cs_);
   }
 
   /// Pass 2 over the stored lists, each fluid pair once: acceleration (pressure,
@@ -636,26 +652,29 @@ class Fluid {
                 buffer_.begin() + offset_[static_cast<std::size_t>(c) + 1] * width, Scalar(0));
       Scalar* __restrict buf = buffer_.data() + (offset_[static_cast<std::size_t>(c)] - b) * width;
       // The pair terms: `pf` multiplies x_ij in the acceleration, `xw` multiplies v_ij in
-      // XSPH; both symmetric in i and j apart from the neighbour's mass. The closure is
-      // local to the thread's loop and holds copies (no store through `buf` can alias
-      // them) and the kernel bound to h (no division for the kernel).
+      // XSPH; both symmetric in i and j apart from the neighbour's mass. `f` = ∇W/r and
+      // `r` come from the density pass (the positions have not moved since), so no
+      // square root and no kernel derivative here; the bare set needs no division. The
+      // closure is local to the thread's loop and holds copies (no store through `buf`
+      // can alias them) and the kernel bound to h.
       const auto pair = [kernel = kernel_shared.bind(h_shared), h = h_shared, eta2 = eta2_shared, alpha_half = alpha_half_shared,
-                         beta = beta_shared](const Arr& x_ij, const Arr& v_ij, Scalar rho_i, Scalar pr2_i, Scalar c_i,
-                                             Scalar rho_j, Scalar pr2_j, Scalar c_j, Scalar& pf, Scalar& xw) {
-        const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
-        const Scalar rho_sum = rho_i + rho_j;
-        // One division for 1/r, 1/(ρ_i+ρ_j) and 1/(r²+η²).
-        const Scalar e2 = r2 + eta2;
-        const Scalar inv = Scalar(1) / (r * rho_sum * e2);
-        const Scalar f = kernel.derivative(r) * (inv * rho_sum * e2);  // ∇_i W_ij = f x_ij
+                         beta = beta_shared](const Arr& x_ij, const Arr& v_ij, Scalar f, [[maybe_unused]] Scalar r,
+                                             Scalar rho_i, Scalar pr2_i, Scalar c_i, Scalar rho_j, Scalar pr2_j, Scalar c_j,
+                                             Scalar& pf, Scalar& xw) {
         Scalar pij = pr2_i + pr2_j;
         if constexpr (V::enabled) {
+          const Scalar rho_sum = rho_i + rho_j;
+          // One division for 1/(ρ_i+ρ_j) and 1/(r²+η²).
+          const Scalar e2 = dot(x_ij, x_ij) + eta2;
+          const Scalar inv = Scalar(1) / (rho_sum * e2);
           // Only approaching pairs (v_ij·x_ij < 0) feel the viscosity: μ = 0 otherwise.
-          const Scalar mu = h * std::min(dot(v_ij, x_ij), Scalar(0)) * (inv * r * rho_sum);
-          pij += (-alpha_half * (c_i + c_j) * mu + beta * mu * mu) * Scalar(2) * (inv * r * e2);
+          const Scalar mu = h * std::min(dot(v_ij, x_ij), Scalar(0)) * (inv * rho_sum);
+          pij += (-alpha_half * (c_i + c_j) * mu + beta * mu * mu) * Scalar(2) * (inv * e2);
+          if constexpr (X::enabled) xw = kernel.value(r) * (inv * e2);
+        } else if constexpr (X::enabled) {
+          xw = kernel.value(r) / (rho_i + rho_j);
         }
         pf = pij * f;
-        if constexpr (X::enabled) xw = kernel.value(r) * (inv * r * e2);
       };
       const auto F = F_shared;
       const auto G = G_shared;
@@ -665,19 +684,23 @@ class Fluid {
         const Index nf = nb_count_[static_cast<std::size_t>(2 * s)], ng = nb_count_[static_cast<std::size_t>(2 * s + 1)];
         const std::int32_t* __restrict bf = lists_[static_cast<std::size_t>(c)].data() + nb_begin_[static_cast<std::size_t>(s)];
         const std::int32_t* __restrict bg = bf + nf;
+        const Scalar* __restrict ff = pair_f_[static_cast<std::size_t>(c)].data() + nb_begin_[static_cast<std::size_t>(s)];
+        [[maybe_unused]] const Scalar* __restrict rr = nullptr;
+        if constexpr (X::enabled) rr = pair_r_[static_cast<std::size_t>(c)].data() + nb_begin_[static_cast<std::size_t>(s)];
         Arr acc{}, xs{};
         for (Index q = 0; q < nf; ++q) {
           const Index t = bf[q];
           Arr x_ij, v_ij;
           F.diff(xi, vi, t, x_ij, v_ij);
           Scalar pf, xw = 0;
-          pair(x_ij, v_ij, rho_i, pr2_i, c_i, F.rho[t], F.pr2[t], F.c[t], pf, xw);
+          pair(x_ij, v_ij, ff[q], X::enabled ? rr[q] : Scalar(0), rho_i, pr2_i, c_i, F.rho[t], F.pr2[t], F.c[t], pf, xw);
           const Scalar m_j = F.m[t];
           Scalar* bt = buf + t * width;
           // Own sums first, then the neighbour's: the stores to `bt` stay adjacent, so
           // the compiler can pack them into one vector update.
-          for (int k = 0; k < dim; ++k) acc[k] -= (m_j * pf) * x_ij[k];
-          for (int k = 0; k < dim; ++k) bt[k] += (m_i * pf) * x_ij[k];
+          const Scalar to_i = m_j * pf, to_j = m_i * pf;
+          for (int k = 0; k < dim; ++k) acc[k] -= to_i * x_ij[k];
+          for (int k = 0; k < dim; ++k) bt[k] += to_j * x_ij[k];
           if constexpr (X::enabled) {
             for (int k = 0; k < dim; ++k) xs[k] -= (m_j * xw) * v_ij[k];
             for (int k = 0; k < dim; ++k) bt[dim + k] += (m_i * xw) * v_ij[k];
@@ -688,7 +711,8 @@ class Fluid {
           Arr x_ij, v_ij;
           G.diff(xi, vi, t, x_ij, v_ij);
           Scalar pf, xw = 0;
-          pair(x_ij, v_ij, rho_i, pr2_i, c_i, G.rho[t], G.pr2[t], G.c[t], pf, xw);
+          pair(x_ij, v_ij, ff[nf + q], X::enabled ? rr[nf + q] : Scalar(0), rho_i, pr2_i, c_i, G.rho[t], G.pr2[t], G.c[t], pf,
+               xw);
           for (int k = 0; k < dim; ++k) acc[k] -= (G.m[t] * pf) * x_ij[k];
           if constexpr (X::enabled)
             for (int k = 0; k < dim; ++k) xs[k] -= (G.m[t] * xw) * v_ij[k];
@@ -762,11 +786,12 @@ class Fluid {
   CellList<S> cells_;
   MirrorGhosts<S> ghosts_;
   CellList<S> ghost_cells_;
-  std::vector<Scalar> pr2_, cs_, xsph_;
+  std::vector<Scalar> xsph_;
   Packed fluid_, ghost_;
   std::vector<Index> reach_, offset_, nb_count_;
   std::vector<Scalar> buffer_;
   std::vector<std::vector<std::int32_t>> lists_;
+  std::vector<std::vector<Scalar>> pair_f_, pair_r_;  // per listed pair: ∇W/r, and r (with XSPH)
   std::vector<Index> nb_begin_;
   Index chunk_ = 256;
   Scalar radius_ = 0, radius2_ = 0, c0_ = 0;
