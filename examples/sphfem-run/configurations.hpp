@@ -33,6 +33,7 @@ struct RunResult {
   bool completed = false;                 ///< reached the end time
   std::string error;                      ///< the run_failure message when not completed
   long long particles = 0, elements = 0, nodes = 0, steps = 0;
+  bool structure_walls = false;           ///< the structure had the tank's walls (Structure::set_walls)
   double simulated_time_s = 0, wall_time_s = 0, particle_steps_per_second = 0;
   int threads = 1;
   double sound_speed_m_s = 0, h_m = 0;

@@ -35,5 +35,8 @@ if(TARGET sphfem-run)
     # one row per probe sample, an interrupted one (killed after 8 s) has its CSVs
     # complete up to the last flush and no summary.json.
     _sphfem_run_script_test(flush flush_test.cmake 120 complete interrupted)
+    # "structure_walls": true reaches the plate (the run says so and finishes);
+    # with central difference the scene is refused.
+    _sphfem_run_script_test(structure_walls structure_walls_test.cmake 120 wilson central_difference)
   endif()
 endif()

@@ -134,6 +134,7 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["scene_file"] = cli.scene.string();
   j["particles"] = r.particles;
   j["elements"] = r.elements;
+  j["structure_walls"] = r.structure_walls;
   j["nodes"] = r.nodes;
   j["dx_m"] = s.dx;
   j["h_m"] = r.h_m;
@@ -198,6 +199,8 @@ int main(int argc, char** argv) try {
   std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, %d thread(s) -> %s\n",
               scene.name.c_str(), cli.quick ? " (quick)" : "", config.name, scene.dx, scene.numerics.end_time,
               sphfem::num_threads(), o.out.string().c_str());
+  if (scene.tank.structure_walls && !scene.plates.empty())
+    std::printf("  structure walls: the tank's solid walls hold the plates' nodes (penalty 1000 E)\n");
   std::fflush(stdout);
   const sphfem_run::RunResult r = config.run(scene, o);
 

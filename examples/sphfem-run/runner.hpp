@@ -377,6 +377,10 @@ RunResult run_scene(const sc::Scene& s, const RunOptions& o, const char* name) {
 
   sc::PlateMesh<S> pm = sc::plate_mesh<S>(s);
   fem::Structure<S, typename C::Element> st(std::move(pm.mesh), pm.material, std::move(pm.constraints));
+  if (s.tank.structure_walls) {
+    const sph::Tank<S> t = sc::tank<S>(s);
+    st.set_walls(fem::RigidWalls<S>{.box = t.box, .walls = t.walls});
+  }
   r.elements = st.mesh().num_elements();
   r.nodes = st.mesh().num_nodes();
   const sc::Damping& d = s.plates.front().damping;
@@ -401,6 +405,7 @@ RunResult run_scene(const sc::Scene& s, const RunOptions& o, const char* name) {
                   h, limit, static_cast<int>(std::ceil(*s.numerics.dt / limit)));
   }
   typename C::Solver plate(std::move(st), detail::structure_integrator<SI>(s), damping);
+  r.structure_walls = plate.structure().walls().has_value();
   const ct::ContactParams cp{.contact_radius = s.coupling.radius_over_dx,
                              .max_solver_iterations = s.coupling.max_iterations};
   typename C::Coupled sys(fluid, plate, ct::ContactMechanics<S>(cp),

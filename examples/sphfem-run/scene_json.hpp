@@ -198,11 +198,12 @@ inline Rect rect(const json& v, const std::string& path) {
 }
 
 inline Tank tank(const json& v, const std::string& path) {
-  const ObjectReader o(v, path, {"width", "height", "walls"});
+  const ObjectReader o(v, path, {"width", "height", "walls", "structure_walls"});
   Tank t;
   t.width = o.num("width", "> 0 in m");
   t.height = o.num("height", "> 0 in m");
   if (const json* w = o.find("walls")) t.walls = edges(*w, o.at("walls"));
+  t.structure_walls = o.boolean_or("structure_walls", t.structure_walls);
   return t;
 }
 
@@ -437,7 +438,10 @@ inline Probes probes(const json& v, const std::string& path) {
   json j;
   j["name"] = s.name;
   j["description"] = s.description;
-  j["tank"] = {{"width", s.tank.width}, {"height", s.tank.height}, {"walls", edges_json(s.tank.walls)}};
+  j["tank"] = {{"width", s.tank.width},
+               {"height", s.tank.height},
+               {"walls", edges_json(s.tank.walls)},
+               {"structure_walls", s.tank.structure_walls}};
   j["water"] = json::array();
   for (const Rect& w : s.water)
     j["water"].push_back({{"x0", w.x0}, {"y0", w.y0}, {"width", w.width}, {"height", w.height}});

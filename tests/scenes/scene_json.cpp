@@ -245,6 +245,19 @@ TEST_CASE("values out of range and impossible geometry are rejected by validate 
   CHECK(error_of(no_plate) == "sphfem::scene: /probes/plate_tip must be false when there is no plate (got true)");
   no_plate["probes"]["plate_tip"] = false;
   CHECK(error_of(no_plate) == "no error");
+  // The tank's walls hold the plate only under an integrator that gains no energy at them.
+  const json walls = with(j, "/tank/structure_walls", true);
+  CHECK(error_of(walls) == "no error");
+  CHECK(sc::parse_scene(walls).tank.structure_walls);
+  CHECK(error_of(with(walls, "/numerics/structure", json{{"type", "central_difference"}})) ==
+        "sphfem::scene: /tank/structure_walls must be false with /numerics/structure/type \"central_difference\" (the "
+        "penalty walls need an implicit integrator: Wilson-theta, or Newmark with gamma > 0.5) (got true)");
+  CHECK(error_of(with(walls, "/numerics/structure", json{{"type", "newmark"}, {"gamma", 0.5}, {"beta", 0.25}})) ==
+        "sphfem::scene: /tank/structure_walls must be false with Newmark gamma = 0.5 (average acceleration gains energy "
+        "at the penalty walls: use gamma > 0.5, e.g. 0.6, or Wilson-theta) (got true)");
+  CHECK(error_of(with(with(walls, "/numerics/structure", json{{"type", "newmark"}, {"gamma", 0.6}, {"beta", 0.3025}}),
+                      "/tank/structure_walls", "yes"))
+            .find("sphfem::scene: /tank/structure_walls must be true or false") == 0);
 }
 
 TEST_CASE("load_scene rejects unreadable files and broken JSON, and accepts comments") {
@@ -267,7 +280,10 @@ TEST_CASE("load_scene rejects unreadable files and broken JSON, and accepts comm
 TEST_CASE("a scene built in C++ round-trips, including the variants the paper files do not use") {
   sc::Scene s;
   s.name = "variants";
-  s.tank = {.width = 2.0, .height = 1.0, .walls = {.bottom = true, .right = true, .top = true, .left = true}};
+  s.tank = {.width = 2.0,
+            .height = 1.0,
+            .walls = {.bottom = true, .right = true, .top = true, .left = true},
+            .structure_walls = true};
   s.water = {{.x0 = 0.0, .y0 = 0.0, .width = 0.5, .height = 0.5}, {.x0 = 1.5, .y0 = 0.0, .width = 0.5, .height = 0.2}};
   sc::Plate a;
   a.shape = {.x0 = 1.0, .y0 = 0.0, .width = 0.02, .height = 0.3};

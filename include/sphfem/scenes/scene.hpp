@@ -70,6 +70,10 @@ struct Tank {
   double width = 0.8;   ///< extent along x, m (> 0); JSON: required
   double height = 0.6;  ///< extent along y, m (> 0); JSON: required
   Edges walls{.bottom = true, .right = true, .top = false, .left = true};  ///< mirror walls
+  /// The solid walls hold the plates' nodes too (`fem::Structure::set_walls`, a penalty
+  /// of 1000 E): a soft plate that the flow lays down stays in the tank. Needs Wilson-θ
+  /// or Newmark with γ > 0.5 (the others gain energy at the walls).
+  bool structure_walls = false;
   bool operator==(const Tank&) const = default;
 };
 
@@ -452,6 +456,16 @@ inline void validate(const Scene& s) {
           "/numerics/structure/beta", "be in (0, 0.5]", n.structure.beta);
   require(n.structure.substeps >= 1 && n.structure.substeps <= 1000, where, "/numerics/structure/substeps",
           "be in [1, 1000]", n.structure.substeps);
+  if (s.tank.structure_walls && !s.plates.empty()) {
+    require(n.structure.type != StructureIntegrator::central_difference, where, "/tank/structure_walls",
+            "be false with /numerics/structure/type \"central_difference\" (the penalty walls need an implicit "
+            "integrator: Wilson-theta, or Newmark with gamma > 0.5)",
+            "true");
+    require(n.structure.type != StructureIntegrator::newmark || n.structure.gamma > 0.5, where, "/tank/structure_walls",
+            cat("be false with Newmark gamma = ", n.structure.gamma,
+                " (average acceleration gains energy at the penalty walls: use gamma > 0.5, e.g. 0.6, or Wilson-theta)"),
+            "true");
+  }
   if (n.dt) {
     require_positive(*n.dt, where, "/numerics/dt");
     require(*n.dt <= n.end_time, where, "/numerics/dt", cat("be <= end_time = ", n.end_time, " s"), *n.dt);
