@@ -23,13 +23,18 @@ namespace {
 
 constexpr double kE = 1e7;
 
-// A horizontal cantilever 0.2 m long, 10 mm thick, clamped at its left end, its
-// lower face `gap` above the floor y = 0.
-fem::Structure<S, Eas> cantilever(double gap, Index nx = 20, Index ny = 2) {
-  fem::Rectangle<S> r{.origin = V(0, gap), .width = 0.2, .height = 0.01, .nx = nx, .ny = ny};
+// A horizontal cantilever clamped at its left end, its lower face `gap` above the
+// floor y = 0 (m, Pa).
+struct Beam {
+  double gap = 0.001, length = 0.2, thickness = 0.01, E = kE;
+  Index nx = 20, ny = 2;
+  bool nonlinear = true;
+};
+fem::Structure<S, Eas> cantilever(const Beam& b) {
+  fem::Rectangle<S> r{.origin = V(0, b.gap), .width = b.length, .height = b.thickness, .nx = b.nx, .ny = b.ny};
   fem::Constraints<S> c;
   c.clamp(r.edge_nodes(fem::Edge::left));
-  return {fem::make_rectangle(r), {.E = kE, .nu = 0.3, .rho = 1000}, c};
+  return {fem::make_rectangle(r), {.E = b.E, .nu = 0.3, .rho = 1000}, c, {.nonlinear = b.nonlinear}};
 }
 fem::RigidWalls<S> floor_only() {
   fem::RigidWalls<S> w{.box = sphfem::Box<S>{V(-1, 0), V(1, 1)}};
@@ -45,7 +50,7 @@ double lowest_node(const fem::Structure<S, Eas>& st, const VectorX& u) {
 }  // namespace
 
 TEST_CASE("Walls: the penalty adds k g to the force and k g^2 / 2 to the energy of each node behind a wall; the tangent is their derivative") {
-  const fem::Structure<S, Eas> plain = cantilever(0.002);
+  const fem::Structure<S, Eas> plain = cantilever({.gap = 0.002});
   fem::Structure<S, Eas> walled = plain;
   walled.set_walls(floor_only());
   // Bend the beam down so its far end sinks 3 mm below the floor.
@@ -94,12 +99,7 @@ TEST_CASE("Walls: the penalty adds k g to the force and k g^2 / 2 to the energy 
 TEST_CASE("Walls: a cantilever falling onto the floor rests on it and gains no energy (Newmark gamma = 0.6, Wilson-theta)") {
   // E = 1e5 Pa, 0.1 m long, 20 mm thick, 5 mm above the floor: under gravity the free
   // cantilever would sag about 37 mm at the tip (q L^4 / 8 E I), seven times its gap.
-  auto beam = [] {
-    fem::Rectangle<S> r{.origin = V(0, 0.005), .width = 0.1, .height = 0.02, .nx = 20, .ny = 4};
-    fem::Constraints<S> c;
-    c.clamp(r.edge_nodes(fem::Edge::left));
-    return fem::Structure<S, Eas>(fem::make_rectangle(r), {.E = 1e5, .nu = 0.3, .rho = 1000}, c);
-  };
+  const Beam beam{.gap = 0.005, .length = 0.1, .thickness = 0.02, .E = 1e5, .nx = 20, .ny = 4};
   auto run = [&](auto&& solver, double dt, int steps) {
     const VectorX f = solver.structure().body_force(V(0, -9.81));
     double lowest = 1e300;
@@ -110,7 +110,7 @@ TEST_CASE("Walls: a cantilever falling onto the floor rests on it and gains no e
     const fem::Energy e = solver.energy();
     return std::array<double, 3>{lowest, e.kinetic + e.strain - e.external_work, e.external_work};
   };
-  fem::Structure<S, Eas> st = beam();
+  fem::Structure<S, Eas> st = cantilever(beam);
   st.set_walls(floor_only());
   for (const double dt : {2e-4, 1e-4, 5e-5}) {
     const int steps = static_cast<int>(0.5 / dt);
@@ -126,14 +126,14 @@ TEST_CASE("Walls: a cantilever falling onto the floor rests on it and gains no e
     CHECK(wt[1] <= 0.1 * wt[2]);   // Wilson-theta: +6 % at dt = 5e-5 s, dissipative otherwise
   }
   // Without the walls the same beam goes through the floor.
-  fem::Solver<S, Eas, fem::WilsonTheta> free(beam());
+  fem::Solver<S, Eas, fem::WilsonTheta> free(cantilever(beam));
   const VectorX f = free.structure().body_force(V(0, -9.81));
   for (int n = 0; n < 1000; ++n) free.step(2e-4, f);
   CHECK(lowest_node(free.structure(), free.displacement()) < -0.01);
 }
 
 TEST_CASE("Walls: bad walls, a linear structure, a node outside and an explicit integrator are refused with the rule") {
-  fem::Structure<S, Eas> st = cantilever(0.001);
+  fem::Structure<S, Eas> st = cantilever({.gap = 0.001});
   auto message = [&](auto&& f) {
     try {
       f();
@@ -150,10 +150,7 @@ TEST_CASE("Walls: bad walls, a linear structure, a node outside and an explicit 
   high.box.lo[1] = 0.005;  // the floor above the beam's lower face
   CHECK(message([&] { st.set_walls(high); }).find("fem::Structure::set_walls: node 0 must be inside the walls") !=
         std::string::npos);
-  fem::Rectangle<S> r{.origin = V(0, 0.001), .width = 0.2, .height = 0.01, .nx = 4, .ny = 1};
-  fem::Constraints<S> c;
-  c.clamp(r.edge_nodes(fem::Edge::left));
-  fem::Structure<S, Eas> linear(fem::make_rectangle(r), {.E = kE, .nu = 0.3, .rho = 1000}, c, {.nonlinear = false});
+  fem::Structure<S, Eas> linear = cantilever({.gap = 0.001, .nx = 4, .ny = 1, .nonlinear = false});
   CHECK(message([&] { linear.set_walls(floor_only()); }).find("options.nonlinear must be") != std::string::npos);
   st.set_walls(floor_only());
   CHECK(message([&] { fem::Solver<S, Eas, fem::CentralDifference> x(st); }).find("fem::Solver: structure.walls() must be unset") !=
