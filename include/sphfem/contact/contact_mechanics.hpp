@@ -95,8 +95,8 @@ class ContactMechanics {
   template <class Fluid, class Structure>
   ExchangeRecord<S> exchange(Fluid& fluid, Structure& structure, Scalar dt, const VectorX& load) {
     const Index n_dofs = structure.num_dofs();
-    require(load.size() == n_dofs, "contact::ContactMechanics", "load.size()", detail::cat("equal num_dofs() = ", n_dofs),
-            load.size());
+    if (load.size() != n_dofs)  // the message only on failure: this runs every step
+      invalid("contact::ContactMechanics", "load.size()", detail::cat("equal num_dofs() = ", n_dofs), load.size());
     const Scalar dx = fluid.spacing();
     const SearchParams<Scalar> sp{.contact_radius = Scalar(params_.contact_radius) * dx,
                                   .margin = Scalar(params_.margin) * dx,

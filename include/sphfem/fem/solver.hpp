@@ -321,9 +321,12 @@ class Solver {
   [[nodiscard]] const VectorX& residual() const { return r_; }
 
  private:
+  // Runs for every solve and every compliance column of a contact solve: the message
+  // is formatted only when the size is wrong.
   void check_size(const VectorX& x, const char* fn, const char* name) const {
-    require(x.size() == num_dofs(), sphfem::detail::cat("fem::Solver::", fn), name,
-            sphfem::detail::cat("have num_dofs() = ", num_dofs(), " entries"), x.size());
+    if (x.size() != num_dofs())
+      invalid(sphfem::detail::cat("fem::Solver::", fn), name, sphfem::detail::cat("have num_dofs() = ", num_dofs(), " entries"),
+              x.size());
   }
   [[noreturn]] void fail(const std::string& what) const { run_failure("fem::Solver", step_ + 1, t_ + dt_, what); }
 

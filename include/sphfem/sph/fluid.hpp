@@ -329,13 +329,17 @@ class Fluid {
     const auto v = particles_.v();
     const auto rho = particles_.rho();
     const auto m = particles_.m();
+    // The messages name the particle, so they are formatted only for a failing one
+    // (formatting three per particle took 1.1 s per 10^6 particles).
+    const auto positive = [](Scalar a) { return std::isfinite(static_cast<double>(a)) && a > Scalar(0); };
     for (Index i = 0; i < n; ++i) {
       const Vector xi = x.col(i);
       if (!xi.allFinite() || !params_.tank.box.contains(xi))
         invalid(where, sphfem::detail::cat("position of particle ", i), "lie inside the tank", xi.transpose());
-      require(v.col(i).allFinite(), where, sphfem::detail::cat("velocity of particle ", i), "be finite", v.col(i).transpose());
-      require_positive(rho[i], where, sphfem::detail::cat("density of particle ", i));
-      require_positive(m[i], where, sphfem::detail::cat("mass of particle ", i));
+      if (!v.col(i).allFinite())
+        invalid(where, sphfem::detail::cat("velocity of particle ", i), "be finite", v.col(i).transpose());
+      if (!positive(rho[i])) require_positive(rho[i], where, sphfem::detail::cat("density of particle ", i));
+      if (!positive(m[i])) require_positive(m[i], where, sphfem::detail::cat("mass of particle ", i));
     }
   }
 
