@@ -46,6 +46,8 @@
 #include <sphfem/fem.hpp>
 #include <sphfem/sph.hpp>
 
+#include "paired.hpp"
+
 using namespace sphfem;
 
 namespace {
@@ -749,41 +751,16 @@ bool check_equal() {
   return ok;
 }
 
-// ---- paired comparison -----------------------------------------------------------
-double process_cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
-}
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-}
-// `step_a()` / `step_b()` advance policy and baseline by one step; R rounds of
-// `burst` steps each, alternating which side goes first so neither always runs on
-// a warmed-up or a cooled-down machine.
+// ---- paired comparison (bench/paired.hpp) -----------------------------------------
 // Only the pairs whose name contains this (`--paired-filter=S`; empty: all).
 std::string g_paired_filter;
+// Process CPU time, so two threads count both.
 template <class A, class B>
 void paired(const char* name, int rounds, int burst, A&& step_a, B&& step_b) {
   if (std::string_view(name).find(g_paired_filter) == std::string_view::npos) return;
-  for (int i = 0; i < burst; ++i) step_a(), step_b();
-  std::vector<double> ta, tb, ratio;
-  for (int r = 0; r < rounds; ++r) {
-    double a = 0, b = 0;
-    for (int side = 0; side < 2; ++side) {
-      const bool run_a = (side == 0) == (r % 2 == 0);
-      const double t0 = process_cpu_ms();
-      for (int i = 0; i < burst; ++i) run_a ? step_a() : step_b();
-      (run_a ? a : b) = (process_cpu_ms() - t0) / burst;
-    }
-    ta.push_back(a), tb.push_back(b), ratio.push_back(a / b);
-  }
-  std::vector<double> sorted = ratio;
-  std::sort(sorted.begin(), sorted.end());
+  const auto r = sphfem_bench::paired_ratio(rounds, burst, step_a, step_b, sphfem_bench::process_cpu_ms);
   std::printf("paired %-34s policy %8.4f ms  baseline %8.4f ms  ratio median %.4f  (quartiles %.4f %.4f, %d rounds)\n", name,
-              median(ta), median(tb), median(ratio), sorted[sorted.size() / 4], sorted[(3 * sorted.size()) / 4], rounds);
+              r.a_ms, r.b_ms, r.ratio, r.q1, r.q3, rounds);
 }
 void run_paired(int rounds) {
   for (const int threads : {1, 2}) {
@@ -830,22 +807,8 @@ BENCHMARK(BM_fem_hand_no_damping)->Name("wilson_step/hand/no_damping")->Unit(ben
 BENCHMARK(BM_fem_policy_rayleigh)->Name("wilson_step/policy/rayleigh")->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", min_of);
 
 int main(int argc, char** argv) {
-  int paired_rounds = 0;
-  if (argc > 2 && std::strcmp(argv[1], "--paired") == 0) {
-    paired_rounds = std::atoi(argv[2]);
-    if (paired_rounds < 1) {
-      std::fprintf(stderr, "zero_overhead: --paired needs a number of rounds >= 1 (got %s)\n", argv[2]);
-      return 2;
-    }
-    for (int i = 3; i < argc; ++i) argv[i - 2] = argv[i];
-    argc -= 2;
-    constexpr std::string_view flag = "--paired-filter=";
-    if (argc > 1 && std::string_view(argv[1]).starts_with(flag)) {
-      g_paired_filter = std::string(argv[1] + flag.size());
-      for (int i = 2; i < argc; ++i) argv[i - 1] = argv[i];
-      argc -= 1;
-    }
-  }
+  const int paired_rounds = sphfem_bench::take_paired_flags(argc, argv, g_paired_filter, "zero_overhead");
+  if (paired_rounds < 0) return 2;
   benchmark::Initialize(&argc, argv);
   if (!check_equal()) {
     std::fprintf(stderr, "zero_overhead: a hand-written baseline does not compute what the library computes\n");
