@@ -52,7 +52,13 @@ TEST_CASE("A particle pressed into a spring-supported segment gets the analytic 
   const double du_a = sol.nodal_force[1] / k, du_b = sol.nodal_force[3] / k;
   const double dx_p = dt * dt / (2 * m) * lambda;
   CHECK(g0 + dx_p - (1 - xi) * du_a - xi * du_b == doctest::Approx(0).scale(1e-4).epsilon(1e-10));
-  CHECK(cols.calls() == 2);  // one compliance call per involved dof (the two y dofs)
+  // One contact, two involved dofs: the force form asks for one response (to the
+  // contact's load); the displacement form for one column per involved dof.
+  CHECK(cols.calls() == 1);
+  ct::ComplianceColumns<double, MatrixCompliance> cols_y(mock, 4);
+  const auto sol_y = ct::solve_contacts<S>(cs, mass, cols_y, {.dt = dt, .form = ct::SolveForm::displacement});
+  CHECK(cols_y.calls() == 2);
+  CHECK(sol_y.lambda[0] == doctest::Approx(lambda).epsilon(1e-12));
 }
 
 TEST_CASE("A rigid segment pushes the particle exactly to zero gap") {
@@ -144,6 +150,47 @@ TEST_CASE("Action equals reaction and complementarity holds for many random cont
   CHECK((particles - sol.force_on_fluid).norm() < 1e-12 * scale);
   // Only the involved dofs were asked for, never the whole structure.
   CHECK(cols.calls() <= n_dofs);
+}
+
+TEST_CASE("The force form and the displacement form of the active-set solve agree") {
+  // Two regimes: few contacts on a long face (the automatic choice is the force
+  // form) and many contacts on a few segments (the displacement form).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const Index n_nodes : {Index(40), Index(4)}) {
+    const Index n_dofs = 2 * n_nodes;
+    Eigen::MatrixXd A = Eigen::MatrixXd::NullaryExpr(n_dofs, n_dofs, [&] { return u(rng); });
+    MatrixCompliance mock{1e-7 * (A * A.transpose() / double(n_dofs) + Eigen::MatrixXd::Identity(n_dofs, n_dofs))};
+    const Index n_particles = n_nodes == 40 ? 30 : 200;
+    VecX mass(n_particles);
+    std::vector<ct::Contact<S>> cs;
+    for (Index p = 0; p < n_particles; ++p) {
+      mass[p] = 0.01 * (1.5 + u(rng));
+      const Index a = std::uniform_int_distribution<Index>(0, n_nodes - 2)(rng);
+      ct::Contact<S> c = contact(p, 0.5 + 0.5 * u(rng), 1e-4 * u(rng), a, a + 1);
+      const double phi = 0.3 * u(rng);
+      c.normal = Vec(std::sin(phi), std::cos(phi));
+      cs.push_back(c);
+    }
+    CAPTURE(n_nodes);
+    ct::SolveParams<double> sp{.dt = 2e-4, .gap_tolerance = 1e-14};
+    std::vector<ct::ContactSolution<S>> sols;
+    for (const auto form : {ct::SolveForm::force, ct::SolveForm::displacement, ct::SolveForm::automatic}) {
+      ct::ComplianceColumns<double, MatrixCompliance> cols(mock, n_dofs);
+      sp.form = form;
+      sols.push_back(ct::solve_contacts<S>(cs, mass, cols, sp));
+      CHECK(sols.back().converged);
+    }
+    CHECK(sols[0].n_active > 1);
+    CHECK(sols[0].n_active < static_cast<Index>(cs.size()));
+    double scale = 0;
+    for (double l : sols[1].lambda) scale = std::max(scale, l);
+    for (std::size_t f : {std::size_t(0), std::size_t(2)}) {
+      CHECK(sols[f].n_active == sols[1].n_active);
+      for (std::size_t k = 0; k < cs.size(); ++k) CHECK(std::abs(sols[f].lambda[k] - sols[1].lambda[k]) < 1e-10 * scale);
+      CHECK((sols[f].nodal_force - sols[1].nodal_force).cwiseAbs().maxCoeff() < 1e-10 * scale);
+    }
+  }
 }
 
 TEST_CASE("Bad contact input is rejected before any work") {

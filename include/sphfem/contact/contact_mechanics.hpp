@@ -62,12 +62,26 @@ struct ContactParams {
   }
 };
 
-/// Adapts a structure's `compliance(df)` to `ComplianceColumns`.
+/// Adapts a structure's `compliance(df)` (and its blocked `compliance_columns(dofs)`
+/// and `compliance_block(df)`, where it has them) to `ComplianceColumns`.
 template <class Structure, class VectorX>
 struct StructureCompliance {
   const Structure* structure = nullptr;
   /// The structure's end-of-step displacement response to `df`.
   [[nodiscard]] VectorX operator()(const VectorX& df) const { return structure->compliance(df); }
+  /// The responses to unit loads at `dofs`, one column each.
+  [[nodiscard]] auto columns(const std::vector<Index>& dofs) const
+    requires requires(const Structure& s) { s.compliance_columns(dofs); }
+  {
+    return structure->compliance_columns(dofs);
+  }
+  /// The responses to the loads in the columns of `df` (full dofs × m).
+  template <class MatrixX>
+  [[nodiscard]] auto block(const MatrixX& df) const
+    requires requires(const Structure& s) { s.compliance_block(df); }
+  {
+    return structure->compliance_block(df);
+  }
 };
 
 /// The paper's coupling policy (a model of `Coupling`). Keeps the last step's

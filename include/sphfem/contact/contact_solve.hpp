@@ -9,12 +9,15 @@
 /// eliminated to its Schur complement in λ:  S λ = −g,  S = D + Wᵀ C W, where
 /// D = diag(Δt²/(2 m_p)) is the particles' response (one contact per particle),
 /// C = K̂_s⁻¹ the structure's end-of-step compliance and column k of W carries
-/// −(1 − ξ_k) n_k at node A and −ξ_k n_k at node B (eq. 16-17). The solve never
-/// forms S: with y = C W λ (the structure's displacement at the involved dofs),
-/// (I + C_II G) y = C_II W D⁻¹(−g), G = W D⁻¹ Wᵀ, a system the size of the
-/// involved dofs, and λ = D⁻¹(−g − Wᵀ y). C_II needs one compliance call per
-/// involved dof (cached, see `ComplianceColumns`), never a dense inverse of the
-/// whole structure. Compressive forces only: an active-set loop drops tensile
+/// −(1 − ξ_k) n_k at node A and −ξ_k n_k at node B (eq. 16-17). Two equivalent
+/// forms of each active-set solve, never a dense inverse of the whole structure:
+/// with fewer candidate contacts than involved dofs (a plate's face), S_AA itself,
+/// from the structure's response C w_k to each active contact's load (one blocked
+/// compliance call for the contacts that become active); otherwise, with y = C W λ
+/// (the structure's displacement at the involved dofs), (I + C_II G) y =
+/// C_II W D⁻¹(−g), G = W D⁻¹ Wᵀ, a system the size of the involved dofs, and
+/// λ = D⁻¹(−g − Wᵀ y), from one compliance column per involved dof (cached, see
+/// `ComplianceColumns`). `SolveParams::form` can force either. Compressive forces only: an active-set loop drops tensile
 /// contacts and adds newly violated ones; projected Gauss-Seidel on the same
 /// operator is the bounded fallback.
 
@@ -25,6 +28,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include <sphfem/contact/segment_search.hpp>
@@ -49,6 +53,7 @@ template <class Scalar, class Compliance>
 class ComplianceColumns {
  public:
   using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using MatrixX = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
 
   /// `n_dofs` > 0: length of the structure's full dof vector.
   ComplianceColumns(Compliance compliance, Index n_dofs) : compliance_(std::move(compliance)), n_dofs_(n_dofs) {
@@ -85,14 +90,30 @@ class ComplianceColumns {
     return columns_[static_cast<std::size_t>(s)];
   }
 
-  /// Computes the missing columns among `dofs` (in parallel when there are many;
-  /// the compliance must then be safe to call concurrently, as a const solve with
-  /// a stored factorisation is). Results do not depend on the thread count.
+  /// Computes the missing columns among `dofs`: with one blocked call
+  /// `compliance.columns(dofs)` (a matrix, one column per dof) where the compliance
+  /// has it, else one call per column, in parallel when there are many (the
+  /// compliance must then be safe to call concurrently, as a const solve with a
+  /// stored factorisation is). Results do not depend on the thread count.
   void prefetch(const std::vector<Index>& dofs) {
     std::vector<Index> missing;
     for (Index d : dofs)
       if (slot_[static_cast<std::size_t>(d)] < 0) missing.push_back(d);
     const auto m = static_cast<Index>(missing.size());
+    if constexpr (requires { compliance_.columns(missing); }) {
+      if (m == 0) return;
+      const auto block = compliance_.columns(missing);
+      if (block.rows() != n_dofs_ || block.cols() != m)
+        invalid("contact::ComplianceColumns", "compliance.columns(dofs) size",
+                detail::cat("be n_dofs × dofs.size() = ", n_dofs_, " × ", m), detail::cat(block.rows(), " × ", block.cols()));
+      for (Index k = 0; k < m; ++k) {
+        ++calls_;
+        slot_[static_cast<std::size_t>(missing[static_cast<std::size_t>(k)])] = static_cast<Index>(columns_.size());
+        columns_.push_back(block.col(k));
+        cached_.push_back(missing[static_cast<std::size_t>(k)]);
+      }
+      return;
+    }
     std::vector<VectorX> cols(static_cast<std::size_t>(m));
     SPHFEM_PRAGMA(omp parallel for schedule(static) if (m >= 8))
     for (Index k = 0; k < m; ++k) {
@@ -117,6 +138,32 @@ class ComplianceColumns {
     return compliance_(f);
   }
 
+  /// C·F for the columns of F (full dofs × m, not cached): one blocked call
+  /// `compliance.block(F)` where the compliance has it, else one call per column
+  /// (in parallel when there are many, as in `prefetch`).
+  [[nodiscard]] MatrixX apply_block(const MatrixX& F) {
+    const Index m = F.cols();
+    calls_ += m;
+    if constexpr (requires { compliance_.block(F); }) {
+      MatrixX out = compliance_.block(F);
+      if (out.rows() != n_dofs_ || out.cols() != m)
+        invalid("contact::ComplianceColumns", "compliance.block(F) size", detail::cat("be n_dofs × F.cols() = ", n_dofs_, " × ", m),
+                detail::cat(out.rows(), " × ", out.cols()));
+      return out;
+    } else {
+      MatrixX out(n_dofs_, m);
+      bool sizes_ok = true;
+      SPHFEM_PRAGMA(omp parallel for schedule(static) if (m >= 8) reduction(&& : sizes_ok))
+      for (Index k = 0; k < m; ++k) {
+        const VectorX c = compliance_(F.col(k));
+        if (c.size() == n_dofs_) out.col(k) = c;
+        else sizes_ok = false;
+      }
+      if (!sizes_ok) invalid("contact::ComplianceColumns", "compliance(df).size()", detail::cat("equal n_dofs = ", n_dofs_), "another size");
+      return out;
+    }
+  }
+
  private:
   Compliance compliance_;
   Index n_dofs_;
@@ -126,12 +173,20 @@ class ComplianceColumns {
   std::vector<VectorX> columns_;
 };
 
+/// Which system the active-set solve factorises (the results agree to round-off).
+enum class SolveForm {
+  automatic,    ///< the cheaper of the two for the current active set
+  force,        ///< S_AA λ_A = −g_A: one unknown per active contact
+  displacement  ///< (I + C G) y = C W D⁻¹(−g): one unknown per involved structure dof
+};
+
 /// Contact solve parameters.
 template <class Scalar>
 struct SolveParams {
   Scalar dt = 0;                 ///< time step Δt, s (> 0); sets the particles' added mass 2m/Δt²
   int max_iterations = 50;       ///< active-set iterations before the Gauss-Seidel fallback (≥ 1)
   Scalar gap_tolerance = 1e-12;  ///< m (≥ 0): an inactive contact is violated when its gap < −tolerance
+  SolveForm form = SolveForm::automatic;  ///< the system solved per active-set iteration
 
   /// Throws `std::invalid_argument` on Δt ≤ 0, max_iterations < 1, tolerance < 0.
   void validate() const {
@@ -233,13 +288,22 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
     }
   }
   const auto ni = static_cast<Index>(involved.size());
-  columns.prefetch(involved);
-  MatrixX C(ni, ni);
-  for (Index j = 0; j < ni; ++j) {
-    const VectorX& col = columns.column(involved[static_cast<std::size_t>(j)]);
-    for (Index i = 0; i < ni; ++i) C(i, j) = col[involved[static_cast<std::size_t>(i)]];
-  }
-  C = Scalar(0.5) * (C + C.transpose()).eval();  // K̂ is symmetric; remove round-off asymmetry
+  // The force form needs the structure's response C w_k to each contact's load
+  // (one compliance column per contact that becomes active, at most nc); the
+  // displacement form needs C_II (one per involved dof, ni).
+  const bool force_form = params.form == SolveForm::force || (params.form == SolveForm::automatic && nc <= ni);
+  MatrixX C;  // C_II, for the displacement form and the Gauss-Seidel fallback
+  auto build_C = [&] {
+    if (C.size() == ni * ni && ni > 0) return;
+    columns.prefetch(involved);
+    C.resize(ni, ni);
+    for (Index j = 0; j < ni; ++j) {
+      const VectorX& col = columns.column(involved[static_cast<std::size_t>(j)]);
+      for (Index i = 0; i < ni; ++i) C(i, j) = col[involved[static_cast<std::size_t>(i)]];
+    }
+    C = Scalar(0.5) * (C + C.transpose()).eval();  // K̂ is symmetric; remove round-off asymmetry
+  };
+  if (!force_form) build_C();
 
   auto w_dot = [&](Index k, const VectorX& y) {
     Scalar s = 0;
@@ -253,12 +317,79 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
   std::vector<char> active(static_cast<std::size_t>(nc));
   for (Index k = 0; k < nc; ++k) active[static_cast<std::size_t>(k)] = g[k] < Scalar(0);
 
-  // Solve the equality-constrained problem on the active set; y = C W λ.
+  // Force form: R.col(r_slot[k]) = C w_k (full dofs), computed in blocks as contacts become active.
+  MatrixX R;
+  std::vector<Index> r_slot(static_cast<std::size_t>(nc), -1);
+  auto ensure_responses = [&](const std::vector<Index>& ks) {
+    std::vector<Index> miss;
+    for (Index k : ks)
+      if (r_slot[static_cast<std::size_t>(k)] < 0) miss.push_back(k);
+    if (miss.empty()) return;
+    const auto m = static_cast<Index>(miss.size());
+    MatrixX F = MatrixX::Zero(n_dofs, m);
+    for (Index j = 0; j < m; ++j)
+      for (int e = 0; e < kEntries; ++e) {
+        const auto se = static_cast<std::size_t>(miss[static_cast<std::size_t>(j)] * kEntries + e);
+        if (w_val[se] != Scalar(0)) F(involved[static_cast<std::size_t>(w_idx[se])], j) += w_val[se];
+      }
+    const Index used = R.cols();
+    R.conservativeResize(n_dofs, used + m);
+    R.middleCols(used, m) = columns.apply_block(F);
+    for (Index j = 0; j < m; ++j) r_slot[static_cast<std::size_t>(miss[static_cast<std::size_t>(j)])] = used + j;
+  };
+
+  // Solve the equality-constrained problem on the active set A; y = C W λ (at the
+  // involved dofs). Force form: S_AA λ_A = −g_A, S_AA = D_A + W_Aᵀ C W_A (n_A
+  // unknowns, a dense LDLᵀ), the cheaper one when the contacts are fewer than the
+  // involved dofs, as along a plate's face. Displacement form: (I + C G) y =
+  // C W D⁻¹(−g) (n_I unknowns, a dense LU after the product C G), when many
+  // contacts share few dofs.
+  std::vector<Index> act;
+  MatrixX Saa;
+  VectorX la, yf;
   auto solve_active = [&]() {
+    act.clear();
+    for (Index k = 0; k < nc; ++k)
+      if (active[static_cast<std::size_t>(k)]) act.push_back(k);
+    const auto na = static_cast<Index>(act.size());
+    if (na == 0) {
+      y.setZero();
+      lambda.setZero();
+      return;
+    }
+    if (force_form) {
+      ensure_responses(act);
+      Saa.resize(na, na);
+      for (Index b = 0; b < na; ++b) {
+        const auto rb = R.col(r_slot[static_cast<std::size_t>(act[static_cast<std::size_t>(b)])]);
+        for (Index a = 0; a < na; ++a) {
+          const Index k = act[static_cast<std::size_t>(a)];
+          Scalar s = 0;
+          for (int e = 0; e < kEntries; ++e) {
+            const auto se = static_cast<std::size_t>(k * kEntries + e);
+            if (w_val[se] != Scalar(0)) s += w_val[se] * rb[involved[static_cast<std::size_t>(w_idx[se])]];
+          }
+          Saa(a, b) = s;
+        }
+      }
+      Saa = Scalar(0.5) * (Saa + Saa.transpose()).eval();
+      la.resize(na);
+      for (Index a = 0; a < na; ++a) {
+        const Index k = act[static_cast<std::size_t>(a)];
+        Saa(a, a) += Dk[k];
+        la[a] = -g[k];
+      }
+      la = Saa.ldlt().solve(la);
+      yf.setZero(n_dofs);
+      for (Index a = 0; a < na; ++a) yf += la[a] * R.col(r_slot[static_cast<std::size_t>(act[static_cast<std::size_t>(a)])]);
+      for (Index i = 0; i < ni; ++i) y[i] = yf[involved[static_cast<std::size_t>(i)]];
+      lambda.setZero();
+      for (Index a = 0; a < na; ++a) lambda[act[static_cast<std::size_t>(a)]] = la[a];
+      return;
+    }
     MatrixX G = MatrixX::Zero(ni, ni);
     VectorX b = VectorX::Zero(ni);
-    for (Index k = 0; k < nc; ++k) {
-      if (!active[static_cast<std::size_t>(k)]) continue;
+    for (Index k : act) {
       const Scalar inv = Scalar(1) / Dk[k];
       for (int e = 0; e < kEntries; ++e) {
         const auto se = static_cast<std::size_t>(k * kEntries + e);
@@ -298,6 +429,7 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
   if (!done) {
     // Projected Gauss-Seidel on S = D + WᵀCW from a feasible start; converges for SPD S.
     out.fallback = true;
+    build_C();
     lambda = lambda.cwiseMax(Scalar(0));
     y.setZero();
     for (Index k = 0; k < nc; ++k)

@@ -16,6 +16,7 @@
 #include <Eigen/SparseCore>
 
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
 #include <sphfem/fem/damping.hpp>
 #include <sphfem/fem/damping/no_damping.hpp>
@@ -44,6 +45,46 @@ struct DampingData {
 };
 /// Nothing: what `NoDamping` stores (0 bytes with [[no_unique_address]]).
 struct NoDampingData {};
+
+/// X ← (P K Pᵀ)⁻¹ X with a sparse LDLᵀ factor, all columns at once: row-major X
+/// (n × m, in the factor's ordering), column c zero above row `start[c]`, with
+/// `start` ascending. The same operations per column, in the same order, as
+/// `SimplicialLDLT::solve` (L solve, D⁻¹, Lᵀ solve), but each factor entry is
+/// loaded once for all m columns and the inner loop runs along a row of X
+/// (vectorised); the L solve of row i only touches the columns started by row i.
+template <class Scalar, class Factor>
+void ldlt_solve_block(const Factor& ldlt, const std::vector<Index>& start,
+                      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& X) {
+  const auto& L = ldlt.matrixL().nestedExpression();
+  const auto& d = ldlt.vectorD();
+  const Index n = L.rows();
+  const auto m = static_cast<Index>(start.size());
+  Index begun = 0;  // columns with start ≤ i
+  for (Index i = 0; i < n; ++i) {
+    while (begun < m && start[static_cast<std::size_t>(begun)] <= i) ++begun;
+    const Scalar* __restrict xi = X.row(i).data();
+    for (typename std::decay_t<decltype(L)>::InnerIterator it(L, i); it; ++it) {
+      if (it.index() <= i) continue;
+      Scalar* __restrict xk = X.row(it.index()).data();
+      const Scalar l = it.value();
+      for (Index c = 0; c < begun; ++c) xk[c] -= xi[c] * l;
+    }
+  }
+  for (Index i = 0; i < n; ++i) {
+    const Scalar inv = Scalar(1) / d[i];
+    Scalar* __restrict xi = X.row(i).data();
+    for (Index c = 0; c < m; ++c) xi[c] = inv * xi[c];
+  }
+  for (Index i = n - 1; i >= 0; --i) {
+    Scalar* __restrict xi = X.row(i).data();
+    for (typename std::decay_t<decltype(L)>::InnerIterator it(L, i); it; ++it) {
+      if (it.index() <= i) continue;
+      const Scalar* __restrict xk = X.row(it.index()).data();
+      const Scalar l = it.value();
+      for (Index c = 0; c < m; ++c) xi[c] -= l * xk[c];
+    }
+  }
+}
 }  // namespace detail
 
 /// Time integration of a structure. `S` space, `E` element, `I` integrator
@@ -57,6 +98,7 @@ class Solver {
   using Vector = typename S::Vector;
   using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
   using SparseMatrix = Eigen::SparseMatrix<Scalar>;
+  using MatrixX = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   using DampingStorage = std::conditional_t<D::active, detail::DampingData<Scalar>, detail::NoDampingData>;
 
   /// Starts at rest in the prescribed configuration with zero committed load.
@@ -281,6 +323,31 @@ class Solver {
     }
   }
 
+  /// `compliance` of the unit loads at the full dofs `dofs` (each in [0, num_dofs())),
+  /// all at once: column j of the result (num_dofs() × dofs.size(), m/N) is
+  /// `compliance(e_dofs[j])`, to round-off (the same operations per column). A
+  /// contact solve needs one column per involved dof; one blocked solve loads the
+  /// factor once for all of them, and runs on two threads for 16 or more columns.
+  /// Throws `std::invalid_argument` on a dof out of range.
+  [[nodiscard]] MatrixX compliance_columns(const std::vector<Index>& dofs) const {
+    for (Index d : dofs)
+      if (d < 0 || d >= num_dofs())
+        invalid("fem::Solver::compliance_columns", "dof", sphfem::detail::cat("lie in [0, ", num_dofs(), ")"), d);
+    return blocked_compliance("compliance_columns", static_cast<Index>(dofs.size()),
+                              [&](Index j, auto&& put) { put(dofs[static_cast<std::size_t>(j)], Scalar(1)); });
+  }
+  /// `compliance` of each column of `df` (num_dofs() × m, N), all at once (see
+  /// `compliance_columns`): the response to a few loads with few nonzeros each, as
+  /// a contact's two nodes carry. Throws `std::invalid_argument` on a wrong row count.
+  [[nodiscard]] MatrixX compliance_block(const MatrixX& df) const {
+    if (df.rows() != num_dofs())
+      invalid("fem::Solver::compliance_block", "df.rows()", sphfem::detail::cat("equal num_dofs() = ", num_dofs()), df.rows());
+    return blocked_compliance("compliance_block", df.cols(), [&](Index j, auto&& put) {
+      for (Index d = 0; d < df.rows(); ++d)
+        if (df(d, j) != Scalar(0)) put(d, df(d, j));
+    });
+  }
+
   /// Accepts the trial state: advances time and the energy bookkeeping (external
   /// work with the committed loads at both ends of the step).
   void commit() {
@@ -374,6 +441,58 @@ class Solver {
       const Scalar* c = damping_.C.valuePtr();
       const Scalar cv = Scalar(coef_.v_u);
       for (Index i = 0; i < nnz; ++i) h[i] += cv * c[i];
+    }
+  }
+  // The blocked solve behind compliance_columns / compliance_block: `fill(j, put)`
+  // calls put(full dof, value) for the nonzeros of load j.
+  template <class Fill>
+  MatrixX blocked_compliance(const char* fn, Index m, Fill&& fill) const {
+    MatrixX out = MatrixX::Zero(num_dofs(), m);
+    if constexpr (I::explicit_scheme) return out;
+    else {
+      require(factorized_, sphfem::detail::cat("fem::Solver::", fn), "begin_step", "be called first", "no factorisation yet");
+      const auto& perm = ldlt_.permutationP().indices();
+      auto row_of = [&](Index q) { return perm.size() ? Index(perm[q]) : q; };
+      // Loads with a free entry, ordered by where their first entry lands in the factor's ordering.
+      std::vector<std::vector<std::pair<Index, Scalar>>> entries(static_cast<std::size_t>(m));
+      std::vector<std::pair<Index, Index>> order;  // (first permuted row, load)
+      for (Index j = 0; j < m; ++j) {
+        auto& e = entries[static_cast<std::size_t>(j)];
+        fill(j, [&](Index dof, Scalar v) {
+          const Index q = structure_.free_index(dof);
+          if (q >= 0) e.emplace_back(row_of(q), v);
+        });
+        if (e.empty()) continue;
+        Index first = e.front().first;
+        for (const auto& [row, v] : e) first = std::min(first, row);
+        order.emplace_back(first, j);
+      }
+      std::sort(order.begin(), order.end());
+      const auto mf = static_cast<Index>(order.size());
+      const Scalar scale = Scalar(coef_.theta * coef_.end_per_point);
+      const Index n = structure_.num_free();
+      const int parts = mf >= 16 ? 2 : 1;  // interleaved halves: both start as early
+      SPHFEM_PRAGMA(omp parallel for schedule(static, 1) num_threads(parts) if (parts > 1))
+      for (int part = 0; part < parts; ++part) {
+        std::vector<Index> start, column;
+        for (Index c = part; c < mf; c += parts) {
+          start.push_back(order[static_cast<std::size_t>(c)].first);
+          column.push_back(order[static_cast<std::size_t>(c)].second);
+        }
+        const auto mc = static_cast<Index>(column.size());
+        Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> X =
+            Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(n, mc);
+        for (Index c = 0; c < mc; ++c)
+          for (const auto& [row, v] : entries[static_cast<std::size_t>(column[static_cast<std::size_t>(c)])]) X(row, c) += v;
+        detail::ldlt_solve_block<Scalar>(ldlt_, start, X);
+        for (Index dof = 0; dof < num_dofs(); ++dof) {
+          const Index q = structure_.free_index(dof);
+          if (q < 0) continue;
+          const Index row = row_of(q);
+          for (Index c = 0; c < mc; ++c) out(dof, column[static_cast<std::size_t>(c)]) = X(row, c) * scale;
+        }
+      }
+      return out;
     }
   }
   void factorize() {
