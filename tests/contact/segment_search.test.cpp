@@ -124,6 +124,13 @@ TEST_CASE("The grid search equals brute force on random deformed plates, includi
     const auto brute = ct::find_contacts_brute_force<S>(o.nodes, o.segments, p, x);
     CHECK(brute.size() > 100);
     check_same(fast, brute);
+    // The same contacts in the same order from one thread (the query set is large
+    // enough to be shared among threads otherwise).
+    const int threads = sphfem::num_threads();
+    sphfem::set_num_threads(1);
+    const auto serial = search.find(x);
+    sphfem::set_num_threads(threads);
+    check_same(serial, fast);
     int vertices = 0;
     for (const auto& c : fast) vertices += c.vertex;
     CHECK(vertices > 0);

@@ -277,17 +277,26 @@ class SegmentSearch {
   /// scratch buffers, so one object must not run `find` from two threads at once.
   [[nodiscard]] std::vector<Contact<S>> find(const Eigen::Ref<const Positions>& x) const {
     const Index n = x.cols();
-    hit_.resize(static_cast<std::size_t>(n));
-    if (static_cast<Index>(scratch_.size()) < n) scratch_.resize(static_cast<std::size_t>(n));
-    SPHFEM_OMP_FOR
-    for (Index i = 0; i < n; ++i) {
-      auto c = query(x.col(i), i);
-      hit_[static_cast<std::size_t>(i)] = c.has_value();
-      if (c) scratch_[static_cast<std::size_t>(i)] = *c;
+    // Each thread keeps the hits of its contiguous, ascending share of the
+    // particles; the shares are joined in order. (A shared hit flag per particle,
+    // scanned afterwards, moved every flag's cache line between the cores.)
+    const int parts = n >= 2048 ? num_threads() : 1;
+    parts_.resize(static_cast<std::size_t>(parts));
+    for (auto& p : parts_) p.clear();  // a smaller team than asked leaves some empty
+    SPHFEM_PRAGMA(omp parallel num_threads(parts) if (parts > 1))
+    {
+      const int t = thread_index(), nt = team_size();
+      auto& mine = parts_[static_cast<std::size_t>(t)];
+      const Index lo = n * t / nt, hi = n * (t + 1) / nt;
+      for (Index i = lo; i < hi; ++i)
+        if (auto c = query(x.col(i), i)) mine.push_back(*c);
     }
+    std::size_t total = 0;
+    for (int t = 0; t < parts; ++t) total += parts_[static_cast<std::size_t>(t)].size();
     std::vector<Contact<S>> out;
-    for (Index i = 0; i < n; ++i)
-      if (hit_[static_cast<std::size_t>(i)]) out.push_back(scratch_[static_cast<std::size_t>(i)]);
+    out.reserve(total);
+    for (int t = 0; t < parts; ++t)
+      out.insert(out.end(), parts_[static_cast<std::size_t>(t)].begin(), parts_[static_cast<std::size_t>(t)].end());
     return out;
   }
 
@@ -307,8 +316,7 @@ class SegmentSearch {
   IVec n_cells_ = IVec::Zero();
   std::vector<Index> cell_start_{0};
   std::vector<Index> cell_segments_;
-  mutable std::vector<char> hit_;
-  mutable std::vector<Contact<S>> scratch_;
+  mutable std::vector<std::vector<Contact<S>>> parts_;  // per-thread hits of `find`
 };
 
 /// Reference for tests: every particle against every segment, same feature rule.

@@ -35,4 +35,22 @@ inline void set_num_threads(int n) {
 #endif
 }
 
+/// Index of the calling thread in the current team (0 outside a parallel region).
+[[nodiscard]] inline int thread_index() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
+/// Size of the current team (1 outside a parallel region).
+[[nodiscard]] inline int team_size() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+
 }  // namespace sphfem
