@@ -82,15 +82,17 @@ void BM_coupled(benchmark::State& state) {
   System sys(*fluid, *plate);
   for (int k = 0; k < kWarmup; ++k) (void)sys.step(kDt);
   sys.coupling().exchange_ms = 0;
-  double contacts = 0, passes = 0;
+  double contacts = 0, passes = 0, newton = 0;
   for (auto _ : state) {
     const auto r = sys.step(kDt);
+    newton += plate->last_iterations();
     contacts += double(r.contacts);
     passes += r.passes;
   }
   state.SetItemsProcessed(state.iterations() * fluid->particles().size());
   state.counters["contacts"] = contacts / double(state.iterations());
   state.counters["passes"] = passes / double(state.iterations());
+  state.counters["newton_last_solve"] = newton / double(state.iterations());  // iterations of the step's last structure solve
   state.counters["exchange_ms"] = sys.coupling().exchange_ms / double(state.iterations());
 }
 
