@@ -109,6 +109,7 @@ void BM_solve(benchmark::State& state) {
     calls = cols.calls();
     benchmark::DoNotOptimize(sol.lambda.data());
   }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(contacts.size()));  // candidate contacts
   state.counters["candidates"] = double(contacts.size());
   state.counters["active"] = double(active);
   state.counters["iterations"] = iterations;

@@ -45,6 +45,7 @@ void element_stiffness(benchmark::State& state) {
     E::template evaluate<true>(cache, C, u, true, r);
     benchmark::DoNotOptimize(r.K.data());
   }
+  state.SetItemsProcessed(state.iterations());  // elements
 }
 BENCHMARK_TEMPLATE(element_stiffness, fem::Q4<S>);
 BENCHMARK_TEMPLATE(element_stiffness, Eas);
@@ -59,6 +60,7 @@ void assembly(benchmark::State& state) {
     else s.assemble<false>(u, f, w, nullptr);
     benchmark::DoNotOptimize(f.data());
   }
+  state.SetItemsProcessed(state.iterations() * s.mesh().num_elements());  // elements
 }
 BENCHMARK(assembly)->Arg(1)->Arg(0)->ArgName("tangent");
 
@@ -71,6 +73,8 @@ void factorisation(benchmark::State& state) {
     ldlt.factorize(K);
     benchmark::DoNotOptimize(ldlt.vectorD().data());
   }
+  state.SetItemsProcessed(state.iterations() * K.rows());  // dofs
+  state.counters["factor_nonzeros"] = static_cast<double>(ldlt.matrixL().nestedExpression().nonZeros());
 }
 BENCHMARK(factorisation);
 
@@ -85,6 +89,8 @@ void factorisation_natural(benchmark::State& state) {
     ldlt.factorize(K);
     benchmark::DoNotOptimize(ldlt.vectorD().data());
   }
+  state.SetItemsProcessed(state.iterations() * K.rows());  // dofs
+  state.counters["factor_nonzeros"] = static_cast<double>(ldlt.matrixL().nestedExpression().nonZeros());
 }
 BENCHMARK(factorisation_natural);
 
@@ -101,6 +107,7 @@ void wilson_step(benchmark::State& state) {
     s.step(dt, f);
     iterations += s.last_iterations();
   }
+  state.SetItemsProcessed(state.iterations());  // steps
   state.counters["newton_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK_TEMPLATE(wilson_step, fem::Rayleigh)->Arg(0)->Arg(1)->ArgName("full_newton")->Unit(benchmark::kMicrosecond);
@@ -156,6 +163,7 @@ void hand_written_step(benchmark::State& state) {
     fn = f1;
     benchmark::DoNotOptimize(u.data());
   }
+  state.SetItemsProcessed(state.iterations());  // steps
   state.counters["newton_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(hand_written_step)->Unit(benchmark::kMicrosecond);

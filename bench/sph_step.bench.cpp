@@ -1,6 +1,8 @@
 // One full fluid step of the 20 000-particle 2-D dam break (the paper configuration:
 // cubic spline, h = 1.33 dx, Tait γ = 7, Monaghan α = 1 β = 0.2, XSPH 0.05, leap-frog,
-// fixed Δt = 2e-5 s), next to the kernel and the cell-list build.
+// fixed Δt = 2e-5 s), next to the cubic spline against its hand-written form. The
+// step's parts (every kernel, cell lists, neighbour query, ghosts, the pair passes
+// alone) are in bench/sph_parts.bench.cpp.
 // Items per second = particle-steps per second.
 #include <benchmark/benchmark.h>
 
@@ -71,17 +73,6 @@ void BM_kernel_hand_written(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<long>(r.size()));
 }
 
-void BM_cell_list_build(benchmark::State& state) {
-  using S = Space2d;
-  const auto p = sph::water_block(Box<S>{S::Vector(0, 0), S::Vector(1, 2)}, 0.01, sph::Tait{.rho0 = 1000, .c0 = 60}, 9.81);
-  sph::CellList<S> cl(Box<S>{S::Vector(-0.03, -0.03), S::Vector(4.03, 3.03)}, 0.0266);
-  for (auto _ : state) {
-    cl.build(p.x());
-    benchmark::DoNotOptimize(cl.order().data());
-  }
-  state.SetItemsProcessed(state.iterations() * p.size());
-}
-
 }  // namespace
 
 BENCHMARK(BM_dam_break_step<Space2d>)->Name("dam_break_step/double")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -90,5 +81,4 @@ BENCHMARK(BM_dam_break_step<Space2d, sph::WendlandC2<Space2d>>)->Name("dam_break
 BENCHMARK(BM_dam_break_step<Space2d, sph::CubicSpline<Space2d>, sph::DeltaSph>)->Name("dam_break_step/double_delta_sph")->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_kernel_value_and_derivative);
 BENCHMARK(BM_kernel_hand_written);
-BENCHMARK(BM_cell_list_build);
 BENCHMARK_MAIN();

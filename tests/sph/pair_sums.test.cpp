@@ -128,6 +128,17 @@ TEST_CASE_TEMPLATE("The pair loops equal an all-pairs sum over fluid and ghosts 
     REQUIRE(fluid.ghost_count() > 0);
     check_against_brute_force<S>(fluid, 1.0, 0.2, 0.05, 0.0);
   }
+  SUBCASE("after editing the particles in place: evaluate_rates") {
+    Fluid<S> fluid(disordered_block<S>(dx, per_axis, 5), params, eos, Monaghan{}, XSPH{});
+    auto x = fluid.particles().x();
+    auto v = fluid.particles().v();
+    for (Index i = 0; i < x.cols(); i += 3) {  // out of cell order now; a third of them reversed
+      x.col(i) += 0.2 * dx * Vec::Ones();
+      v.col(i) = -v.col(i);
+    }
+    fluid.evaluate_rates();
+    check_against_brute_force<S>(fluid, 1.0, 0.2, 0.05, 0.0);
+  }
   SUBCASE("with delta-SPH density diffusion") {
     const Fluid<S, CubicSpline<S>, Tait, Monaghan, XSPH, DeltaSph> fluid(
         disordered_block<S>(dx, per_axis, 11), params, eos, Monaghan{}, XSPH{}, DeltaSph{.delta = 0.1});

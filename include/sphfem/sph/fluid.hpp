@@ -135,6 +135,13 @@ class Fluid {
     finish();
   }
 
+  /// Recomputes the rates of the current configuration without advancing time:
+  /// mirror ghosts, cell lists, packed arrays and the two pair passes (dρ/dt, then
+  /// the accelerations and the XSPH correction), as a step does after its drift.
+  /// For microbenchmarks of the pair loops, and after editing the particles in
+  /// place (positions, velocities, densities) between steps.
+  void evaluate_rates() { evaluate(); }
+
   /// Advances by `stable_dt()` (optionally capped by `max_dt`); returns the step used.
   template <class Hook = NoHook>
   Scalar step_adaptive(Hook&& hook = {}, Scalar max_dt = std::numeric_limits<Scalar>::infinity()) {
