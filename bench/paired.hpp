@@ -35,28 +35,41 @@ inline double median(std::vector<double> v) {
 /// Median and quartiles of the per-round ratios a/b, and the medians of a and b (ms per step).
 struct PairedResult {
   double a_ms = 0, b_ms = 0, ratio = 0, q1 = 0, q3 = 0;
+  double total_ratio = 0;  ///< Σa / Σb over the rounds (what a profile's sample counts compare)
 };
+
+// One call boundary per side, so that a profile with call graphs tells the two
+// sides apart even where a side's step is inlined into its lambda.
+template <class A>
+[[gnu::noinline]] void side_a(A& step) { step(); }
+template <class B>
+[[gnu::noinline]] void side_b(B& step) { step(); }
 
 /// `step_a()` / `step_b()` advance the two sides by one step; one warm-up burst,
 /// then `rounds` rounds of `burst` steps each, alternating which side goes first so
 /// neither always runs on a warmed-up or a cooled-down machine. `clock()` returns ms.
 template <class A, class B, class Clock>
 PairedResult paired_ratio(int rounds, int burst, A&& step_a, B&& step_b, Clock&& clock) {
-  for (int i = 0; i < burst; ++i) step_a(), step_b();
+  for (int i = 0; i < burst; ++i) side_a(step_a), side_b(step_b);
   std::vector<double> ta, tb, ratio;
   for (int r = 0; r < rounds; ++r) {
     double a = 0, b = 0;
     for (int side = 0; side < 2; ++side) {
       const bool run_a = (side == 0) == (r % 2 == 0);
       const double t0 = clock();
-      for (int i = 0; i < burst; ++i) run_a ? step_a() : step_b();
+      if (run_a)
+        for (int i = 0; i < burst; ++i) side_a(step_a);
+      else
+        for (int i = 0; i < burst; ++i) side_b(step_b);
       (run_a ? a : b) = (clock() - t0) / burst;
     }
     ta.push_back(a), tb.push_back(b), ratio.push_back(a / b);
   }
   std::vector<double> sorted = ratio;
   std::sort(sorted.begin(), sorted.end());
-  return {median(ta), median(tb), median(ratio), sorted[sorted.size() / 4], sorted[(3 * sorted.size()) / 4]};
+  double sa = 0, sb = 0;
+  for (std::size_t r = 0; r < ta.size(); ++r) sa += ta[r], sb += tb[r];
+  return {median(ta), median(tb), median(ratio), sorted[sorted.size() / 4], sorted[(3 * sorted.size()) / 4], sa / sb};
 }
 
 /// Reads `--paired R` and `--paired-filter=S` from the front of argv (removing

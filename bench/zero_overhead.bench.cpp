@@ -759,8 +759,9 @@ template <class A, class B>
 void paired(const char* name, int rounds, int burst, A&& step_a, B&& step_b) {
   if (std::string_view(name).find(g_paired_filter) == std::string_view::npos) return;
   const auto r = sphfem_bench::paired_ratio(rounds, burst, step_a, step_b, sphfem_bench::process_cpu_ms);
-  std::printf("paired %-34s policy %8.4f ms  baseline %8.4f ms  ratio median %.4f  (quartiles %.4f %.4f, %d rounds)\n", name,
-              r.a_ms, r.b_ms, r.ratio, r.q1, r.q3, rounds);
+  std::printf("paired %-34s policy %8.4f ms  baseline %8.4f ms  ratio median %.4f  (quartiles %.4f %.4f, %d rounds)  "
+              "ratio of totals %.4f\n",
+              name, r.a_ms, r.b_ms, r.ratio, r.q1, r.q3, rounds, r.total_ratio);
 }
 void run_paired(int rounds) {
   for (const int threads : {1, 2}) {
