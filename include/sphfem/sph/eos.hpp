@@ -34,4 +34,13 @@ template <class T>
 }
 }  // namespace detail
 
+/// The EOS with its constants computed once, for the per-particle calls of the
+/// fluid (`pressure`, `sound_speed`): `e.bind()` where the model has one (`Tait`),
+/// else the model itself. The same values, bit for bit.
+template <class E>
+[[nodiscard]] auto bind_eos(const E& e) {
+  if constexpr (requires { e.bind(); }) return e.bind();
+  else return e;
+}
+
 }  // namespace sphfem::sph

@@ -100,7 +100,8 @@ class Fluid {
         params_(params),
         models_{kernel, eos, viscosity, xsph, diffusion, integrator},
         cells_(validated_grid(params)),
-        ghost_cells_(cells_) {
+        ghost_cells_(cells_),
+        eos_(bind_eos(models_.eos)) {
     validate();
     setup_constants();
     const Index n = particles_.size();
@@ -223,22 +224,24 @@ class Fluid {
       for (int k = 0; k < dim; ++k) xs[k].resize(u), vs[k].resize(u);
       rho.resize(u), pr2.resize(u), c.resize(u), m.resize(u), source.resize(u);
     }
-    void set(Index s, Index src, const Vector& x, const Vector& v, Scalar rho_s, const E& eos, Scalar m_s) {
+    template <class Eq>
+    void set(Index s, Index src, const Vector& x, const Vector& v, Scalar rho_s, const Eq& eos, Scalar m_s) {
       const std::size_t u = static_cast<std::size_t>(s);
       for (int k = 0; k < dim; ++k) xs[k][u] = x[k], vs[k][u] = v[k];
       m[u] = m_s, source[u] = src;
       set_density(u, rho_s, eos);
     }
     /// ρ, and P/ρ² and c from the EOS.
-    void set_density(std::size_t u, Scalar rho_s, const E& eos) {
+    template <class Eq>
+    void set_density(std::size_t u, Scalar rho_s, const Eq& eos) {
       rho[u] = rho_s;
       pr2[u] = eos.pressure(rho_s) / (rho_s * rho_s);
       c[u] = eos.sound_speed(rho_s);
     }
     /// ρ, P/ρ², c again from the fluid particles behind the entries. Inside a parallel
     /// region; no barrier at its end.
-    template <class Rho>
-    void refresh_nowait(const Rho& rho_f, const E& eos) {
+    template <class Rho, class Eq>
+    void refresh_nowait(const Rho& rho_f, const Eq& eos) {
       const Index count = static_cast<Index>(source.size());
       SPHFEM_PRAGMA(omp for schedule(static) nowait)
       for (Index s = 0; s < count; ++s) {
@@ -400,7 +403,7 @@ class Fluid {
     ghost_.resize(g);
     const auto forder = cells_.order();
     const auto gorder = ghost_cells_.order();
-    const E& eos = models_.eos;
+    const auto& eos = eos_;
     SPHFEM_PRAGMA(omp parallel)
     {
       SPHFEM_PRAGMA(omp for schedule(static) nowait)
@@ -623,7 +626,7 @@ class Fluid {
     // The density update and the packed fluid entries in the same loop as the sums;
     // the ghosts read their sources' new ρ after the barrier.
     auto rho = particles_.rho();
-    const E& eos = models_.eos;
+    const auto& eos = eos_;
     SPHFEM_PRAGMA(omp parallel)
     {
       SPHFEM_PRAGMA(omp for schedule(static))
@@ -760,7 +763,7 @@ class Fluid {
     SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(max : mv, ma) reduction(| : bad))
     for (Index i = 0; i < n; ++i) {
       const Scalar r = rho[i];
-      p[i] = models_.eos.pressure(r);
+      p[i] = eos_.pressure(r);
       const Scalar v2 = v.col(i).squaredNorm();
       const Scalar a2 = (a.col(i) + a_ext.col(i)).squaredNorm();
       // NaN fails every comparison, so `!(... < inf)` catches NaN and infinity.
@@ -797,6 +800,7 @@ class Fluid {
   CellList<S> cells_;
   MirrorGhosts<S> ghosts_;
   CellList<S> ghost_cells_;
+  decltype(bind_eos(std::declval<const E&>())) eos_;  // the EOS bound once, for the per-particle calls
   std::vector<Scalar> xsph_;
   Packed fluid_, ghost_;
   std::vector<Index> reach_, offset_, nb_count_;

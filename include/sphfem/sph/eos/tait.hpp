@@ -42,12 +42,51 @@ struct Tait {
     return static_cast<T>(c0) * std::sqrt(ratio_pow(s, e));
   }
 
+  /// `pressure` and `sound_speed` with B and the two exponents' integer test done
+  /// once: the fluid calls them for every particle, two or three times a step (a
+  /// division for B and a run-time power loop per call cost the paper's fluid step
+  /// about 4 % of its instructions). Same operations on the values, same bits.
+  struct Bound {
+    double rho0, c0, b, gamma, e;
+    int np, nc;  // integer exponents of P and c² (-1: not a small integer, std::pow)
+    /// Pressure at density `rho`, Pa.
+    template <class T>
+    [[nodiscard]] T pressure(T rho) const {
+      return static_cast<T>(b) * (power(rho / static_cast<T>(rho0), np, gamma) - T(1));
+    }
+    /// Local sound speed, m/s.
+    template <class T>
+    [[nodiscard]] T sound_speed(T rho) const {
+      return static_cast<T>(c0) * std::sqrt(power(rho / static_cast<T>(rho0), nc, e));
+    }
+  };
+  /// The bound form (see `Bound`); take it after the parameters are final.
+  [[nodiscard]] Bound bind() const { return {rho0, c0, b(), gamma, gamma - 1.0, small_int(gamma), small_int(gamma - 1.0)}; }
+
  private:
+  static int small_int(double e) {
+    const int n = static_cast<int>(e);
+    return static_cast<double>(n) == e && n >= 0 && n <= 16 ? n : -1;
+  }
+  // s^n by `detail::int_pow` with n a constant for the usual exponents (the loop
+  // unrolls to the same multiplications), std::pow(s, e) when n < 0.
+  template <class T>
+  static T power(T s, int n, double e) {
+    switch (n) {
+      case 1: return detail::int_pow(s, 1);
+      case 2: return detail::int_pow(s, 2);
+      case 3: return detail::int_pow(s, 3);
+      case 4: return detail::int_pow(s, 4);
+      case 5: return detail::int_pow(s, 5);
+      case 6: return detail::int_pow(s, 6);
+      case 7: return detail::int_pow(s, 7);
+      default: return n >= 0 ? detail::int_pow(s, n) : static_cast<T>(std::pow(static_cast<double>(s), e));
+    }
+  }
   template <class T>
   static T ratio_pow(T s, double e) {
-    const int n = static_cast<int>(e);
-    if (static_cast<double>(n) == e && n >= 0 && n <= 16) return detail::int_pow(s, n);
-    return static_cast<T>(std::pow(static_cast<double>(s), e));
+    const int n = small_int(e);
+    return power(s, n, e);
   }
 };
 
