@@ -24,23 +24,17 @@ struct Tait {
   }
   /// Tait coefficient B, Pa.
   [[nodiscard]] double b() const { return rho0 * c0 * c0 / gamma; }
-  /// Pressure at density `rho`, Pa.
+  /// Pressure at density `rho`, Pa (the bound form's formula; per-particle callers bind once).
   template <class T>
-  [[nodiscard]] T pressure(T rho) const {
-    return static_cast<T>(b()) * (ratio_pow(rho / static_cast<T>(rho0), gamma) - T(1));
-  }
+  [[nodiscard]] T pressure(T rho) const { return bind().pressure(rho); }
   /// Density at pressure `p` (inverse of `pressure`), kg/m³; needs p > -B.
   template <class T>
   [[nodiscard]] T density(T p) const {
     return static_cast<T>(rho0 * std::pow(1.0 + static_cast<double>(p) / b(), 1.0 / gamma));
   }
-  /// Local sound speed `c0 (ρ/ρ₀)^((γ-1)/2)`, m/s.
+  /// Local sound speed `c0 (ρ/ρ₀)^((γ-1)/2)`, m/s (as `pressure`).
   template <class T>
-  [[nodiscard]] T sound_speed(T rho) const {
-    const T s = rho / static_cast<T>(rho0);
-    const double e = gamma - 1.0;  // c² ∝ s^(γ-1)
-    return static_cast<T>(c0) * std::sqrt(ratio_pow(s, e));
-  }
+  [[nodiscard]] T sound_speed(T rho) const { return bind().sound_speed(rho); }
 
   /// `pressure` and `sound_speed` with B and the two exponents' integer test done
   /// once: the fluid calls them for every particle, two or three times a step (a
@@ -54,7 +48,7 @@ struct Tait {
     [[nodiscard]] T pressure(T rho) const {
       return static_cast<T>(b) * (power(rho / static_cast<T>(rho0), np, gamma) - T(1));
     }
-    /// Local sound speed, m/s.
+    /// Local sound speed, m/s (c² ∝ (ρ/ρ₀)^(γ-1)).
     template <class T>
     [[nodiscard]] T sound_speed(T rho) const {
       return static_cast<T>(c0) * std::sqrt(power(rho / static_cast<T>(rho0), nc, e));
@@ -82,11 +76,6 @@ struct Tait {
       case 7: return detail::int_pow(s, 7);
       default: return n >= 0 ? detail::int_pow(s, n) : static_cast<T>(std::pow(static_cast<double>(s), e));
     }
-  }
-  template <class T>
-  static T ratio_pow(T s, double e) {
-    const int n = small_int(e);
-    return power(s, n, e);
   }
 };
 
