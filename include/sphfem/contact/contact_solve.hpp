@@ -17,9 +17,9 @@
 /// (the structure's displacement at the involved dofs), (I + C_II G) y =
 /// C_II W D⁻¹(−g), G = W D⁻¹ Wᵀ, a system the size of the involved dofs, and
 /// λ = D⁻¹(−g − Wᵀ y), from one compliance column per involved dof (cached, see
-/// `ComplianceColumns`). `SolveParams::form` can force either. Compressive forces only: an active-set loop drops tensile
-/// contacts and adds newly violated ones; projected Gauss-Seidel on the same
-/// operator is the bounded fallback.
+/// `ComplianceColumns`). `SolveParams::form` can force either. Compressive
+/// forces only: an active-set loop drops tensile contacts and adds newly violated
+/// ones; projected Gauss-Seidel on the same operator is the bounded fallback.
 
 #include <algorithm>
 #include <cmath>
@@ -175,7 +175,7 @@ class ComplianceColumns {
 
 /// Which system the active-set solve factorises (the results agree to round-off).
 enum class SolveForm {
-  automatic,    ///< the cheaper of the two for the current active set
+  automatic,    ///< force when the candidate contacts are no more than the involved dofs, else displacement (once per solve)
   force,        ///< S_AA λ_A = −g_A: one unknown per active contact
   displacement  ///< (I + C G) y = C W D⁻¹(−g): one unknown per involved structure dof
 };

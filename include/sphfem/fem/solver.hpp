@@ -327,7 +327,7 @@ class Solver {
   /// all at once: column j of the result (num_dofs() × dofs.size(), m/N) is
   /// `compliance(e_dofs[j])`, to round-off (the same operations per column). A
   /// contact solve needs one column per involved dof; one blocked solve loads the
-  /// factor once for all of them, and runs on two threads for 16 or more columns.
+  /// factor once for all of them, and runs on two threads (if allowed) for 16 or more columns.
   /// Throws `std::invalid_argument` on a dof out of range.
   [[nodiscard]] MatrixX compliance_columns(const std::vector<Index>& dofs) const {
     for (Index d : dofs)
@@ -471,7 +471,8 @@ class Solver {
       const auto mf = static_cast<Index>(order.size());
       const Scalar scale = Scalar(coef_.theta * coef_.end_per_point);
       const Index n = structure_.num_free();
-      const int parts = mf >= 16 ? 2 : 1;  // interleaved halves: both start as early
+      // Interleaved halves (both start as early), never more threads than the caller allows.
+      const int parts = mf >= 16 ? std::min(2, num_threads()) : 1;
       SPHFEM_PRAGMA(omp parallel for schedule(static, 1) num_threads(parts) if (parts > 1))
       for (int part = 0; part < parts; ++part) {
         std::vector<Index> start, column;
