@@ -162,13 +162,14 @@ class HandFluid {
     return c0_ * std::sqrt(s2 * (s2 * s2));
   }
   Index cell_index(double x, double y) const {
-    const double fx = std::floor((x - glo_x_) * inv_cell_), fy = std::floor((y - glo_y_) * inv_cell_);
+    const double fx = (x - glo_x_) * inv_cell_, fy = (y - glo_y_) * inv_cell_;  // truncated where > 0
     const Index cx = !(fx > 0) ? 0 : (fx >= static_cast<double>(ncx_ - 1) ? ncx_ - 1 : static_cast<Index>(fx));
     const Index cy = !(fy > 0) ? 0 : (fy >= static_cast<double>(ncy_ - 1) ? ncy_ - 1 : static_cast<Index>(fy));
     return cx + cy * ncx_;
   }
   // Stable counting sort of `count` points into cells.
-  void bin(Index count, const double* px, const double* py, std::vector<Index>& start, std::vector<Index>& order) {
+  void bin(Index count, const double* px, const double* py, std::vector<Index>& start, std::vector<Index>& order,
+           std::vector<Index>& cell_of_) {
     cell_of_.resize(static_cast<std::size_t>(count));
     order.resize(static_cast<std::size_t>(count));
     start.assign(static_cast<std::size_t>(ncx_ * ncy_ + 1), 0);
@@ -188,7 +189,7 @@ class HandFluid {
     f.swap(tmp_);
   }
   void reorder() {
-    bin(n_, x_.data(), y_.data(), cell_start_, order_);
+    bin(n_, x_.data(), y_.data(), cell_start_, order_, cell_of_);
     for (auto* f : {&x_, &vx_, &ax_, &ex_, &y_, &vy_, &ay_, &ey_, &rho_, &drho_, &p_, &m_}) permute(*f);
     tmp_id_.resize(id_.size());
     for (std::size_t k = 0; k < order_.size(); ++k) tmp_id_[k] = id_[static_cast<std::size_t>(order_[k])];
@@ -226,8 +227,8 @@ class HandFluid {
   void evaluate(double density_dt) {
     ghosts();
     const Index n = n_, g = static_cast<Index>(gsrc_.size());
-    bin(n, x_.data(), y_.data(), cell_start_, order_);
-    bin(g, gx_.data(), gy_.data(), gcell_start_, gorder_);
+    bin(n, x_.data(), y_.data(), cell_start_, order_, cell_of_);
+    bin(g, gx_.data(), gy_.data(), gcell_start_, gorder_, gcell_of_);
     const std::size_t un = static_cast<std::size_t>(n), ug = static_cast<std::size_t>(g);
     fx_.resize(un), fy_.resize(un), fvx_.resize(un), fvy_.resize(un);
     frho_.resize(un), fpr2_.resize(un), fc_.resize(un), fm_.resize(un), fsrc_.resize(un);
@@ -269,9 +270,11 @@ class HandFluid {
     SPHFEM_OMP_FOR
     for (Index c = 0; c < chunks; ++c) {
       const Index b = c * chunk_, e = std::min(n, b + chunk_);
-      Index r = e;
+      Index r = e, last = -1;
       for (Index s = b; s < e; ++s) {
-        const Index cell = cell_index(fx_[static_cast<std::size_t>(s)], fy_[static_cast<std::size_t>(s)]);
+        const Index cell = cell_of_[static_cast<std::size_t>(order_[static_cast<std::size_t>(s)])];
+        if (cell == last) continue;
+        last = cell;
         const Index cx = std::min(cell % ncx_ + 1, ncx_ - 1), cy = std::min(cell / ncx_ + 1, ncy_ - 1);
         r = std::max(r, cell_start_[static_cast<std::size_t>(cy * ncx_ + cx + 1)]);
       }
@@ -522,7 +525,7 @@ class HandFluid {
   Index n_ = 0, chunk_ = 256;
   std::vector<double> x_, y_, vx_, vy_, ax_, ay_, ex_, ey_, rho_, drho_, p_, m_, xsx_, xsy_, tmp_;
   std::vector<Index> id_, tmp_id_;
-  std::vector<Index> cell_start_, gcell_start_, cell_of_, order_, gorder_, fill_, gsrc_, fsrc_, qsrc_, nb_count_;
+  std::vector<Index> cell_start_, gcell_start_, cell_of_, gcell_of_, order_, gorder_, fill_, gsrc_, fsrc_, qsrc_, nb_count_;
   std::vector<Index> reach_, offset_;
   std::vector<std::vector<std::int32_t>> lists_;
   std::vector<std::vector<double>> pair_f_, pair_r_;  // per listed pair: ∇W/r, and r (full set)

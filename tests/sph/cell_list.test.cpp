@@ -88,6 +88,47 @@ TEST_CASE("The cell list puts points on faces and corners into a definite cell")
   CHECK(cl.cell_coords(S::Vector(std::nan(""), 0.1)) == S::IVector(0, 0));
 }
 
+TEST_CASE("The cell list's sliced counting sort is the stable sort by cell, on any number of threads") {
+  using S = Space2d;
+  using V = S::Vector;
+  const Box<S> box{V(0, 0), V(2, 1)};
+  CellList<S> cl(box, 0.02);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.1, 1.1);
+  const Index n = 20000;  // several slices of points
+  const int threads_before = num_threads();
+  Eigen::Matrix<double, 2, Eigen::Dynamic> x(2, n);
+  for (Index i = 0; i < n; ++i) x.col(i) = V(2 * u(rng), u(rng));
+  for (const bool nearly_sorted : {false, true}) {
+    if (nearly_sorted) {
+      // In cell order, then a few points moved a little, as between two steps.
+      cl.build(x);
+      Eigen::Matrix<double, 2, Eigen::Dynamic> y(2, n);
+      for (Index k = 0; k < n; ++k) y.col(k) = x.col(cl.order()[static_cast<std::size_t>(k)]);
+      for (Index k = 0; k < n; k += 97) y(0, k) += 0.03;
+      x = y;
+    }
+    std::vector<Index> expected(static_cast<std::size_t>(n));
+    for (Index i = 0; i < n; ++i) expected[static_cast<std::size_t>(i)] = i;
+    std::stable_sort(expected.begin(), expected.end(),
+                     [&](Index a, Index b) { return cl.cell_index(V(x.col(a))) < cl.cell_index(V(x.col(b))); });
+    for (const int threads : {1, 2, 3}) {
+      set_num_threads(threads);
+      cl.build(x);
+      const std::vector<Index> got(cl.order().begin(), cl.order().end());
+      CHECK_MESSAGE(got == expected, "threads ", threads, ", nearly sorted ", nearly_sorted);
+      Index mismatched_starts = 0;
+      for (Index c = 0; c < cl.cell_count(); ++c) {
+        const Index b = cl.cell_start()[static_cast<std::size_t>(c)], e = cl.cell_start()[static_cast<std::size_t>(c) + 1];
+        for (Index s = b; s < e; ++s) mismatched_starts += cl.cell_index(V(x.col(cl.order()[static_cast<std::size_t>(s)]))) != c;
+      }
+      CHECK(mismatched_starts == 0);
+      CHECK(cl.cell_start().back() == n);
+    }
+  }
+  set_num_threads(threads_before);
+}
+
 TEST_CASE("Particles reorder every field together and keep their ids") {
   Particles<Space2d> p(3);
   for (Index i = 0; i < 3; ++i) {

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include <sphfem/sph.hpp>
@@ -48,4 +49,29 @@ TEST_CASE("The bound Tait gives the plain Tait's values bit for bit, in double a
   const auto same = bind_eos(lin);
   CHECK(same.pressure(1010.0) == lin.pressure(1010.0));
   CHECK(same.sound_speed(1010.0) == 20);
+}
+
+TEST_CASE("visit_eos hands loops Tait's compile-time form for gamma = 7 and the bound form otherwise, same bits") {
+  for (const double gamma : {7.0, 6.0, 7.5, 1.0}) {
+    CAPTURE(gamma);
+    const Tait eos{.rho0 = 998.2, .c0 = 31.3, .gamma = gamma};
+    const auto bound = bind_eos(eos);
+    const bool fixed = visit_eos(bound, [](const auto& form) {
+      return std::is_same_v<std::decay_t<decltype(form)>, Tait::Fixed<7, 6>>;
+    });
+    CHECK(fixed == (gamma == 7.0));
+    long long differ = 0;
+    for (int k = 0; k <= 400; ++k) {
+      const double rho = 800.0 + k;
+      const auto rf = static_cast<float>(rho);
+      differ += visit_eos(bound, [&](const auto& form) {
+        return (form.pressure(rho) != eos.pressure(rho)) + (form.sound_speed(rho) != eos.sound_speed(rho)) +
+               (form.pressure(rf) != eos.pressure(rf)) + (form.sound_speed(rf) != eos.sound_speed(rf));
+      });
+    }
+    CHECK(differ == 0);
+  }
+  // A model without visit() is passed through as it is.
+  const Linear lin{.rho0 = 1000, .c0 = 20};
+  CHECK(visit_eos(lin, [](const auto& form) { return form.pressure(1010.0); }) == lin.pressure(1010.0));
 }

@@ -6,6 +6,7 @@
 #include <concepts>
 #include <cstddef>
 #include <type_traits>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -32,6 +33,18 @@ struct Space {
   /// Integer cell coordinates.
   using IVector = Eigen::Matrix<Index, D, 1>;
 };
+
+/// Calls `f(std::integral_constant<int, k>{})` for k = 0, ..., N-1, unrolled at
+/// compile time. For the component loops of the hot pair sums over small
+/// `std::array`s: with constant indices the compiler keeps the arrays in registers
+/// from its first passes on and can pack the components into vector instructions;
+/// a run-time `for (int k ...)` is unrolled only after that, and the accumulators
+/// then stay scalar (measured: 27 against 22 instructions per pair, 2-D force pass).
+template <int N, class F>
+constexpr void unroll(F&& f) {
+  [&]<int... k>(std::integer_sequence<int, k...>) { (f(std::integral_constant<int, k>{}), ...); }(
+      std::make_integer_sequence<int, N>{});
+}
 
 /// A model of the dimension policy (any `Space<D, S>`).
 template <class T>

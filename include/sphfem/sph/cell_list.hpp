@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -49,32 +50,107 @@ class CellList {
   [[nodiscard]] IVector cell_coords(const Vector& x) const {
     IVector c;
     for (int k = 0; k < dim; ++k) {
-      const Scalar f = std::floor((x[k] - lo_[k]) * inv_cell_);
-      // Compare in floating point first so huge or NaN coordinates cannot overflow.
+      const Scalar f = (x[k] - lo_[k]) * inv_cell_;
+      // Compare in floating point first so huge or NaN coordinates cannot overflow. Below
+      // 0 (and NaN) the cell is 0, so only f > 0 is converted, where truncation is floor:
+      // std::floor is a library call on baseline x86-64 (no SSE4.1), 2 per point per axis.
       c[k] = !(f > Scalar(0)) ? 0 : (f >= static_cast<Scalar>(n_[k] - 1) ? n_[k] - 1 : static_cast<Index>(f));
     }
     return c;
   }
   /// Linear index of cell coordinates `c` (axis 0 fastest).
   [[nodiscard]] Index linear(const IVector& c) const { return c.dot(stride_); }
+  /// Cell coordinates of the linear cell index `l` (0 <= l < cell_count()).
+  [[nodiscard]] IVector coords_of(Index l) const {
+    IVector c;
+    for (int k = 0; k < dim; ++k) c[k] = l % n_[k], l /= n_[k];
+    return c;
+  }
   /// Linear cell index of `x` (clamped).
   [[nodiscard]] Index cell_index(const Vector& x) const { return linear(cell_coords(x)); }
 
   /// Bins `n` points given by `pos(k)` (k = 0..n-1): afterwards `order()` lists the
   /// point indices cell by cell, and cell c holds `order()[cell_start()[c] .. cell_start()[c+1])`.
+  /// A stable counting sort over slices of points, one per thread: each slice counts
+  /// its points into a histogram over the cells its points span (a narrow band when
+  /// the points are nearly in cell order, as after a reorder), the cell totals and
+  /// their prefix sum are split by cell ranges, and each slice scatters its points
+  /// behind those of the slices before it. A stable sort has one result, so the
+  /// order is the same on any number of threads.
   template <class Pos>
   void build(Index n, Pos&& pos) {
     cell_of_.resize(static_cast<std::size_t>(n));
     order_.resize(static_cast<std::size_t>(n));
-    std::fill(cell_start_.begin(), cell_start_.end(), 0);
-    // The cells in parallel (the floating-point part); the counting sort itself,
-    // integer increments, stays serial and so in point order.
-    SPHFEM_OMP_FOR
-    for (Index k = 0; k < n; ++k) cell_of_[static_cast<std::size_t>(k)] = cell_index(pos(k));
-    for (Index k = 0; k < n; ++k) ++cell_start_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)]) + 1];
-    for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (Index k = 0; k < n; ++k) order_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)])]++)] = k;
+    const Index cells = cell_count();
+    // Below a few thousand points per slice a thread costs more than it saves.
+    const int slices = static_cast<int>(std::clamp<Index>(n / 4096, 1, num_threads()));
+    slices_.resize(static_cast<std::size_t>(slices));
+    SPHFEM_PRAGMA(omp parallel num_threads(slices))
+    {
+      const int first = thread_index(), step = team_size();
+      const auto points = [&](int t) {
+        return std::pair<Index, Index>{n * t / slices, n * (t + 1) / slices};
+      };
+      const auto cell_range = [&](int u) {
+        return std::pair<Index, Index>{cells * u / slices, cells * (u + 1) / slices};
+      };
+      for (int t = first; t < slices; t += step) {
+        Slice& sl = slices_[static_cast<std::size_t>(t)];
+        const auto [k0, k1] = points(t);
+        Index lo = cells, hi = -1;
+        for (Index k = k0; k < k1; ++k) {
+          const Index c = cell_index(pos(k));
+          cell_of_[static_cast<std::size_t>(k)] = c;
+          lo = std::min(lo, c), hi = std::max(hi, c);
+        }
+        sl.lo = lo, sl.hi = hi;
+        sl.count.assign(static_cast<std::size_t>(std::max<Index>(hi - lo + 1, 0)), 0);
+        for (Index k = k0; k < k1; ++k) ++sl.count[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)] - lo)];
+      }
+      SPHFEM_PRAGMA(omp barrier)
+      // Cell totals (each slice's counts added over the part of its band inside the
+      // range), then the prefix sum within each cell range, its total kept for the bases.
+      for (int u = first; u < slices; u += step) {
+        const auto [c0, c1] = cell_range(u);
+        Index* __restrict total = cell_start_.data() + 1;
+        std::fill(total + c0, total + c1, Index(0));
+        for (const Slice& sl : slices_) {
+          const Index b = std::max(c0, sl.lo), e = std::min(c1, sl.hi + 1);
+          const Index* __restrict cnt = sl.count.data() - sl.lo;
+          for (Index c = b; c < e; ++c) total[c] += cnt[c];
+        }
+        Index sum = 0;
+        for (Index c = c0; c < c1; ++c) sum += total[c], total[c] = sum;
+        slices_[static_cast<std::size_t>(u)].range_total = sum;
+      }
+      SPHFEM_PRAGMA(omp barrier)
+      for (int u = first; u < slices; u += step) {
+        const auto [c0, c1] = cell_range(u);
+        Index base = 0;
+        for (int w = 0; w < u; ++w) base += slices_[static_cast<std::size_t>(w)].range_total;
+        if (u == 0) cell_start_[0] = 0;
+        if (base != 0)
+          for (Index c = c0; c < c1; ++c) cell_start_[static_cast<std::size_t>(c) + 1] += base;
+      }
+      SPHFEM_PRAGMA(omp barrier)
+      // Each slice's first position in every cell it spans: the cell's start plus the
+      // points the slices before it put there.
+      for (int t = first; t < slices; t += step) {
+        Slice& sl = slices_[static_cast<std::size_t>(t)];
+        sl.fill.resize(sl.count.size());
+        if (sl.hi >= sl.lo) {
+          std::copy(cell_start_.begin() + sl.lo, cell_start_.begin() + sl.hi + 1, sl.fill.begin());
+          for (int w = 0; w < t; ++w) {
+            const Slice& o = slices_[static_cast<std::size_t>(w)];
+            for (Index c = std::max(sl.lo, o.lo), e = std::min(sl.hi, o.hi); c <= e; ++c)
+              sl.fill[static_cast<std::size_t>(c - sl.lo)] += o.count[static_cast<std::size_t>(c - o.lo)];
+          }
+        }
+        const auto [k0, k1] = points(t);
+        for (Index k = k0; k < k1; ++k)
+          order_[static_cast<std::size_t>(sl.fill[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(k)] - sl.lo)]++)] = k;
+      }
+    }
   }
   /// After the points were permuted into `order()` (point k is now the old point
   /// `order()[k]`): the same bins, with `order()` the identity. Saves a rebuild.
@@ -149,7 +225,15 @@ class CellList {
   Scalar inv_cell_ = 0;
   IVector n_ = IVector::Ones();
   IVector stride_ = IVector::Zero();
+  /// One slice of points in `build`: the cells it spans, its count per cell, its
+  /// next free position per cell, and (as cell range u) the points in range u.
+  struct Slice {
+    Index lo = 0, hi = -1;
+    std::vector<Index> count, fill;
+    Index range_total = 0;
+  };
   std::vector<Index> cell_start_, cell_of_, order_, fill_;
+  std::vector<Slice> slices_;
 };
 
 }  // namespace sphfem::sph

@@ -4,6 +4,7 @@
 /// `sph/eos/`.
 
 #include <concepts>
+#include <utility>
 
 namespace sphfem::sph {
 
@@ -41,6 +42,15 @@ template <class E>
 [[nodiscard]] auto bind_eos(const E& e) {
   if constexpr (requires { e.bind(); }) return e.bind();
   else return e;
+}
+
+/// Calls `f(form)` with the cheapest form of a bound EOS `e` (`e.visit(f)` where
+/// it has one, as `Tait::Bound`; else `f(e)`), for a loop over particles written
+/// once as a generic lambda.
+template <class E, class F>
+decltype(auto) visit_eos(const E& e, F&& f) {
+  if constexpr (requires { e.visit(f); }) return e.visit(std::forward<F>(f));
+  else return std::forward<F>(f)(e);
 }
 
 }  // namespace sphfem::sph

@@ -210,7 +210,7 @@ class Fluid {
   using Arr = std::array<Scalar, dim>;
   static Scalar dot(const Arr& a, const Arr& b) {
     Scalar r = a[0] * b[0];
-    for (int k = 1; k < dim; ++k) r += a[k] * b[k];
+    unroll<dim - 1>([&](auto k) { r += a[k + 1] * b[k + 1]; });
     return r;
   }
 
@@ -265,17 +265,17 @@ class Fluid {
       /// `d = xi - x_t`, `e = vi - v_t` component by component: plain scalar code, which
       /// beats 2-wide packed Eigen arithmetic (lane shuffles) in the 2-D pair loops.
       void diff(const Arr& xi, const Arr& vi, Index t, Arr& d, Arr& e) const {
-        for (int k = 0; k < dim; ++k) d[k] = xi[k] - px[k][t];
-        for (int k = 0; k < dim; ++k) e[k] = vi[k] - pv[k][t];
+        unroll<dim>([&](auto k) { d[k] = xi[k] - px[k][t]; });
+        unroll<dim>([&](auto k) { e[k] = vi[k] - pv[k][t]; });
       }
       Arr xa(Index t) const {
         Arr r;
-        for (int k = 0; k < dim; ++k) r[k] = px[k][t];
+        unroll<dim>([&](auto k) { r[k] = px[k][t]; });
         return r;
       }
       Arr va(Index t) const {
         Arr r;
-        for (int k = 0; k < dim; ++k) r[k] = pv[k][t];
+        unroll<dim>([&](auto k) { r[k] = pv[k][t]; });
         return r;
       }
       /// Starts from the first square, not from 0: without fast-math `0 + d²` is an
@@ -284,10 +284,10 @@ class Fluid {
       Scalar dist2(const Arr& xi, Index t) const {
         const Scalar d0 = xi[0] - px[0][t];
         Scalar r2 = d0 * d0;
-        for (int k = 1; k < dim; ++k) {
-          const Scalar d = xi[k] - px[k][t];
+        unroll<dim - 1>([&](auto k) {
+          const Scalar d = xi[k + 1] - px[k + 1][t];
           r2 += d * d;
-        }
+        });
         return r2;
       }
     };
@@ -403,21 +403,24 @@ class Fluid {
     ghost_.resize(g);
     const auto forder = cells_.order();
     const auto gorder = ghost_cells_.order();
-    const auto& eos = eos_;
-    SPHFEM_PRAGMA(omp parallel)
-    {
-      SPHFEM_PRAGMA(omp for schedule(static) nowait)
-      for (Index s = 0; s < n; ++s) {
-        const Index i = forder[static_cast<std::size_t>(s)];
-        fluid_.set(s, i, x.col(i), v.col(i), rho[i], eos, m[i]);
+    // The EOS in its cheapest form (visit_eos), chosen once for the loops.
+    visit_eos(eos_, [&](const auto& eos) {
+      SPHFEM_PRAGMA(omp parallel)
+      {
+        SPHFEM_PRAGMA(omp for schedule(static) nowait)
+        for (Index s = 0; s < n; ++s) {
+          const Index i = forder[static_cast<std::size_t>(s)];
+          fluid_.set(s, i, x.col(i), v.col(i), rho[i], eos, m[i]);
+        }
+        SPHFEM_PRAGMA(omp for schedule(static))
+        for (Index s = 0; s < g; ++s) {
+          const Index k = gorder[static_cast<std::size_t>(s)];
+          const Index i = ghosts_.source(k);
+          ghost_.set(s, i, ghosts_.position(k), MirrorGhosts<S>::reflect_velocity(v.col(i), ghosts_.mask(k)), rho[i], eos,
+                     m[i]);
+        }
       }
-      SPHFEM_PRAGMA(omp for schedule(static))
-      for (Index s = 0; s < g; ++s) {
-        const Index k = gorder[static_cast<std::size_t>(s)];
-        const Index i = ghosts_.source(k);
-        ghost_.set(s, i, ghosts_.position(k), MirrorGhosts<S>::reflect_velocity(v.col(i), ghosts_.mask(k)), rho[i], eos, m[i]);
-      }
-    }
+    });
     plan_chunks();
     density_pass(density_dt);
     force_pass();
@@ -466,15 +469,21 @@ class Fluid {
     const Index chunks = (n + chunk_ - 1) / chunk_;
     reach_.assign(static_cast<std::size_t>(chunks), 0);
     const auto start = cells_.cell_start();
-    const auto F = fluid_.view();
+    const auto cell_of = cells_.cell_of();
+    const auto forder = cells_.order();
     const IVector top = cells_.cells() - IVector::Ones();
     SPHFEM_OMP_FOR
     for (Index c = 0; c < chunks; ++c) {
       const Index b = c * chunk_, e = std::min(n, b + chunk_);
-      // A forward stencil ends with the (+1, ..., +1) neighbour cell, clamped into the grid.
-      Index r = e;
+      // A forward stencil ends with the (+1, ..., +1) neighbour cell, clamped into the
+      // grid. The packed entries are in cell order and their cells are binned already,
+      // so the corner is found once per cell, not from every position.
+      Index r = e, last = -1;
       for (Index s = b; s < e; ++s) {
-        const IVector cc = (cells_.cell_coords(F.x(s)) + IVector::Ones()).cwiseMin(top);
+        const Index cell = cell_of[static_cast<std::size_t>(forder[static_cast<std::size_t>(s)])];
+        if (cell == last) continue;
+        last = cell;
+        const IVector cc = (cells_.coords_of(cell) + IVector::Ones()).cwiseMin(top);
         r = std::max(r, start[static_cast<std::size_t>(cells_.linear(cc)) + 1]);
       }
       reach_[static_cast<std::size_t>(c)] = r;
@@ -626,21 +635,22 @@ class Fluid {
     // The density update and the packed fluid entries in the same loop as the sums;
     // the ghosts read their sources' new ρ after the barrier.
     auto rho = particles_.rho();
-    const auto& eos = eos_;
-    SPHFEM_PRAGMA(omp parallel)
-    {
-      SPHFEM_PRAGMA(omp for schedule(static))
-      for (Index s = 0; s < n; ++s) {
-        Scalar d;
-        gather_chunks<1>(s, &d);
-        const std::size_t u = static_cast<std::size_t>(s);
-        const Index i = fluid_.source[u];
-        drho[i] = d;
-        rho[i] += density_dt * d;
-        fluid_.set_density(u, rho[i], eos);
+    visit_eos(eos_, [&](const auto& eos) {
+      SPHFEM_PRAGMA(omp parallel)
+      {
+        SPHFEM_PRAGMA(omp for schedule(static))
+        for (Index s = 0; s < n; ++s) {
+          Scalar d;
+          gather_chunks<1>(s, &d);
+          const std::size_t u = static_cast<std::size_t>(s);
+          const Index i = fluid_.source[u];
+          drho[i] = d;
+          rho[i] += density_dt * d;
+          fluid_.set_density(u, rho[i], eos);
+        }
+        ghost_.refresh_nowait(rho, eos);
       }
-      ghost_.refresh_nowait(rho, eos);
-    }
+    });
   }
 
   /// Pass 2 over the stored lists, each fluid pair once: acceleration (pressure,
@@ -713,11 +723,11 @@ class Fluid {
           // Own sums first, then the neighbour's: the stores to `bt` stay adjacent, so
           // the compiler can pack them into one vector update.
           const Scalar to_i = m_j * pf, to_j = m_i * pf;
-          for (int k = 0; k < dim; ++k) acc[k] -= to_i * x_ij[k];
-          for (int k = 0; k < dim; ++k) bt[k] += to_j * x_ij[k];
+          unroll<dim>([&](auto k) { acc[k] -= to_i * x_ij[k]; });
+          unroll<dim>([&](auto k) { bt[k] += to_j * x_ij[k]; });
           if constexpr (X::enabled) {
-            for (int k = 0; k < dim; ++k) xs[k] -= (m_j * xw) * v_ij[k];
-            for (int k = 0; k < dim; ++k) bt[dim + k] += (m_i * xw) * v_ij[k];
+            unroll<dim>([&](auto k) { xs[k] -= (m_j * xw) * v_ij[k]; });
+            unroll<dim>([&](auto k) { bt[dim + k] += (m_i * xw) * v_ij[k]; });
           }
         }
         for (Index q = 0; q < ng; ++q) {
@@ -727,14 +737,12 @@ class Fluid {
           Scalar pf, xw = 0;
           pair(x_ij, v_ij, ff[nf + q], X::enabled ? rr[nf + q] : Scalar(0), rho_i, pr2_i, c_i, G.rho[t], G.pr2[t], G.c[t], pf,
                xw);
-          for (int k = 0; k < dim; ++k) acc[k] -= (G.m[t] * pf) * x_ij[k];
-          if constexpr (X::enabled)
-            for (int k = 0; k < dim; ++k) xs[k] -= (G.m[t] * xw) * v_ij[k];
+          unroll<dim>([&](auto k) { acc[k] -= (G.m[t] * pf) * x_ij[k]; });
+          if constexpr (X::enabled) unroll<dim>([&](auto k) { xs[k] -= (G.m[t] * xw) * v_ij[k]; });
         }
         Scalar* bs = buf + s * width;
-        for (int k = 0; k < dim; ++k) bs[k] += acc[k];
-        if constexpr (X::enabled)
-          for (int k = 0; k < dim; ++k) bs[dim + k] += xs[k];
+        unroll<dim>([&](auto k) { bs[k] += acc[k]; });
+        if constexpr (X::enabled) unroll<dim>([&](auto k) { bs[dim + k] += xs[k]; });
       }
     }
     SPHFEM_OMP_FOR
@@ -760,18 +768,20 @@ class Fluid {
     const auto rho = particles_.rho();
     Scalar mv = 0, ma = 0;
     int bad = 0;
-    SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(max : mv, ma) reduction(| : bad))
-    for (Index i = 0; i < n; ++i) {
-      const Scalar r = rho[i];
-      p[i] = eos_.pressure(r);
-      const Scalar v2 = v.col(i).squaredNorm();
-      const Scalar a2 = (a.col(i) + a_ext.col(i)).squaredNorm();
-      // NaN fails every comparison, so `!(... < inf)` catches NaN and infinity.
-      const bool ok = r > Scalar(0) && r < inf() && v2 < inf() && a2 < inf() && x.col(i).squaredNorm() < inf();
-      bad |= ok ? 0 : 1;
-      mv = std::max(mv, v2);
-      ma = std::max(ma, a2);
-    }
+    visit_eos(eos_, [&](const auto& eos) {
+      SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(max : mv, ma) reduction(| : bad))
+      for (Index i = 0; i < n; ++i) {
+        const Scalar r = rho[i];
+        p[i] = eos.pressure(r);
+        const Scalar v2 = v.col(i).squaredNorm();
+        const Scalar a2 = (a.col(i) + a_ext.col(i)).squaredNorm();
+        // NaN fails every comparison, so `!(... < inf)` catches NaN and infinity.
+        const bool ok = r > Scalar(0) && r < inf() && v2 < inf() && a2 < inf() && x.col(i).squaredNorm() < inf();
+        bad |= ok ? 0 : 1;
+        mv = std::max(mv, v2);
+        ma = std::max(ma, a2);
+      }
+    });
     max_v2_ = mv;
     max_a2_ = ma;
     if (bad) report_blow_up();

@@ -96,9 +96,9 @@ class Particles {
     SPHFEM_ASSERT(static_cast<Index>(order.size()) == n_);
     for_each_field([&](auto& f, auto width) {
       using T = typename std::remove_reference_t<decltype(f)>::value_type;
-      auto& tmp = scratch<T>();
-      tmp.resize(f.size());
       constexpr std::size_t w = decltype(width)::value;  // compile time: the copy unrolls
+      auto& tmp = scratch<T, static_cast<int>(w)>();
+      tmp.resize(f.size());
       const std::size_t n = order.size();
       SPHFEM_OMP_FOR
       for (std::size_t k = 0; k < n; ++k) {
@@ -125,9 +125,12 @@ class Particles {
     f(m_, One{});
     f(id_, One{});
   }
-  template <class T>
+  // One scratch per field width: a field swaps places with a scratch of its own size,
+  // so no step resizes (and zero-fills) a scratch between the vector and scalar fields.
+  template <class T, int width>
   std::vector<T>& scratch() {
     if constexpr (std::is_same_v<T, Index>) return scratch_id_;
+    else if constexpr (width == 1) return scratch_scalar_;
     else return scratch_;
   }
   VectorField vec(std::vector<Scalar>& f) { return VectorField(f.data(), dim, n_); }
@@ -138,7 +141,7 @@ class Particles {
   Index n_ = 0;
   std::vector<Scalar> x_, v_, a_, a_ext_, rho_, drho_, p_, m_;
   std::vector<Index> id_;
-  std::vector<Scalar> scratch_;
+  std::vector<Scalar> scratch_, scratch_scalar_;
   std::vector<Index> scratch_id_;
 };
 

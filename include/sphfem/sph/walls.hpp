@@ -74,20 +74,24 @@ class MirrorGhosts {
     const Index blocks = (n + block - 1) / block;
     offset_.assign(static_cast<std::size_t>(blocks) + 1, 0);
     near_.resize(static_cast<std::size_t>(n));
+    const Scalar* __restrict xs = x.data();
     SPHFEM_OMP_FOR
     for (Index b = 0; b < blocks; ++b) {
       Index c = 0;
       for (Index i = b * block, e = std::min(n, i + block); i < e; ++i) {
         // Bit 2k: near the lower wall of axis k, bit 2k+1: near the upper one (both only
-        // if the tank is narrower than 2·radius). Branch-free: most particles have none.
+        // if the tank is narrower than 2·radius). Branch-free (`&`, not `&&`, and the
+        // axes unrolled at compile time): most particles have none, and this pass
+        // visits every particle every step.
         std::uint32_t bits = 0;
         int total = 1;
-        for (int k = 0; k < dim; ++k) {
-          const bool l = on[static_cast<std::size_t>(2 * k)] && x(k, i) - lo[k] < radius;
-          const bool u = on[static_cast<std::size_t>(2 * k + 1)] && hi[k] - x(k, i) < radius;
+        unroll<dim>([&](auto k) {
+          const Scalar xk = xs[static_cast<std::size_t>(i) * dim + k];
+          const bool l = on[2 * k] & (xk - lo[k] < radius);
+          const bool u = on[2 * k + 1] & (hi[k] - xk < radius);
           bits |= (static_cast<std::uint32_t>(l) << (2 * k)) | (static_cast<std::uint32_t>(u) << (2 * k + 1));
           total *= 1 + static_cast<int>(l) + static_cast<int>(u);
-        }
+        });
         near_[static_cast<std::size_t>(i)] = bits;
         c += total - 1;
       }

@@ -53,6 +53,33 @@ struct Tait {
     [[nodiscard]] T sound_speed(T rho) const {
       return static_cast<T>(c0) * std::sqrt(power(rho / static_cast<T>(rho0), nc, e));
     }
+    /// Calls `f(eos)` with this EOS in its cheapest form and returns what f returns:
+    /// for γ = 7 (water's usual exponent, the paper's) `Fixed<7, 6>`, else `*this`.
+    /// For loops over particles, which then test the exponent once, not per call:
+    /// out of line, each call's switch cost the fluid's packing and density-update
+    /// loops more than the EOS itself, and inlined it grew them past the compiler's
+    /// inlining limits (callgrind, 20 000-particle dam break). Same values, same bits.
+    template <class F>
+    decltype(auto) visit(F&& f) const {
+      if (np == 7 && nc == 6) return f(Fixed<7, 6>{rho0, c0, b});
+      return f(*this);
+    }
+  };
+  /// The bound form with integer exponents fixed at compile time (P ∝ s^NP, c² ∝ s^NC,
+  /// s = ρ/ρ₀): straight multiplications, no switch, small enough to inline anywhere.
+  template <int NP, int NC>
+  struct Fixed {
+    double rho0, c0, b;
+    /// Pressure at density `rho`, Pa.
+    template <class T>
+    [[nodiscard]] T pressure(T rho) const {
+      return static_cast<T>(b) * (detail::int_pow(rho / static_cast<T>(rho0), NP) - T(1));
+    }
+    /// Local sound speed, m/s.
+    template <class T>
+    [[nodiscard]] T sound_speed(T rho) const {
+      return static_cast<T>(c0) * std::sqrt(detail::int_pow(rho / static_cast<T>(rho0), NC));
+    }
   };
   /// The bound form (see `Bound`); take it after the parameters are final.
   [[nodiscard]] Bound bind() const { return {rho0, c0, b(), gamma, gamma - 1.0, small_int(gamma), small_int(gamma - 1.0)}; }
