@@ -80,17 +80,27 @@ class MirrorGhosts {
       Index c = 0;
       for (Index i = b * block, e = std::min(n, i + block); i < e; ++i) {
         // Bit 2k: near the lower wall of axis k, bit 2k+1: near the upper one (both only
-        // if the tank is narrower than 2·radius). Branch-free (`&`, not `&&`, and the
-        // axes unrolled at compile time): most particles have none, and this pass
-        // visits every particle every step.
+        // if the tank is narrower than 2·radius). This pass visits every particle every
+        // step and most are near no wall: one branch-free test first (`&`, not `&&`,
+        // the axes unrolled at compile time), the bits and the count only for the rest
+        // (particles come in cell order, so the branch is well predicted).
+        std::array<bool, 2 * dim> near;
+        bool any = false;
+        unroll<dim>([&](auto k) {
+          const Scalar xk = xs[static_cast<std::size_t>(i) * dim + k];
+          near[2 * k] = on[2 * k] & (xk - lo[k] < radius);
+          near[2 * k + 1] = on[2 * k + 1] & (hi[k] - xk < radius);
+          any |= near[2 * k] | near[2 * k + 1];
+        });
+        if (!any) {
+          near_[static_cast<std::size_t>(i)] = 0;
+          continue;
+        }
         std::uint32_t bits = 0;
         int total = 1;
         unroll<dim>([&](auto k) {
-          const Scalar xk = xs[static_cast<std::size_t>(i) * dim + k];
-          const bool l = on[2 * k] & (xk - lo[k] < radius);
-          const bool u = on[2 * k + 1] & (hi[k] - xk < radius);
-          bits |= (static_cast<std::uint32_t>(l) << (2 * k)) | (static_cast<std::uint32_t>(u) << (2 * k + 1));
-          total *= 1 + static_cast<int>(l) + static_cast<int>(u);
+          bits |= (static_cast<std::uint32_t>(near[2 * k]) << (2 * k)) | (static_cast<std::uint32_t>(near[2 * k + 1]) << (2 * k + 1));
+          total *= 1 + static_cast<int>(near[2 * k]) + static_cast<int>(near[2 * k + 1]);
         });
         near_[static_cast<std::size_t>(i)] = bits;
         c += total - 1;
