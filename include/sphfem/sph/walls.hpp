@@ -183,24 +183,37 @@ class MirrorGhosts {
 /// the free-slip wall acting on a point. Returns the number of reflections.
 template <SpaceLike S>
 Index reflect_into_tank(const Tank<S>& tank, Particles<S>& particles) {
-  auto x = particles.x();
-  auto v = particles.v();
+  using Scalar = typename S::Scalar;
+  constexpr int dim = S::dim;
+  Scalar* __restrict x = particles.x().data();
+  Scalar* __restrict v = particles.v().data();
+  // The walls and the box as plain local arrays: read through `tank`, a store to x or
+  // v could alias them, and they were reloaded for every particle and axis.
+  std::array<bool, 2 * dim> on;
+  std::array<Scalar, dim> lo, hi;
+  for (int k = 0; k < dim; ++k) {
+    on[static_cast<std::size_t>(2 * k)] = tank.wall(k, 0), on[static_cast<std::size_t>(2 * k + 1)] = tank.wall(k, 1);
+    lo[static_cast<std::size_t>(k)] = tank.box.lo[k], hi[static_cast<std::size_t>(k)] = tank.box.hi[k];
+  }
   Index hits = 0;
   const Index n = particles.size();
   SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(+ : hits))
-  for (Index i = 0; i < n; ++i)
-    for (int k = 0; k < S::dim; ++k) {
-      if (tank.wall(k, 0) && x(k, i) < tank.box.lo[k]) {
-        x(k, i) = 2 * tank.box.lo[k] - x(k, i);
-        if (v(k, i) < 0) v(k, i) = -v(k, i);
+  for (Index i = 0; i < n; ++i) {
+    Scalar* __restrict xi = x + i * dim;
+    Scalar* __restrict vi = v + i * dim;
+    for (std::size_t k = 0; k < static_cast<std::size_t>(dim); ++k) {
+      if (on[2 * k] && xi[k] < lo[k]) {
+        xi[k] = 2 * lo[k] - xi[k];
+        if (vi[k] < 0) vi[k] = -vi[k];
         ++hits;
       }
-      if (tank.wall(k, 1) && x(k, i) > tank.box.hi[k]) {
-        x(k, i) = 2 * tank.box.hi[k] - x(k, i);
-        if (v(k, i) > 0) v(k, i) = -v(k, i);
+      if (on[2 * k + 1] && xi[k] > hi[k]) {
+        xi[k] = 2 * hi[k] - xi[k];
+        if (vi[k] > 0) vi[k] = -vi[k];
         ++hits;
       }
     }
+  }
   return hits;
 }
 
