@@ -116,8 +116,7 @@ class CellList {
         std::fill(total + c0, total + c1, Index(0));
         for (const Slice& sl : slices_) {
           const Index b = std::max(c0, sl.lo), e = std::min(c1, sl.hi + 1);
-          const Index* __restrict cnt = sl.count.data() - sl.lo;
-          for (Index c = b; c < e; ++c) total[c] += cnt[c];
+          for (Index c = b; c < e; ++c) total[c] += sl.count[static_cast<std::size_t>(c - sl.lo)];
         }
         Index sum = 0;
         for (Index c = c0; c < c1; ++c) sum += total[c], total[c] = sum;
