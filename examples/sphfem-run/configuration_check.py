@@ -3,9 +3,9 @@
 its physics (a ctest per configuration; examples/sphfem-run/example.cmake).
 
 usage: configuration_check.py PROG SCENE CONFIGURATION WORK_DIR
-       configuration_check.py --list      (the configurations it knows, one a line)
 
-The scene (quick_plate.json) is edited so that it selects CONFIGURATION, then run
+The scene (quick_plate.json) is edited so that it selects CONFIGURATION (what
+each configuration fixes comes from `PROG --list-configurations json`), then run
 with --quick (dx = 10 mm, 800 particles) to --end-time 0.32 s, one thread: the
 surge reaches the plate at about 0.16 s and its tip peaks at about 0.27 s. The
 checks, on summary.json:
@@ -52,64 +52,53 @@ KNOWN_MISSES = {
 }
 FINE_TIP_M = {True: 46.727e-3, False: 47.254e-3}  # damped, undamped (10 mm plate, dx = 2 mm)
 
-NEWMARK = {"type": "newmark", "beta": 0.25, "gamma": 0.5, "substeps": 1}
-EDITS = {
-    "paper": {},
-    "paper_undamped": {"damping": {"type": "none"}},
-    "wendland_c2": {"kernel": "wendland_c2"},
-    "quintic": {"kernel": "quintic"},
-    "delta_sph": {"delta": 0.1},
-    "newmark": {"structure": NEWMARK},
-    "newmark_undamped": {"structure": NEWMARK, "damping": {"type": "none"}},
-    "central_difference": {"structure": {"type": "central_difference", "substeps": 4}},
-    "q4": {"element": "q4"},
-    "neo_hookean": {"element": "q4_eas_neo_hookean"},
+# Parameters of the structure integrators for this scene (not part of a
+# configuration: the scene's own keys). Central difference needs four sub-steps to
+# stay under its stability limit at the scene's fluid step.
+STRUCTURE_KEYS = {
+    "wilson": {"type": "wilson", "theta": 1.42, "substeps": 1},
+    "newmark": {"type": "newmark", "beta": 0.25, "gamma": 0.5, "substeps": 1},
+    "central_difference": {"type": "central_difference", "substeps": 4},
 }
+DELTA = 0.1  # the delta-SPH coefficient of the configurations with diffusion
 
 
-def edited_scene(scene, name):
-    edit = EDITS[name]
+def edited_scene(scene, config):
+    """The scene edited to select `config` (one entry of --list-configurations json)."""
     numerics = scene["numerics"]
     plate = scene["plates"][0]
-    for key in ("kernel", "delta", "structure"):
-        if key in edit:
-            numerics[key] = edit[key]
-    for key in ("damping", "element"):
-        if key in edit:
-            plate[key] = edit[key]
-    scene["name"] = f"quick_plate_{name}"
+    numerics["kernel"] = config["kernel"]
+    if config["eos"] != numerics["eos"]["type"]:
+        numerics["eos"] = {"type": config["eos"], "rho0": numerics["eos"]["rho0"], "c0": "auto"}
+    numerics["fluid_integrator"] = config["fluid_integrator"]
+    numerics["delta"] = DELTA if config["diffusion"] else 0.0
+    numerics["structure"] = STRUCTURE_KEYS[config["structure"]]
+    plate["element"] = config["element"]
+    if not config["damped"]:
+        plate["damping"] = {"type": "none"}
+    scene["name"] = f"quick_plate_{config['name']}"
     return scene
 
 
 def compiled_configurations(prog):
-    """The configuration names `PROG --help` lists (lines "  name: description" after "Configurations")."""
-    text = subprocess.run([prog, "--help"], capture_output=True, text=True, check=True).stdout
-    names, listing = [], False
-    for line in text.splitlines():
-        if line.startswith("Configurations"):
-            listing = True
-        elif listing and line.startswith("  ") and ":" in line:
-            names.append(line.split(":", 1)[0].strip())
-    return names
+    """What each compiled configuration fixes, by name (`PROG --list-configurations json`)."""
+    text = subprocess.run([prog, "--list-configurations", "json"], capture_output=True, text=True, check=True).stdout
+    return {c["name"]: c for c in json.loads(text)}
 
 
 def main():
-    if sys.argv[1:] == ["--list"]:
-        print("\n".join(EDITS))
-        return 0
     if len(sys.argv) != 5:
         sys.exit(__doc__)
     prog, scene_path, name, work = sys.argv[1:]
-    if name not in EDITS:
-        sys.exit(f"configuration_check: unknown configuration {name} (known: {', '.join(EDITS)})")
     compiled = compiled_configurations(prog)
-    if sorted(compiled) != sorted(EDITS):
-        print(f"configuration_check: the program's configurations {sorted(compiled)} differ from this script's "
-              f"{sorted(EDITS)}: add the scene edit of each new configuration to EDITS")
-        return 1
+    if name not in compiled:
+        sys.exit(f"configuration_check: {prog} has no configuration {name} (it has: {', '.join(compiled)})")
+    stale = sorted(set(KNOWN_MISSES) - set(compiled))
+    if stale:
+        sys.exit(f"configuration_check: KNOWN_MISSES names configurations the program does not have: {stale}")
     os.makedirs(work, exist_ok=True)
     with open(scene_path) as fh:
-        scene = edited_scene(json.load(fh), name)
+        scene = edited_scene(json.load(fh), compiled[name])
     edited = os.path.join(work, "scene.json")
     with open(edited, "w") as fh:
         json.dump(scene, fh, indent=2)

@@ -1,19 +1,50 @@
 #pragma once
 /// \file
-/// The fixed set of pre-instantiated policy configurations of `sphfem-run` (one
-/// translation unit each, `config_<name>.cpp`), the result of a run, and the
-/// choice of a configuration from a scene (refused up front when the scene asks
-/// for a combination outside the set). See docs/scenes.md, "Configurations".
+/// The policy configurations `sphfem-run` is compiled with: one type list
+/// (`Compiled`, one line per configuration) from which the names, the descriptions,
+/// the matching of a scene, `--help` and `--list-configurations` are derived, and
+/// the refusal of a scene whose combination is not compiled (naming the nearest
+/// configurations and the line to add). The program's CMake code reads the names
+/// from the list to give each configuration its own translation unit and its ctest.
+/// See docs/scenes.md, "Configurations".
 
+#include <algorithm>
+#include <array>
+#include <cstddef>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <tuple>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+#include <sphfem/fem/damping/no_damping.hpp>
+#include <sphfem/fem/damping/rayleigh.hpp>
+#include <sphfem/fem/elements/q4.hpp>
+#include <sphfem/fem/elements/q4_eas.hpp>
+#include <sphfem/fem/integrators/central_difference.hpp>
+#include <sphfem/fem/integrators/newmark.hpp>
+#include <sphfem/fem/integrators/wilson_theta.hpp>
+#include <sphfem/fem/material.hpp>
 #include <sphfem/scenes/scene.hpp>
+#include <sphfem/sph/diffusion.hpp>
+#include <sphfem/sph/eos/linear.hpp>
+#include <sphfem/sph/eos/tait.hpp>
+#include <sphfem/sph/integrator.hpp>
+#include <sphfem/sph/kernels/cubic_spline.hpp>
+#include <sphfem/sph/kernels/quintic_spline.hpp>
+#include <sphfem/sph/kernels/wendland_c2.hpp>
 
 namespace sphfem_run {
+
+namespace sph = sphfem::sph;
+namespace fem = sphfem::fem;
+namespace sc = sphfem::scenes;
+using S = sphfem::Space2d;
 
 /// What the program was asked to do besides the scene.
 struct RunOptions {
@@ -72,102 +103,300 @@ struct RunResult {
   double flush_wall_s = 0;                ///< wall time spent in them, s
 };
 
-/// A run function: builds the fluid (and structure), marches to the end time,
-/// writes the CSVs and frames into `o.out`. Returns the result also when the run
-/// went unstable (`completed = false`, `error` set; the series up to then are
-/// written). Throws `std::invalid_argument` before anything is written when the
-/// scene cannot be built.
-using RunFunction = RunResult (*)(const sphfem::scenes::Scene&, const RunOptions&);
+// ---------------------------------------------------------------------------
+// The policies a scene can name: one registration each (its family, its JSON value,
+// its C++ spelling for the line to add, a word for the descriptions).
 
-/// What a configuration fixes (the scene must ask for exactly this).
-struct Configuration {
-  const char* name;                               ///< configuration name
-  const char* description;                        ///< policies, for --help and the refusal message
-  sphfem::scenes::KernelType kernel;              ///< SPH kernel
-  bool diffusion;                                 ///< δ-SPH on (numerics.delta > 0)
-  sphfem::scenes::ElementType element;            ///< plate element
-  sphfem::scenes::StructureIntegrator integrator; ///< structure integrator
-  bool damped;                                    ///< Rayleigh damping (else none: no damping code)
-  RunFunction run;                                ///< the instantiation
+/// The seven choices a configuration fixes, in the order of `Choice`'s fields.
+enum class Family { kernel, eos, fluid_integrator, diffusion, element, structure_integrator, damping };
+inline constexpr std::size_t family_count = 7;
+
+/// A family's name as the refusal message spells it.
+[[nodiscard]] constexpr std::string_view family_name(Family f) {
+  constexpr std::array<std::string_view, family_count> names{
+      "kernel", "eos", "fluid_integrator", "diffusion", "element", "structure integrator", "damping"};
+  return names[static_cast<std::size_t>(f)];
+}
+
+/// Registration of a policy type for scenes: `family`, `value` (the scene's choice
+/// as an integer: the enumerator, or 0/1 for off/on), `cpp` (how the type is
+/// spelled in the list below), `text` (a few words), `tag` (a suffix for a
+/// suggested configuration name). Unregistered types fail to compile in `Compiled`.
+template <class P>
+struct Registered;
+
+/// The enhanced-strain quad with the neo-Hookean law (a name without a comma, for
+/// the registration macro).
+using Q4EasNeoHookean = fem::Q4Eas<S, fem::NeoHookeanLaw>;
+
+#define SPHFEM_RUN_REGISTER(TYPE, FAMILY, VALUE, TEXT, TAG)                                    \
+  template <>                                                                                  \
+  struct Registered<TYPE> {                                                                    \
+    static constexpr Family family = Family::FAMILY;                                           \
+    static constexpr int value = static_cast<int>(VALUE);                                      \
+    static constexpr std::string_view cpp = #TYPE, text = TEXT, tag = TAG;                     \
+  }
+SPHFEM_RUN_REGISTER(sph::CubicSpline<S>, kernel, sc::KernelType::cubic_spline, "cubic spline", "cubic");
+SPHFEM_RUN_REGISTER(sph::WendlandC2<S>, kernel, sc::KernelType::wendland_c2, "Wendland C2", "wendland_c2");
+SPHFEM_RUN_REGISTER(sph::QuinticSpline<S>, kernel, sc::KernelType::quintic, "quintic spline", "quintic");
+SPHFEM_RUN_REGISTER(sph::Tait, eos, sc::EosType::tait, "Tait", "tait");
+SPHFEM_RUN_REGISTER(sph::Linear, eos, sc::EosType::linear, "linear EOS", "linear_eos");
+SPHFEM_RUN_REGISTER(sph::LeapFrog, fluid_integrator, sc::FluidIntegrator::leapfrog, "leap-frog", "leapfrog");
+SPHFEM_RUN_REGISTER(sph::Verlet<S>, fluid_integrator, sc::FluidIntegrator::verlet, "Verlet", "verlet");
+SPHFEM_RUN_REGISTER(sph::NoDiffusion, diffusion, false, "no diffusion", "no_diffusion");
+SPHFEM_RUN_REGISTER(sph::DeltaSph, diffusion, true, "delta-SPH diffusion", "delta_sph");
+SPHFEM_RUN_REGISTER(fem::Q4<S>, element, sc::ElementType::q4, "Q4 (full integration)", "q4");
+SPHFEM_RUN_REGISTER(fem::Q4Eas<S>, element, sc::ElementType::q4_eas, "Q4-EAS", "q4_eas");
+SPHFEM_RUN_REGISTER(Q4EasNeoHookean, element, sc::ElementType::q4_eas_neo_hookean, "Q4-EAS neo-Hookean",
+                    "neo_hookean");
+SPHFEM_RUN_REGISTER(fem::WilsonTheta, structure_integrator, sc::StructureIntegrator::wilson, "Wilson-theta", "wilson");
+SPHFEM_RUN_REGISTER(fem::Newmark, structure_integrator, sc::StructureIntegrator::newmark, "Newmark", "newmark");
+SPHFEM_RUN_REGISTER(fem::CentralDifference, structure_integrator, sc::StructureIntegrator::central_difference,
+                    "central difference (sub-steps)", "central_difference");
+SPHFEM_RUN_REGISTER(fem::NoDamping, damping, false, "no damping", "undamped");
+SPHFEM_RUN_REGISTER(fem::Rayleigh, damping, true, "Rayleigh damping", "damped");
+#undef SPHFEM_RUN_REGISTER
+
+/// Every registered policy, by family (the reverse map: a scene's choice to a type).
+template <class... P>
+struct TypeList {};
+using RegisteredPolicies =
+    TypeList<sph::CubicSpline<S>, sph::WendlandC2<S>, sph::QuinticSpline<S>, sph::Tait, sph::Linear, sph::LeapFrog,
+             sph::Verlet<S>, sph::NoDiffusion, sph::DeltaSph, fem::Q4<S>, fem::Q4Eas<S>,
+             Q4EasNeoHookean, fem::WilsonTheta, fem::Newmark, fem::CentralDifference,
+             fem::NoDamping, fem::Rayleigh>;
+
+/// The paper's policy of each family: what a configuration does not name.
+using PaperPolicies = TypeList<sph::CubicSpline<S>, sph::Tait, sph::LeapFrog, sph::NoDiffusion, fem::Q4Eas<S>,
+                               fem::WilsonTheta, fem::Rayleigh>;
+
+namespace detail {
+
+/// The first of `Given...` in family `F`, else `Default`.
+template <Family F, class Default, class... Given>
+struct Pick {
+  using type = Default;
+};
+template <Family F, class Default, class First, class... Rest>
+struct Pick<F, Default, First, Rest...> {
+  using type = std::conditional_t<Registered<First>::family == F, First, typename Pick<F, Default, Rest...>::type>;
 };
 
-RunResult run_paper(const sphfem::scenes::Scene&, const RunOptions&);
-RunResult run_paper_undamped(const sphfem::scenes::Scene&, const RunOptions&);
-RunResult run_wendland_c2(const sphfem::scenes::Scene&, const RunOptions&);
-RunResult run_quintic(const sphfem::scenes::Scene&, const RunOptions&);
-RunResult run_delta_sph(const sphfem::scenes::Scene&, const RunOptions&);
-RunResult run_newmark(const sphfem::scenes::Scene&, const RunOptions&);
-RunResult run_newmark_undamped(const sphfem::scenes::Scene&, const RunOptions&);
-RunResult run_central_difference(const sphfem::scenes::Scene&, const RunOptions&);
-RunResult run_q4(const sphfem::scenes::Scene&, const RunOptions&);
-RunResult run_neo_hookean(const sphfem::scenes::Scene&, const RunOptions&);
+/// Number of `Given...` in family `F`.
+template <Family F, class... Given>
+inline constexpr int count_in = ((Registered<Given>::family == F ? 1 : 0) + ... + 0);
 
-/// The set. Every configuration: Tait EOS, Monaghan viscosity, XSPH, leap-frog,
-/// contact-mechanics coupling.
-inline const std::vector<Configuration>& configurations() {
-  using namespace sphfem::scenes;
-  static const std::vector<Configuration> set{
-      {"paper", "cubic spline, no diffusion; Q4-EAS, Wilson-theta, Rayleigh damping", KernelType::cubic_spline, false,
-       ElementType::q4_eas, StructureIntegrator::wilson, true, run_paper},
-      {"paper_undamped", "cubic spline, no diffusion; Q4-EAS, Wilson-theta, no damping", KernelType::cubic_spline,
-       false, ElementType::q4_eas, StructureIntegrator::wilson, false, run_paper_undamped},
-      {"wendland_c2", "Wendland C2, no diffusion; Q4-EAS, Wilson-theta, Rayleigh damping", KernelType::wendland_c2,
-       false, ElementType::q4_eas, StructureIntegrator::wilson, true, run_wendland_c2},
-      {"quintic", "quintic spline, no diffusion; Q4-EAS, Wilson-theta, Rayleigh damping", KernelType::quintic, false,
-       ElementType::q4_eas, StructureIntegrator::wilson, true, run_quintic},
-      {"delta_sph", "cubic spline, delta-SPH diffusion; Q4-EAS, Wilson-theta, Rayleigh damping",
-       KernelType::cubic_spline, true, ElementType::q4_eas, StructureIntegrator::wilson, true, run_delta_sph},
-      {"newmark", "cubic spline, no diffusion; Q4-EAS, Newmark, Rayleigh damping", KernelType::cubic_spline, false,
-       ElementType::q4_eas, StructureIntegrator::newmark, true, run_newmark},
-      {"newmark_undamped", "cubic spline, no diffusion; Q4-EAS, Newmark, no damping", KernelType::cubic_spline, false,
-       ElementType::q4_eas, StructureIntegrator::newmark, false, run_newmark_undamped},
-      {"central_difference", "cubic spline, no diffusion; Q4-EAS, central difference (sub-steps), Rayleigh damping",
-       KernelType::cubic_spline, false, ElementType::q4_eas, StructureIntegrator::central_difference, true,
-       run_central_difference},
-      {"q4", "cubic spline, no diffusion; Q4 (full integration), Wilson-theta, Rayleigh damping",
-       KernelType::cubic_spline, false, ElementType::q4, StructureIntegrator::wilson, true, run_q4},
-      {"neo_hookean", "cubic spline, no diffusion; Q4-EAS neo-Hookean, Wilson-theta, Rayleigh damping",
-       KernelType::cubic_spline, false, ElementType::q4_eas_neo_hookean, StructureIntegrator::wilson, true,
-       run_neo_hookean},
-  };
+}  // namespace detail
+
+/// A configuration name as a template argument (a string literal).
+template <std::size_t N>
+struct Name {
+  char text[N]{};
+  constexpr Name(const char (&s)[N]) { std::copy_n(s, N, text); }  // NOLINT: implicit by design
+  [[nodiscard]] constexpr std::string_view view() const { return {text, N - 1}; }
+};
+
+/// A configuration: the paper's policies (`PaperPolicies`) with those named in
+/// `Given...` in their place (at most one per family). Viscosity (Monaghan) and
+/// XSPH are the same in every configuration; α = β = 0 and ε = 0 switch them off.
+template <Name N, class... Given>
+struct Configuration {
+  static_assert(((detail::count_in<Registered<Given>::family, Given...> == 1) && ...),
+                "sphfem-run: a configuration names at most one policy of each family");
+  static constexpr std::string_view name = N.view();  ///< configuration name (JSON-safe: [a-z0-9_])
+  using Kernel = typename detail::Pick<Family::kernel, sph::CubicSpline<S>, Given...>::type;  ///< SPH kernel
+  using Eos = typename detail::Pick<Family::eos, sph::Tait, Given...>::type;                   ///< equation of state
+  using FluidIntegrator = typename detail::Pick<Family::fluid_integrator, sph::LeapFrog, Given...>::type;  ///< fluid
+  using Diffusion = typename detail::Pick<Family::diffusion, sph::NoDiffusion, Given...>::type;  ///< density diffusion
+  using Element = typename detail::Pick<Family::element, fem::Q4Eas<S>, Given...>::type;          ///< plate element
+  using StructureIntegrator =
+      typename detail::Pick<Family::structure_integrator, fem::WilsonTheta, Given...>::type;  ///< structure
+  using Damping = typename detail::Pick<Family::damping, fem::Rayleigh, Given...>::type;      ///< structural damping
+  /// The policies in `Family` order.
+  using Policies = TypeList<Kernel, Eos, FluidIntegrator, Diffusion, Element, StructureIntegrator, Damping>;
+};
+
+// ---------------------------------------------------------------------------
+// The compiled configurations. Adding one is adding a line: CMake reads the names
+// from the lines below (one configuration per line), gives each its translation
+// unit and its ctest (examples/sphfem-run/example.cmake). Names: [a-z0-9_].
+using Compiled = std::tuple<
+    Configuration<"paper">,
+    Configuration<"paper_undamped", fem::NoDamping>,
+    Configuration<"wendland_c2", sph::WendlandC2<S>>,
+    Configuration<"quintic", sph::QuinticSpline<S>>,
+    Configuration<"delta_sph", sph::DeltaSph>,
+    Configuration<"newmark", fem::Newmark>,
+    Configuration<"newmark_undamped", fem::Newmark, fem::NoDamping>,
+    Configuration<"central_difference", fem::CentralDifference>,
+    Configuration<"q4", fem::Q4<S>>,
+    Configuration<"neo_hookean", Q4EasNeoHookean>
+>;
+// ---------------------------------------------------------------------------
+
+/// Runs scene `s` (valid, and matching `C`) into `o.out` (runner.hpp). Returns the
+/// result also when the run went unstable (`completed = false`, `error` set; the
+/// series up to then are written). Throws `std::invalid_argument` before anything
+/// is written when the scene cannot be built. Instantiated once per configuration,
+/// each in its own generated translation unit.
+template <class C>
+RunResult run(const sc::Scene& s, const RunOptions& o);
+
+/// A run function (an instantiation of `run`).
+using RunFunction = RunResult (*)(const sc::Scene&, const RunOptions&);
+
+/// The choices of a scene or of a configuration, one integer per `Family`.
+using Choice = std::array<int, family_count>;
+
+/// A compiled configuration at run time.
+struct ConfigurationInfo {
+  std::string_view name;    ///< configuration name
+  std::string description;  ///< its policies, in words
+  Choice choice;            ///< what it fixes
+  RunFunction run;          ///< its instantiation
+};
+
+namespace detail {
+
+template <class... P>
+Choice choice_of(TypeList<P...>) {
+  return {Registered<P>::value...};
+}
+template <class... P>
+std::string description_of(TypeList<P...>) {
+  std::string s;
+  ((s += (s.empty() ? "" : ", ") + std::string(Registered<P>::text)), ...);
+  return s;
+}
+template <class C>
+ConfigurationInfo info() {
+  return {C::name, description_of(typename C::Policies{}), choice_of(typename C::Policies{}), &run<C>};
+}
+
+/// Compile-time lookup of a configuration type by name (for the generated units).
+template <Name N, class Tuple>
+struct Named;
+template <Name N, class... C>
+struct Named<N, std::tuple<C...>> {
+  static constexpr std::array<bool, sizeof...(C)> hits{(C::name == N.view())...};
+  static_assert(std::count(hits.begin(), hits.end(), true) == 1, "sphfem-run: no (or more than one) configuration of this name");
+  static constexpr std::size_t index = static_cast<std::size_t>(std::find(hits.begin(), hits.end(), true) - hits.begin());
+  using type = std::tuple_element_t<index, std::tuple<C...>>;
+};
+
+/// Whether every enumerator of a scene enum `E` (those `to_string` names) has a
+/// registered policy of family `F`.
+template <Family F, class E, class... P>
+constexpr bool covers(TypeList<P...>) {
+  for (int k = 0; std::string_view(sc::to_string(static_cast<E>(k))) != "?"; ++k)
+    if (((Registered<P>::family == F && Registered<P>::value == k) || ...) == false) return false;
+  return true;
+}
+
+/// The C++ spelling and the name tag of the registered policy of family `F` with value `v`.
+template <class... P>
+std::pair<std::string_view, std::string_view> spelling(Family f, int v, TypeList<P...>) {
+  std::pair<std::string_view, std::string_view> r{"?", "?"};
+  ((Registered<P>::family == f && Registered<P>::value == v ? (r = {Registered<P>::cpp, Registered<P>::tag}, 0) : 0), ...);
+  return r;
+}
+
+}  // namespace detail
+
+/// The configuration type named `N` (a compile error when none or several are).
+template <Name N>
+using ConfigurationNamed = typename detail::Named<N, Compiled>::type;
+
+static_assert(detail::covers<Family::kernel, sc::KernelType>(RegisteredPolicies{}), "a KernelType has no registered policy");
+static_assert(detail::covers<Family::eos, sc::EosType>(RegisteredPolicies{}), "an EosType has no registered policy");
+static_assert(detail::covers<Family::fluid_integrator, sc::FluidIntegrator>(RegisteredPolicies{}),
+              "a FluidIntegrator has no registered policy");
+static_assert(detail::covers<Family::element, sc::ElementType>(RegisteredPolicies{}),
+              "an ElementType has no registered policy");
+static_assert(detail::covers<Family::structure_integrator, sc::StructureIntegrator>(RegisteredPolicies{}),
+              "a StructureIntegrator has no registered policy");
+
+/// The compiled configurations, in the order of `Compiled`.
+inline const std::vector<ConfigurationInfo>& configurations() {
+  static const std::vector<ConfigurationInfo> set = []<std::size_t... I>(std::index_sequence<I...>) {
+    return std::vector<ConfigurationInfo>{detail::info<std::tuple_element_t<I, Compiled>>()...};
+  }(std::make_index_sequence<std::tuple_size_v<Compiled>>{});
   return set;
 }
 
 /// The configurations as a text list, one per line.
 inline std::string configuration_list() {
   std::string s;
-  for (const Configuration& c : configurations()) s += std::string("  ") + c.name + ": " + c.description + "\n";
+  for (const ConfigurationInfo& c : configurations()) s += std::string("  ") + std::string(c.name) + ": " + c.description + "\n";
   return s;
 }
 
-/// The configuration a scene asks for. A scene without plates needs only the
-/// fluid part to match (the first such configuration). Throws
-/// `std::invalid_argument` listing the set when none matches.
-inline const Configuration& select_configuration(const sphfem::scenes::Scene& s) {
-  using namespace sphfem::scenes;
-  using sphfem::detail::cat;
-  const Numerics& n = s.numerics;
-  const bool diffusion = n.delta > 0;
+/// What scene `s` asks for, one integer per `Family` (a scene without plates asks
+/// only for the first four; the rest are the paper's).
+inline Choice scene_choice(const sc::Scene& s) {
+  const sc::Numerics& n = s.numerics;
   const bool plates = !s.plates.empty();
-  const bool damped = plates && s.plates.front().damping.type != DampingType::none;
-  const std::string asked =
-      cat("kernel ", to_string(n.kernel), ", eos ", to_string(n.eos.type), ", fluid_integrator ",
-          to_string(n.fluid_integrator), ", delta ", n.delta,
-          plates ? cat(", element ", to_string(s.plates.front().element), ", structure ", to_string(n.structure.type),
-                       ", damping ", to_string(s.plates.front().damping.type))
-                 : std::string(", no plate"));
-  const bool fluid_ok = n.eos.type == EosType::tait && n.fluid_integrator == FluidIntegrator::leapfrog;
-  if (fluid_ok)
-    for (const Configuration& c : configurations()) {
-      if (c.kernel != n.kernel || c.diffusion != diffusion) continue;
-      if (plates && (c.element != s.plates.front().element || c.integrator != n.structure.type || c.damped != damped))
-        continue;
-      return c;
-    }
-  throw std::invalid_argument(cat("sphfem-run: the scene asks for ", asked,
-                                  ", which is not one of the pre-instantiated configurations (all use Tait, Monaghan "
-                                  "viscosity, XSPH, leap-frog):\n",
-                                  configuration_list()));
+  Choice c = detail::choice_of(PaperPolicies{});
+  c[0] = static_cast<int>(n.kernel);
+  c[1] = static_cast<int>(n.eos.type);
+  c[2] = static_cast<int>(n.fluid_integrator);
+  c[3] = n.delta > 0 ? 1 : 0;
+  if (plates) {
+    c[4] = static_cast<int>(s.plates.front().element);
+    c[5] = static_cast<int>(n.structure.type);
+    c[6] = s.plates.front().damping.type != sc::DampingType::none ? 1 : 0;
+  }
+  return c;
+}
+
+/// The configuration scene `s` asks for. Throws `std::invalid_argument` when none
+/// is compiled, naming what the scene asks for, the nearest configurations (fewest
+/// differing choices) with what differs, and the line to add to `Compiled`.
+inline const ConfigurationInfo& select_configuration(const sc::Scene& s) {
+  using sphfem::detail::cat;
+  const Choice want = scene_choice(s);
+  const std::size_t used = s.plates.empty() ? 4 : family_count;
+  auto differing = [&](const ConfigurationInfo& c) {
+    std::vector<std::size_t> d;
+    for (std::size_t f = 0; f < used; ++f)
+      if (c.choice[f] != want[f]) d.push_back(f);
+    return d;
+  };
+  for (const ConfigurationInfo& c : configurations())
+    if (differing(c).empty()) return c;
+
+  std::size_t fewest = family_count;
+  for (const ConfigurationInfo& c : configurations()) fewest = std::min(fewest, differing(c).size());
+  std::string nearest;
+  for (const ConfigurationInfo& c : configurations()) {
+    const auto d = differing(c);
+    if (d.size() != fewest) continue;
+    std::string what;
+    for (std::size_t f : d)
+      what += cat(what.empty() ? "" : ", ", family_name(static_cast<Family>(f)), " ",
+                  detail::spelling(static_cast<Family>(f), c.choice[f], RegisteredPolicies{}).second, " instead of ",
+                  detail::spelling(static_cast<Family>(f), want[f], RegisteredPolicies{}).second);
+    nearest += cat("  ", c.name, " (", c.description, "; has ", what, ")\n");
+  }
+  // The line to add: the policies that differ from the paper's, named by their tags.
+  const Choice paper = detail::choice_of(PaperPolicies{});
+  std::string types, name;
+  for (std::size_t f = 0; f < family_count; ++f) {
+    if (want[f] == paper[f]) continue;
+    const auto [cpp, tag] = detail::spelling(static_cast<Family>(f), want[f], RegisteredPolicies{});
+    types += cat(", ", cpp);
+    name += cat(name.empty() ? "" : "_", tag);
+  }
+  std::string asked;
+  for (std::size_t f = 0; f < used; ++f)
+    asked += cat(asked.empty() ? "" : ", ", family_name(static_cast<Family>(f)), " ",
+                 detail::spelling(static_cast<Family>(f), want[f], RegisteredPolicies{}).second);
+  throw std::invalid_argument(
+      cat("sphfem-run: the scene asks for ", asked, s.plates.empty() ? " (no plate)" : "",
+          ", which is not one of the compiled configurations. The nearest:\n", nearest,
+          "To compile it, add this line to the list `Compiled` in examples/sphfem-run/configurations.hpp and rebuild:\n"
+          "    Configuration<\"",
+          name, "\"", types, ">,"));
 }
 
 }  // namespace sphfem_run

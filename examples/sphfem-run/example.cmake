@@ -1,11 +1,32 @@
 # sphfem-run reads JSON scenes (scene_json.hpp) with nlohmann-json, which the
 # library itself never needs. The program target comes from examples/CMakeLists.txt
-# (examples/sphfem-run/main.cpp); the pre-instantiated configurations are one
-# translation unit each (config_*.cpp), so they compile in parallel.
+# (examples/sphfem-run/main.cpp). The compiled configurations are the lines of the
+# list `Compiled` in configurations.hpp; each gets a generated translation unit
+# (configuration.cpp.in), so they compile in parallel, and a ctest below.
 if(TARGET sphfem-run)
   find_package(nlohmann_json 3 REQUIRED)
-  file(GLOB _sphfem_run_configs CONFIGURE_DEPENDS "${CMAKE_CURRENT_LIST_DIR}/config_*.cpp")
-  target_sources(sphfem-run PRIVATE ${_sphfem_run_configs})
+  set(_list "${CMAKE_CURRENT_LIST_DIR}/configurations.hpp")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_list}")
+  file(STRINGS "${_list}" _lines REGEX "^ *Configuration<\"[a-z0-9_]+\"")
+  set(_configs "")
+  foreach(_line IN LISTS _lines)
+    string(REGEX MATCH "Configuration<\"([a-z0-9_]+)\"" _ "${_line}")
+    list(APPEND _configs "${CMAKE_MATCH_1}")
+  endforeach()
+  list(LENGTH _configs _count)
+  if(_count EQUAL 0)
+    message(FATAL_ERROR "sphfem-run: no configuration line found in ${_list}")
+  endif()
+  foreach(_name IN LISTS _configs)
+    # Not in a folder named sphfem-run: that is the program's own path.
+    set(_unit "${CMAKE_CURRENT_BINARY_DIR}/sphfem-run-configurations/configuration_${_name}.cpp")
+    configure_file("${CMAKE_CURRENT_LIST_DIR}/configuration.cpp.in" "${_unit}" @ONLY)
+    target_sources(sphfem-run PRIVATE "${_unit}")
+  endforeach()
+  # main.cpp checks that the list has as many configurations as CMake found lines
+  # (a configuration written over two lines would be missed here).
+  target_compile_definitions(sphfem-run PRIVATE SPHFEM_RUN_CONFIGURATION_LINES=${_count})
+  target_include_directories(sphfem-run PRIVATE "${CMAKE_CURRENT_LIST_DIR}")
   target_link_libraries(sphfem-run PRIVATE nlohmann_json::nlohmann_json)
   if(SPHFEM_BUILD_TESTS)
     # The paper's 10 mm damped scene, quick (dx = 5 mm, 3 200 particles): --quick
@@ -29,8 +50,10 @@ if(TARGET sphfem-run)
         set_tests_properties(example.sphfem-run.${group}.${_case} PROPERTIES LABELS example TIMEOUT ${timeout})
       endforeach()
     endfunction()
-    # Bad scene files: exit 1, the message, nothing written in --out.
-    _sphfem_run_script_test(bad_scene bad_scene_test.cmake 60 negative_size water_overlaps_plate unknown_configuration)
+    # Bad scene files (hostile ones too: docs/reliability.md): exit 1, the message,
+    # nothing written in --out.
+    _sphfem_run_script_test(bad_scene bad_scene_test.cmake 60 negative_size water_overlaps_plate unknown_configuration
+                            deep_nesting duplicate_key number_overflow huge_mesh tiny_dx absurd_output)
     # The CSVs on disk are complete while a run goes on: a finished short run has
     # one row per probe sample, an interrupted one (killed after 8 s) has its CSVs
     # complete up to the last flush and no summary.json.
@@ -49,15 +72,8 @@ if(TARGET sphfem-run)
     # to select it, dx = 10 mm, 0.32 s): crossings, action = reaction, the
     # structure's energy balance, no energy created, and the peak tip against the
     # dx = 2 mm run (configuration_check.py).
-    # The list comes from the script; each test also checks it against the
-    # configurations the program was compiled with (`sphfem-run --help`).
-    execute_process(COMMAND /usr/bin/python3 "${CMAKE_CURRENT_LIST_DIR}/configuration_check.py" --list
-                    OUTPUT_VARIABLE _configs OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _rc)
-    if(NOT _rc EQUAL 0 OR _configs STREQUAL "")
-      message(FATAL_ERROR "configuration_check.py --list failed (${_rc})")
-    endif()
-    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_CURRENT_LIST_DIR}/configuration_check.py")
-    string(REPLACE "\n" ";" _configs "${_configs}")
+    # The list is the one above (configurations.hpp); the script reads what each
+    # configuration fixes from `sphfem-run --list-configurations json`.
     foreach(_config IN LISTS _configs)
       add_test(NAME example.sphfem-run.configuration.${_config}
                COMMAND /usr/bin/python3 "${CMAKE_CURRENT_LIST_DIR}/configuration_check.py" $<TARGET_FILE:sphfem-run>

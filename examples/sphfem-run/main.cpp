@@ -1,14 +1,20 @@
 // sphfem-run: runs a JSON scene (docs/scenes.md) — water, tank, elastic plates —
 // with the contact-mechanics coupling, and writes summary.json, CSV series,
 // ParaView frames and PNG plots into --out. `sphfem-run --help` for the options.
+#include <sys/resource.h>
+
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <sphfem/core/error.hpp>
@@ -16,11 +22,17 @@
 #include <sphfem/io/atomic_file.hpp>
 #include <sphfem/scenes/scene.hpp>
 
+#include "budget.hpp"
 #include "configurations.hpp"
 #include "scene_json.hpp"
 
 namespace fs = std::filesystem;
+namespace sc = sphfem::scenes;
 using sphfem::detail::cat;
+
+static_assert(std::tuple_size_v<sphfem_run::Compiled> == SPHFEM_RUN_CONFIGURATION_LINES,
+              "sphfem-run: examples/sphfem-run/example.cmake found a different number of configuration lines than "
+              "the list `Compiled` holds: write each configuration on one line");
 
 namespace {
 
@@ -34,103 +46,119 @@ struct Cli {
   double energy_tolerance = 0.05;
   double perturb = 0.0;
   bool plots = true;
+  std::string list;  // --list-configurations: "", "text" or "json"
+  std::uint64_t max_memory = 0;  // bytes; 0: 80 % of the memory available at the start
+  std::uint64_t max_output = 0;  // bytes; 0: 90 % of the free space where --out goes
 };
 
-void usage() {
-  std::cout << "usage: sphfem-run [SCENE.json] [--out DIR] [--quick] [--threads N] [--end-time T] [--flush-every S]\n"
-               "                 [--energy-tolerance F] [--perturb F] [--no-plots]\n"
-               "  Runs a scene (format: docs/scenes.md; default examples/scenes/quick_plate.json) and writes\n"
-               "  summary.json, tip.csv, pressure.csv, energy.csv, front.csv, gauges.csv, contact.csv,\n"
-               "  ParaView series (<fluid_folder>.pvd, <structure_folder>.pvd) and PNG plots into DIR\n"
-               "  (default out/<scene name>).\n"
-               "  --quick       the scene's quick form (coarser dx, short end time) and enforce the checks:\n"
-               "                action = reaction every step, no particle deeper than 0.5 dx in a plate,\n"
-               "                none crossing the plate's outline or inside it (followed by id)\n"
-               "  --threads N   OpenMP threads (default: OpenMP's)\n"
-               "  --end-time T  simulated time, s (overrides numerics.end_time, also with --quick)\n"
-               "  --flush-every S  rewrite the CSVs at least every S wall seconds (default 30; also at every\n"
-               "                frame), so an interrupted run leaves them complete up to then (summary.json is\n"
-               "                written at the end only)\n"
-               "  --energy-tolerance F  stop a coupled run whose fluid + structure energy grows by more than F\n"
-               "                times the energy the fluid can release (contact::CoupledMonitor, checked every\n"
-               "                10 steps; default 0.05; 0: only report the growth in summary.json)\n"
-               "  --perturb F   move each initial particle by F dx (F in [0, 0.1]) in a direction fixed by its id:\n"
-               "                does an output depend on round-off-sized changes of the start?\n"
-               "  --no-plots    do not call scripts/plot_run.py\n"
-               "  Exit status: 0 done; 1 bad input (nothing written), an unstable run, or a failed --quick check.\n"
-               "Configurations (chosen from the scene's numerics and plates):\n"
-            << sphfem_run::configuration_list();
+/// What each configuration fixes, as the scene keys that select it.
+nlohmann::ordered_json configurations_json() {
+  namespace sr = sphfem_run;
+  using sr::Family;
+  nlohmann::ordered_json all = nlohmann::ordered_json::array();
+  for (const sr::ConfigurationInfo& c : sr::configurations()) {
+    auto at = [&](Family f) { return c.choice[static_cast<std::size_t>(f)]; };
+    nlohmann::ordered_json j;
+    j["name"] = std::string(c.name);
+    j["description"] = c.description;
+    j["kernel"] = sc::to_string(static_cast<sc::KernelType>(at(Family::kernel)));
+    j["eos"] = sc::to_string(static_cast<sc::EosType>(at(Family::eos)));
+    j["fluid_integrator"] = sc::to_string(static_cast<sc::FluidIntegrator>(at(Family::fluid_integrator)));
+    j["diffusion"] = at(Family::diffusion) != 0;
+    j["element"] = sc::to_string(static_cast<sc::ElementType>(at(Family::element)));
+    j["structure"] = sc::to_string(static_cast<sc::StructureIntegrator>(at(Family::structure_integrator)));
+    j["damped"] = at(Family::damping) != 0;
+    all.push_back(j);
+  }
+  return all;
 }
 
-double number_arg(const std::string& opt, const std::string& v) {
-  std::size_t used = 0;
-  double d = 0;
+/// Reads the command line (CLI11: --help, types, ranges). Returns the exit status
+/// when the program should stop here (0 after --help, 1 after a bad option).
+std::optional<int> parse(int argc, char** argv, Cli& c) {
+  CLI::App app{"sphfem-run: runs a scene (format: docs/scenes.md; default examples/scenes/quick_plate.json) and writes\n"
+               "summary.json, tip.csv, pressure.csv, energy.csv, front.csv, gauges.csv, contact.csv, ParaView series\n"
+               "(<fluid_folder>.pvd, <structure_folder>.pvd) and PNG plots into --out.\n"
+               "Exit status: 0 done; 1 bad input (nothing written), an unstable run, or a failed --quick check.",
+               "sphfem-run"};
+  app.add_option("scene", c.scene, "the scene file (JSON)");
+  app.add_option("--out", c.out, "output folder (default out/<scene name>)")->check([](const std::string& v) {
+    return v.empty() ? std::string("must be a non-empty path") : std::string();
+  });
+  app.add_flag("--quick", c.quick,
+               "the scene's quick form (coarser dx, short end time) and enforce the checks: action = reaction every "
+               "step, no particle deeper than 0.5 dx in a plate, none crossing the plate's outline or inside it "
+               "(followed by id)");
+  app.add_option("--threads", c.threads, "OpenMP threads (default: OpenMP's)")->check(CLI::Range(1, 4096));
+  app.add_option("--end-time", c.end_time, "simulated time, s (overrides numerics.end_time, also with --quick)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--flush-every", c.flush_every,
+                 "rewrite the CSVs at least every S wall seconds (default 30; also at every frame), so an "
+                 "interrupted run leaves them complete up to then (summary.json is written at the end only)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--energy-tolerance", c.energy_tolerance,
+                 "stop a coupled run whose fluid + structure energy grows by more than F times the energy the fluid "
+                 "can release (contact::CoupledMonitor, checked every 10 steps; default 0.05; 0: only report the "
+                 "growth in summary.json)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--perturb", c.perturb,
+                 "move each initial particle by F dx (F in [0, 0.1]) in a direction fixed by its id: does an output "
+                 "depend on round-off-sized changes of the start?")
+      ->check(CLI::Range(0.0, 0.1));
+  bool no_plots = false;
+  app.add_flag("--no-plots", no_plots, "do not call scripts/plot_run.py");
+  app.add_option("--max-memory", c.max_memory,
+                 "refuse, before anything is built, a scene whose estimated peak memory is above this (bytes, or "
+                 "with a unit: 8GB, 512MB; default: 80 % of the memory available at the start)")
+      ->transform(CLI::AsSizeValue(false));
+  app.add_option("--max-output", c.max_output,
+                 "refuse a scene that would write more than this into --out (bytes or with a unit; default: 90 % of "
+                 "the free space there)")
+      ->transform(CLI::AsSizeValue(false));
+  app.add_option("--list-configurations", c.list,
+                 "print the compiled configurations and exit: as text (the default) or as JSON (the scene values "
+                 "each one fixes)")
+      ->expected(0, 1)
+      ->default_str("text")
+      ->check(CLI::IsMember({"text", "json"}));
+  app.footer("Configurations (chosen from the scene's numerics and plates; docs/scenes.md, \"Configurations\"):\n" +
+             sphfem_run::configuration_list());
   try {
-    d = std::stod(v, &used);
-  } catch (const std::exception&) {
-    used = 0;
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 1;
   }
-  if (used != v.size()) throw std::invalid_argument(cat("sphfem-run: ", opt, " must be a number (got \"", v, "\")"));
-  return d;
+  c.plots = !no_plots;
+  if (app.count("--list-configurations") > 0) {
+    if (c.list.empty()) c.list = "text";
+    if (c.list == "json")
+      std::cout << configurations_json().dump(2) << '\n';
+    else
+      std::cout << sphfem_run::configuration_list();
+    return 0;
+  }
+  return std::nullopt;
 }
 
-Cli parse(int argc, char** argv) {
-  Cli c;
-  bool scene_set = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(cat("sphfem-run: ", a, " needs a value"));
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      usage();
-      std::exit(0);
-    } else if (a == "--out") {
-      c.out = next();
-      if (c.out.empty()) throw std::invalid_argument("sphfem-run: --out must be a non-empty path");
-    } else if (a == "--quick") {
-      c.quick = true;
-    } else if (a == "--no-plots") {
-      c.plots = false;
-    } else if (a == "--threads") {
-      const std::string v = next();
-      const double t = number_arg(a, v);
-      if (!(t >= 1 && t <= 4096 && t == static_cast<int>(t)))
-        throw std::invalid_argument(cat("sphfem-run: --threads must be an integer in [1, 4096] (got ", v, ")"));
-      c.threads = static_cast<int>(t);
-    } else if (a == "--end-time") {
-      const std::string v = next();
-      c.end_time = number_arg(a, v);
-      if (!(std::isfinite(c.end_time) && c.end_time > 0))
-        throw std::invalid_argument(cat("sphfem-run: --end-time must be a number > 0 in s (got ", v, ")"));
-    } else if (a == "--flush-every") {
-      const std::string v = next();
-      c.flush_every = number_arg(a, v);
-      if (!(std::isfinite(c.flush_every) && c.flush_every > 0))
-        throw std::invalid_argument(cat("sphfem-run: --flush-every must be a number > 0 in s (got ", v, ")"));
-    } else if (a == "--perturb") {
-      const std::string v = next();
-      c.perturb = number_arg(a, v);
-      if (!(std::isfinite(c.perturb) && c.perturb >= 0 && c.perturb <= 0.1))
-        throw std::invalid_argument(cat("sphfem-run: --perturb must be a number in [0, 0.1] (a fraction of dx; got ", v, ")"));
-    } else if (a == "--energy-tolerance") {
-      const std::string v = next();
-      c.energy_tolerance = number_arg(a, v);
-      if (!(std::isfinite(c.energy_tolerance) && c.energy_tolerance >= 0))
-        throw std::invalid_argument(cat("sphfem-run: --energy-tolerance must be a number >= 0 (got ", v, ")"));
-    } else if (!a.empty() && a[0] == '-') {
-      throw std::invalid_argument(cat("sphfem-run: unknown option ", a, " (see --help)"));
-    } else {
-      if (scene_set) throw std::invalid_argument(cat("sphfem-run: only one scene file (got ", c.scene.string(), " and ", a, ")"));
-      c.scene = a;
-      scene_set = true;
-    }
-  }
-  return c;
+/// The largest resident set of this process so far, bytes (getrusage).
+double peak_resident_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return 1024.0 * static_cast<double>(u.ru_maxrss);  // Linux: kB
 }
 
-nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run::RunResult& r, const Cli& cli) {
+/// Bytes of the files under `dir`.
+double bytes_under(const fs::path& dir) {
+  double b = 0;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+    if (it->is_regular_file(ec)) b += static_cast<double>(it->file_size(ec));
+  return b;
+}
+
+nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run::RunResult& r, const Cli& cli,
+                               const sphfem_run::Budget& budget, double output_bytes) {
   nlohmann::ordered_json j;
   auto or_null = [](bool has, double v) { return has ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
   const bool plates = !s.plates.empty();
@@ -195,6 +223,10 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["max_structure_energy_creation_fraction"] = or_null(plates, r.max_structure_excess);
   j["energy_monitor_scale_J"] = or_null(plates, r.energy_scale_J);
   j["energy_tolerance"] = cli.energy_tolerance;
+  j["estimated_memory_bytes"] = budget.memory_bytes;
+  j["peak_resident_bytes"] = peak_resident_bytes();
+  j["estimated_output_bytes"] = budget.output_bytes;
+  j["output_bytes"] = output_bytes;
   j["perturb_over_dx"] = cli.perturb;
   j["scene"] = nlohmann::ordered_json::parse(sphfem::scenes::to_json(s).dump());
   return j;
@@ -203,7 +235,8 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
 }  // namespace
 
 int main(int argc, char** argv) try {
-  const Cli cli = parse(argc, argv);
+  Cli cli;
+  if (const std::optional<int> stop = parse(argc, argv, cli)) return *stop;
   // Everything is read, validated and chosen before anything is built or written.
   sphfem::scenes::Scene scene = sphfem::scenes::load_scene(cli.scene);
   if (cli.quick) scene = sphfem::scenes::quick_version(scene);
@@ -211,21 +244,32 @@ int main(int argc, char** argv) try {
     scene.numerics.end_time = cli.end_time;
     sphfem::scenes::validate(scene);
   }
-  const sphfem_run::Configuration& config = sphfem_run::select_configuration(scene);
+  const sphfem_run::ConfigurationInfo& config = sphfem_run::select_configuration(scene);
+  const fs::path out_dir = cli.out.empty() ? fs::path("out") / scene.name : cli.out;
+  const sphfem_run::Budget budget = sphfem_run::estimate_budget(scene);
+  {
+    const double avail = sphfem_run::available_memory_bytes(), disk = sphfem_run::free_disk_bytes(out_dir);
+    const double inf = std::numeric_limits<double>::infinity();
+    sphfem_run::check_budget(
+        budget, {.max_memory_bytes = cli.max_memory > 0 ? static_cast<double>(cli.max_memory) : avail > 0 ? 0.8 * avail : inf,
+                 .max_output_bytes = cli.max_output > 0 ? static_cast<double>(cli.max_output) : disk > 0 ? 0.9 * disk : inf});
+  }
   if (cli.threads > 0) sphfem::set_num_threads(cli.threads);
-  sphfem_run::RunOptions o{.out = cli.out.empty() ? fs::path("out") / scene.name : cli.out, .quick = cli.quick,
+  sphfem_run::RunOptions o{.out = out_dir, .quick = cli.quick,
                              .flush_s = cli.flush_every, .energy_tolerance = cli.energy_tolerance,
                              .perturb_over_dx = cli.perturb};
 
   std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, %d thread(s) -> %s\n",
-              scene.name.c_str(), cli.quick ? " (quick)" : "", config.name, scene.dx, scene.numerics.end_time,
+              scene.name.c_str(), cli.quick ? " (quick)" : "", std::string(config.name).c_str(), scene.dx, scene.numerics.end_time,
               sphfem::num_threads(), o.out.string().c_str());
   if (scene.tank.structure_walls && !scene.plates.empty())
     std::printf("  structure walls: the tank's solid walls hold the plates' nodes (penalty 1000 E)\n");
   std::fflush(stdout);
   const sphfem_run::RunResult r = config.run(scene, o);
 
-  sphfem::io::write_atomically(o.out / "summary.json", [&](std::ostream& os) { os << summary(scene, r, cli).dump(2) << '\n'; });
+  const double written = bytes_under(o.out);
+  sphfem::io::write_atomically(o.out / "summary.json",
+                               [&](std::ostream& os) { os << summary(scene, r, cli, budget, written).dump(2) << '\n'; });
   std::printf("sphfem-run: %s: %lld particles, %lld elements, %lld steps to t = %.4g s in %.1f s wall (%.3g particle-steps/s, "
               "%d thread(s))\n",
               r.completed ? "done" : "STOPPED", r.particles, r.elements, r.steps, r.simulated_time_s, r.wall_time_s,

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// The scene runner, generic in a configuration `C` (the policy types); each
-/// `config_<name>.cpp` instantiates it once. Builds the fluid (and the plates'
+/// The scene runner, generic in a configuration `C` (configurations.hpp); each
+/// configuration's generated translation unit instantiates `run<C>` once. Builds the fluid (and the plates'
 /// structure and the coupling), marches to the end time with the probes, frames
 /// and progress lines, and writes the CSV series (rewritten atomically at every
 /// frame and at least every `RunOptions::flush_s` of wall time, and at the end).
@@ -63,20 +63,13 @@ using sphfem::Index;
 using S = sphfem::Space2d;
 using V = S::Vector;
 
-/// The policy types of one configuration.
-template <class Kernel_, class Diffusion_, class Element_, class Integrator_, class Damping_>
-struct Policies {
-  using Kernel = Kernel_;
-  using Eos = sph::Tait;
-  using Viscosity = sph::Monaghan;
-  using Xsph = sph::XSPH;
-  using Diffusion = Diffusion_;
-  using FluidIntegrator = sph::LeapFrog;
-  using Element = Element_;
-  using StructureIntegrator = Integrator_;
-  using Damping = Damping_;
-  using Fluid = sph::Fluid<S, Kernel, Eos, Viscosity, Xsph, Diffusion, FluidIntegrator>;
-  using Solver = fem::Solver<S, Element, StructureIntegrator, Damping>;
+/// The library types of configuration `C`: the fluid (Monaghan viscosity and XSPH in
+/// every configuration), the structure's solver, and the two coupled.
+template <class C>
+struct Types {
+  using Fluid = sph::Fluid<S, typename C::Kernel, typename C::Eos, sph::Monaghan, sph::XSPH, typename C::Diffusion,
+                           typename C::FluidIntegrator>;
+  using Solver = fem::Solver<S, typename C::Element, typename C::StructureIntegrator, typename C::Damping>;
   using Coupled = ct::CoupledSystem<Fluid, Solver>;
 };
 
@@ -101,11 +94,20 @@ inline fem::CentralDifference structure_integrator(const sc::Scene&, std::type_i
   return {};
 }
 
-template <class Dd>
-Dd diffusion(const sc::Scene& s) {
-  if constexpr (std::is_same_v<Dd, sph::DeltaSph>) return sph::DeltaSph{.delta = s.numerics.delta};
-  else return Dd{};
+/// The scene's density diffusion, equation of state and fluid integrator as the
+/// configuration's policy types (one overload each, as for the structure).
+inline sph::NoDiffusion diffusion(const sc::Scene&, std::type_identity<sph::NoDiffusion>) { return {}; }
+inline sph::DeltaSph diffusion(const sc::Scene& s, std::type_identity<sph::DeltaSph>) {
+  return {.delta = s.numerics.delta};
 }
+inline sph::Tait eos(const sc::Scene& s, double c0, std::type_identity<sph::Tait>) {
+  return {.rho0 = s.numerics.eos.rho0, .c0 = c0, .gamma = s.numerics.eos.gamma};
+}
+inline sph::Linear eos(const sc::Scene& s, double c0, std::type_identity<sph::Linear>) {
+  return {.rho0 = s.numerics.eos.rho0, .c0 = c0};
+}
+inline sph::LeapFrog fluid_integrator(const sc::Scene&, std::type_identity<sph::LeapFrog>) { return {}; }
+inline sph::Verlet<S> fluid_integrator(const sc::Scene&, std::type_identity<sph::Verlet<S>>) { return {}; }
 
 /// Stand-in for "no structure" (a fluid-only scene).
 struct NoStructure {};
@@ -426,15 +428,15 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
 
 }  // namespace detail
 
-/// Runs scene `s` (valid, and matching configuration `C`) into `o.out`.
 template <class C>
-RunResult run_scene(const sc::Scene& s, const RunOptions& o, const char* name) {
+RunResult run(const sc::Scene& s, const RunOptions& o) {
+  using T = Types<C>;
   RunResult r;
-  r.configuration = name;
+  r.configuration = C::name;
   const double c0 = sc::sound_speed(s);
   r.sound_speed_m_s = c0;
   r.h_m = s.numerics.h_over_dx * s.dx;
-  const sph::Tait eos{.rho0 = s.numerics.eos.rho0, .c0 = c0, .gamma = s.numerics.eos.gamma};
+  const typename C::Eos eos = detail::eos(s, c0, std::type_identity<typename C::Eos>{});
   auto water = sc::water<S>(s, eos);
   if (o.perturb_over_dx > 0) {
     // Each particle moved by perturb_over_dx·dx in a direction fixed by its id (the
@@ -446,10 +448,11 @@ RunResult run_scene(const sc::Scene& s, const RunOptions& o, const char* name) {
       water.x()(1, i) += eps * std::sin(a);
     }
   }
-  typename C::Fluid fluid(std::move(water), sc::fluid_params<S>(s), eos,
+  typename T::Fluid fluid(std::move(water), sc::fluid_params<S>(s), eos,
                           sph::Monaghan{.alpha = s.numerics.alpha, .beta = s.numerics.beta},
-                          sph::XSPH{.eps = s.numerics.xsph_eps}, detail::diffusion<typename C::Diffusion>(s),
-                          typename C::Kernel{}, sph::LeapFrog{});
+                          sph::XSPH{.eps = s.numerics.xsph_eps},
+                          detail::diffusion(s, std::type_identity<typename C::Diffusion>{}), typename C::Kernel{},
+                          detail::fluid_integrator(s, std::type_identity<typename C::FluidIntegrator>{}));
   if (s.plates.empty()) {
     fs::create_directories(o.out);
     detail::NoStructure* none = nullptr;
@@ -486,14 +489,14 @@ RunResult run_scene(const sc::Scene& s, const RunOptions& o, const char* name) {
                   "(raise numerics.structure.substeps to %d)\n",
                   h, limit, static_cast<int>(std::ceil(*s.numerics.dt / limit)));
   }
-  typename C::Solver plate(std::move(st), detail::structure_integrator(s, std::type_identity<SI>{}), damping);
+  typename T::Solver plate(std::move(st), detail::structure_integrator(s, std::type_identity<SI>{}), damping);
   r.structure_walls = plate.structure().walls().has_value();
   const ct::ContactParams cp{.contact_radius = s.coupling.radius_over_dx,
                              .max_solver_iterations = s.coupling.max_iterations,
                              .kick = s.coupling.kick == sc::ContactKickType::before_drift
                                          ? ct::ContactKick::before_drift
                                          : ct::ContactKick::held_over_step};
-  typename C::Coupled sys(fluid, plate, ct::ContactMechanics<S>(cp),
+  typename T::Coupled sys(fluid, plate, ct::ContactMechanics<S>(cp),
                           ct::CoupledParams{.structure_substeps = s.numerics.structure.substeps});
   sys.set_structure_load(plate.structure().body_force(V(s.gravity[0], s.gravity[1])));
   std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());

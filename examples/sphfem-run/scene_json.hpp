@@ -10,11 +10,12 @@
 /// (got <value>)")`; after the types, `sphfem::scenes::validate` checks the ranges
 /// and the geometry with the same pointers.
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <initializer_list>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -86,9 +87,10 @@ inline const json& array(const json& v, const std::string& path, const std::stri
   return v;
 }
 
-/// Reads a string that must name one of the enumerators `E(0) ... E(count-1)`.
+/// Reads a string that must name one of the enumerators of `E`.
 template <class E>
-E enumerator(const json& v, const std::string& path, int count) {
+E enumerator(const json& v, const std::string& path) {
+  constexpr int count = sphfem::scenes::enumerator_count<E>();
   std::vector<std::string> names;
   for (int k = 0; k < count; ++k) names.push_back(std::string("\"") + to_string(static_cast<E>(k)) + "\"");
   const std::string rule = "be one of " + join(names);
@@ -149,9 +151,9 @@ class ObjectReader {
     return v ? string(*v, at(key)) : def;
   }
   template <class E>
-  [[nodiscard]] E enum_or(const std::string& key, int count, E def) const {
+  [[nodiscard]] E enum_or(const std::string& key, E def) const {
     const json* v = find(key);
-    return v ? enumerator<E>(*v, at(key), count) : def;
+    return v ? enumerator<E>(*v, at(key)) : def;
   }
   [[nodiscard]] const std::string& path() const { return path_; }
 
@@ -166,7 +168,7 @@ inline Edges edges(const json& v, const std::string& path) {
   Edges e;
   for (std::size_t k = 0; k < v.size(); ++k) {
     const std::string p = path + "/" + std::to_string(k);
-    const Edge side = enumerator<Edge>(v[k], p, 4);
+    const Edge side = enumerator<Edge>(v[k], p);
     if (e.has(side)) bad(p, "not repeat a side", show(v[k]));
     switch (side) {
       case Edge::bottom: e.bottom = true; break;
@@ -210,7 +212,7 @@ inline Tank tank(const json& v, const std::string& path) {
 inline Damping damping(const json& v, const std::string& path) {
   const ObjectReader o(v, path, {"type", "zeta", "modes", "alpha0", "alpha1"});
   Damping d;
-  d.type = enumerator<DampingType>(o.need("type", R"("none", "zeta" or "rayleigh")"), o.at("type"), 3);
+  d.type = enumerator<DampingType>(o.need("type", R"("none", "zeta" or "rayleigh")"), o.at("type"));
   const std::string why = std::string("for damping type \"") + to_string(d.type) + "\"";
   if (d.type == DampingType::zeta) {
     d.zeta = o.num("zeta", "in [0, 1] (the damping ratio)");
@@ -270,7 +272,7 @@ inline Plate plate(const json& v, const std::string& path) {
     p.material = {.E = m.num("E", "> 0 in Pa"), .nu = m.num("nu", "in (-1, 0.5)"), .rho = m.num("rho", "> 0 in kg/m^3")};
   }
   if (const json* d = o.find("damping")) p.damping = damping(*d, o.at("damping"));
-  p.element = o.enum_or<ElementType>("element", 3, ElementType::q4_eas);
+  p.element = o.enum_or<ElementType>("element", ElementType::q4_eas);
   {
     const std::string dp = o.at("divisions");
     const json& d = o.need("divisions", "[nx, ny]: elements along x and y");
@@ -278,7 +280,7 @@ inline Plate plate(const json& v, const std::string& path) {
     p.nx = static_cast<Index>(integer(d[0], dp + "/0", "an integer >= 1"));
     p.ny = static_cast<Index>(integer(d[1], dp + "/1", "an integer >= 1"));
   }
-  p.plane = o.enum_or<PlaneModel>("plane", 2, PlaneModel::strain);
+  p.plane = o.enum_or<PlaneModel>("plane", PlaneModel::strain);
   return p;
 }
 
@@ -287,11 +289,11 @@ inline Numerics numerics(const json& v, const std::string& path) {
                        {"kernel", "h_over_dx", "eos", "viscosity", "xsph_eps", "delta", "fluid_integrator",
                         "structure", "dt", "cfl", "end_time"});
   Numerics n;
-  n.kernel = o.enum_or<KernelType>("kernel", 3, n.kernel);
+  n.kernel = o.enum_or<KernelType>("kernel", n.kernel);
   n.h_over_dx = o.num("h_over_dx", "in [1, 3]", n.h_over_dx);
   if (const json* e = o.find("eos")) {
     const ObjectReader eo(*e, o.at("eos"), {"type", "rho0", "gamma", "c0"});
-    n.eos.type = eo.enum_or<EosType>("type", 2, n.eos.type);
+    n.eos.type = eo.enum_or<EosType>("type", n.eos.type);
     n.eos.rho0 = eo.num("rho0", "> 0 in kg/m^3", n.eos.rho0);
     if (n.eos.type == EosType::tait)
       n.eos.gamma = eo.num("gamma", "in [1, 10]", n.eos.gamma);
@@ -311,11 +313,11 @@ inline Numerics numerics(const json& v, const std::string& path) {
   }
   n.xsph_eps = o.num("xsph_eps", "in [0, 1]", n.xsph_eps);
   n.delta = o.num("delta", "in [0, 1]", n.delta);
-  n.fluid_integrator = o.enum_or<FluidIntegrator>("fluid_integrator", 2, n.fluid_integrator);
+  n.fluid_integrator = o.enum_or<FluidIntegrator>("fluid_integrator", n.fluid_integrator);
   if (const json* st = o.find("structure")) {
     const ObjectReader so(*st, o.at("structure"), {"type", "theta", "gamma", "beta", "substeps"});
     StructureScheme& s = n.structure;
-    s.type = so.enum_or<StructureIntegrator>("type", 3, s.type);
+    s.type = so.enum_or<StructureIntegrator>("type", s.type);
     const std::string why = std::string("for structure type \"") + to_string(s.type) + "\"";
     if (s.type == StructureIntegrator::wilson)
       s.theta = so.num("theta", "in [1, 2]", s.theta);
@@ -351,7 +353,7 @@ inline Probes probes(const json& v, const std::string& path) {
     ps.face_points = static_cast<int>(so.integer_or("face_points", "in [1, 64]", ps.face_points));
     ps.min_support = so.num("min_support", "in [0, 1)", ps.min_support);
     ps.time_average = so.boolean_or("time_average", ps.time_average);
-    ps.tension = so.enum_or<Tension>("tension", 2, ps.tension);
+    ps.tension = so.enum_or<Tension>("tension", ps.tension);
   }
   if (const json* pr = o.find("pressure")) {
     const std::string pp = o.at("pressure");
@@ -399,11 +401,11 @@ inline Probes probes(const json& v, const std::string& path) {
   if (const json* n = o.find("numerics")) s.numerics = numerics(*n, "/numerics");
   if (const json* c = o.find("coupling")) {
     const ObjectReader co(*c, "/coupling", {"type", "radius_over_dx", "max_iterations", "kick"});
-    s.coupling.type = co.enum_or<CouplingType>("type", 1, s.coupling.type);
+    s.coupling.type = co.enum_or<CouplingType>("type", s.coupling.type);
     s.coupling.radius_over_dx = co.num("radius_over_dx", "in (0, 2]", s.coupling.radius_over_dx);
     s.coupling.max_iterations =
         static_cast<int>(co.integer_or("max_iterations", "in [1, 1000]", s.coupling.max_iterations));
-    s.coupling.kick = co.enum_or<ContactKickType>("kick", 2, s.coupling.kick);
+    s.coupling.kick = co.enum_or<ContactKickType>("kick", s.coupling.kick);
   }
   if (const json* p = o.find("probes")) s.probes = probes(*p, "/probes");
   if (const json* out = o.find("output")) {
@@ -421,18 +423,93 @@ inline Probes probes(const json& v, const std::string& path) {
   return s;
 }
 
+/// Deepest nesting of arrays and objects a scene file may have (the format needs 4).
+inline constexpr std::size_t max_json_depth = 32;
+
+namespace json_detail {
+
+/// Follows the parser through the document: the JSON pointer of the current
+/// position, the keys seen in each open object, the nesting depth. Refuses a key
+/// given twice in one object and nesting deeper than `max_json_depth`, before the
+/// value is built (a deep document would otherwise exhaust the stack when printed).
+class Tracker {
+ public:
+  bool operator()(int, json::parse_event_t event, json& parsed) {
+    using E = json::parse_event_t;
+    switch (event) {
+      case E::object_start:
+      case E::array_start:
+        if (frames_.size() >= max_json_depth)
+          bad(pointer(), "nest arrays and objects at most " + std::to_string(max_json_depth) + " deep",
+              "deeper nesting");
+        frames_.emplace_back();
+        frames_.back().object = event == E::object_start;
+        break;
+      case E::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get<std::string>();
+        if (std::find(f.keys.begin(), f.keys.end(), f.key) != f.keys.end())
+          bad(pointer(), "be given once", "a second \"" + f.key + "\" in the same object");
+        f.keys.push_back(f.key);
+        break;
+      }
+      case E::object_end:
+      case E::array_end:
+        frames_.pop_back();
+        element_done();
+        break;
+      case E::value:
+        element_done();
+        break;
+    }
+    return true;
+  }
+
+  /// The JSON pointer of the value being read ("" at the top).
+  [[nodiscard]] std::string pointer() const {
+    std::string p;
+    for (const Frame& f : frames_) {
+      p.push_back('/');
+      p.append(f.object ? token(f.key) : std::to_string(f.index));
+    }
+    return p;
+  }
+
+ private:
+  struct Frame {
+    bool object = false;
+    std::string key;                // current key (objects)
+    std::size_t index = 0;          // current element (arrays)
+    std::vector<std::string> keys;  // keys seen so far (objects)
+  };
+  void element_done() {
+    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
+  }
+  std::vector<Frame> frames_;
+};
+
+}  // namespace json_detail
+
 /// Reads and validates a scene file. JSON with `//` and `/* */` comments is
 /// accepted; a missing "name" becomes the file's stem. Throws
-/// `std::invalid_argument` when the file cannot be read, is not JSON, or breaks
-/// a rule of the format (see `parse_scene`).
+/// `std::invalid_argument` when the file cannot be read, is not JSON, nests deeper
+/// than `max_json_depth`, gives a key twice in one object, holds a number outside
+/// the range of a double (each with the JSON pointer), or breaks a rule of the
+/// format (see `parse_scene`).
 [[nodiscard]] inline Scene load_scene(const std::filesystem::path& file) {
   std::ifstream is(file);
   if (!is) invalid("scene", "file", "be a readable JSON file", file.string());
   nlohmann::json j;
+  json_detail::Tracker tracker;
   try {
-    j = nlohmann::json::parse(is, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
-  } catch (const nlohmann::json::parse_error& e) {
-    invalid("scene", file.string(), "be valid JSON", e.what());
+    j = nlohmann::json::parse(is, std::ref(tracker), /*allow_exceptions=*/true, /*ignore_comments=*/true);
+  } catch (const nlohmann::json::out_of_range& e) {
+    // The lexer's number overflow (a literal beyond ±1.8e308).
+    invalid("scene", tracker.pointer().empty() ? file.string() : tracker.pointer(),
+            "be a number in the range of a double", e.what());
+  } catch (const nlohmann::json::exception& e) {
+    invalid("scene", file.string(), sphfem::detail::cat("be valid JSON (near ", tracker.pointer().empty() ? "the top" : tracker.pointer(), ")"),
+            e.what());
   }
   if (j.is_object() && !j.contains("name")) j["name"] = file.stem().string();
   return parse_scene(j);

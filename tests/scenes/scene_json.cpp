@@ -307,6 +307,45 @@ TEST_CASE("load_scene rejects unreadable files and broken JSON, and accepts comm
   fs::remove_all(d);
 }
 
+
+TEST_CASE("hostile files: deep nesting, a key given twice and numbers beyond a double are refused with the pointer") {
+  const fs::path d = fs::temp_directory_path() / "sphfem_scene_json_hostile";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  auto message = [&](const std::string& name, const std::string& text) {
+    { std::ofstream(d / name) << text; }
+    try {
+      (void)sc::load_scene(d / name);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // 200 000 nested arrays: refused at depth 32, before the value is built (printing
+  // such a value recursed until the stack overflowed).
+  const std::string deep = message("deep.json", "{\"tank\": " + std::string(200000, '[') + std::string(200000, ']') + "}");
+  CHECK(deep.find("sphfem::scene: /tank/0/0") == 0);
+  CHECK(deep.find("must nest arrays and objects at most 32 deep") != std::string::npos);
+  // The shipped scene nests 4 deep and loads.
+  CHECK(message("paper.json", paper_json().dump()) == "no error");
+
+  // "dx" twice in one object (the last one used to win silently).
+  std::string twice = paper_json().dump();
+  twice.replace(twice.find("\"dx\":"), 5, "\"dx\": 0.004, \"dx\":");
+  CHECK(message("twice.json", twice) == "sphfem::scene: /dx must be given once (got a second \"dx\" in the same object)");
+  // The same key in two different objects is fine; in an array element it is named by index.
+  std::string in_array = paper_json().dump();
+  in_array.replace(in_array.find("\"x0\":"), 5, "\"x0\": 0, \"x0\":");
+  CHECK(message("in_array.json", in_array).find("sphfem::scene: /water/0/x0 must be given once") == 0);
+
+  // A literal beyond the range of a double.
+  std::string huge = paper_json().dump();
+  const std::size_t at = huge.find("\"end_time\":");
+  huge.replace(at, huge.find_first_of(",}", at) - at, "\"end_time\": 1e400");
+  const std::string overflow = message("huge.json", huge);
+  CHECK(overflow.find("sphfem::scene: /numerics/end_time must be a number in the range of a double") == 0);
+  fs::remove_all(d);
+}
 TEST_CASE("a scene built in C++ round-trips, including the variants the paper files do not use") {
   sc::Scene s;
   s.name = "variants";

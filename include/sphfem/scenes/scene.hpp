@@ -245,7 +245,7 @@ struct Scene {
 };
 
 /// Names of the enumerators, as spelled in the JSON format (lower case).
-[[nodiscard]] inline const char* to_string(Edge e) {
+[[nodiscard]] constexpr const char* to_string(Edge e) {
   switch (e) {
     case Edge::bottom: return "bottom";
     case Edge::right: return "right";
@@ -255,7 +255,7 @@ struct Scene {
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(DampingType t) {
+[[nodiscard]] constexpr const char* to_string(DampingType t) {
   switch (t) {
     case DampingType::none: return "none";
     case DampingType::zeta: return "zeta";
@@ -264,7 +264,7 @@ struct Scene {
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(ElementType t) {
+[[nodiscard]] constexpr const char* to_string(ElementType t) {
   switch (t) {
     case ElementType::q4: return "q4";
     case ElementType::q4_eas: return "q4_eas";
@@ -273,7 +273,7 @@ struct Scene {
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(PlaneModel t) {
+[[nodiscard]] constexpr const char* to_string(PlaneModel t) {
   switch (t) {
     case PlaneModel::strain: return "strain";
     case PlaneModel::stress: return "stress";
@@ -281,7 +281,7 @@ struct Scene {
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(KernelType t) {
+[[nodiscard]] constexpr const char* to_string(KernelType t) {
   switch (t) {
     case KernelType::cubic_spline: return "cubic_spline";
     case KernelType::wendland_c2: return "wendland_c2";
@@ -290,7 +290,7 @@ struct Scene {
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(EosType t) {
+[[nodiscard]] constexpr const char* to_string(EosType t) {
   switch (t) {
     case EosType::tait: return "tait";
     case EosType::linear: return "linear";
@@ -298,7 +298,7 @@ struct Scene {
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(FluidIntegrator t) {
+[[nodiscard]] constexpr const char* to_string(FluidIntegrator t) {
   switch (t) {
     case FluidIntegrator::leapfrog: return "leapfrog";
     case FluidIntegrator::verlet: return "verlet";
@@ -306,7 +306,7 @@ struct Scene {
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(StructureIntegrator t) {
+[[nodiscard]] constexpr const char* to_string(StructureIntegrator t) {
   switch (t) {
     case StructureIntegrator::wilson: return "wilson";
     case StructureIntegrator::newmark: return "newmark";
@@ -315,7 +315,7 @@ struct Scene {
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(Tension t) {
+[[nodiscard]] constexpr const char* to_string(Tension t) {
   switch (t) {
     case Tension::report: return "report";
     case Tension::clip: return "clip";
@@ -323,19 +323,28 @@ struct Scene {
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(CouplingType t) {
+[[nodiscard]] constexpr const char* to_string(CouplingType t) {
   switch (t) {
     case CouplingType::contact: return "contact";
   }
   return "?";
 }
 /// See `to_string(Edge)`.
-[[nodiscard]] inline const char* to_string(ContactKickType t) {
+[[nodiscard]] constexpr const char* to_string(ContactKickType t) {
   switch (t) {
     case ContactKickType::before_drift: return "before_drift";
     case ContactKickType::held_over_step: return "held_over_step";
   }
   return "?";
+}
+
+/// Number of enumerators of a scene enum `E` (0, 1, … up to the first value
+/// `to_string` does not name), so readers list the values without a literal count.
+template <class E>
+[[nodiscard]] constexpr int enumerator_count() {
+  int k = 0;
+  while (std::string_view(to_string(static_cast<E>(k))) != "?") ++k;
+  return k;
 }
 
 namespace detail {
