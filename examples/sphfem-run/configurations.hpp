@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <csignal>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -59,6 +60,9 @@ struct RunOptions {
   /// direction per particle: a round-off-sized change of the start, to test whether
   /// an output depends on it.
   double perturb_over_dx = 0.0;
+  /// Set asynchronously (a signal handler) to ask the run to stop after the current
+  /// step: the signal's number, 0 while running. Null: the run is never asked.
+  const volatile std::sig_atomic_t* stop_request = nullptr;
 };
 
 /// What a run did (the numbers of summary.json). Energies in J, forces in N,
@@ -66,7 +70,8 @@ struct RunOptions {
 struct RunResult {
   std::string configuration;              ///< configuration name
   bool completed = false;                 ///< reached the end time
-  std::string error;                      ///< the run_failure message when not completed
+  std::string error;                      ///< why the run stopped early (run_failure, a failed write, a signal)
+  int stopped_by_signal = 0;              ///< the signal that stopped the run (SIGINT, SIGTERM), 0: none
   long long particles = 0, elements = 0, nodes = 0, steps = 0;
   bool structure_walls = false;           ///< the structure had the tank's walls (Structure::set_walls)
   double simulated_time_s = 0, wall_time_s = 0, particle_steps_per_second = 0;

@@ -55,9 +55,11 @@ if(TARGET sphfem-run)
     _sphfem_run_script_test(bad_scene bad_scene_test.cmake 60 negative_size water_overlaps_plate unknown_configuration
                             deep_nesting duplicate_key number_overflow huge_mesh tiny_dx absurd_output)
     # The CSVs on disk are complete while a run goes on: a finished short run has
-    # one row per probe sample, an interrupted one (killed after 8 s) has its CSVs
-    # complete up to the last flush and no summary.json.
-    _sphfem_run_script_test(flush flush_test.cmake 120 complete interrupted)
+    # one row per probe sample, a killed one (after 8 s) its CSVs complete up to the
+    # last flush and no summary.json; one stopped by SIGTERM ends its step and
+    # writes everything; one under a file-size limit names the file it could not
+    # write and leaves no part of it (flush_test.cmake).
+    _sphfem_run_script_test(flush flush_test.cmake 120 complete interrupted sigterm file_limit)
     # "structure_walls": true reaches the plate (the run says so and finishes);
     # with central difference the scene is refused.
     _sphfem_run_script_test(structure_walls structure_walls_test.cmake 120 wilson central_difference)

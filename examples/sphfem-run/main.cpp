@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +36,16 @@ static_assert(std::tuple_size_v<sphfem_run::Compiled> == SPHFEM_RUN_CONFIGURATIO
               "the list `Compiled` holds: write each configuration on one line");
 
 namespace {
+
+/// The signal that asked the run to stop (SIGINT, SIGTERM), 0 while none has.
+volatile std::sig_atomic_t stop_signal = 0;
+
+/// The first SIGINT / SIGTERM asks for a clean stop; a second one ends the program
+/// at once (the default action is restored), as a user pressing Ctrl-C twice expects.
+extern "C" void request_stop(int sig) {
+  stop_signal = sig;
+  std::signal(sig, SIG_DFL);
+}
 
 struct Cli {
   fs::path scene = fs::path(SPHFEM_SOURCE_DIR) / "examples/scenes/quick_plate.json";
@@ -79,7 +90,8 @@ std::optional<int> parse(int argc, char** argv, Cli& c) {
   CLI::App app{"sphfem-run: runs a scene (format: docs/scenes.md; default examples/scenes/quick_plate.json) and writes\n"
                "summary.json, tip.csv, pressure.csv, energy.csv, front.csv, gauges.csv, contact.csv, ParaView series\n"
                "(<fluid_folder>.pvd, <structure_folder>.pvd) and PNG plots into --out.\n"
-               "Exit status: 0 done; 1 bad input (nothing written), an unstable run, or a failed --quick check.",
+               "Exit status: 0 done; 1 bad input (nothing written), an unstable run, a failed write, or a failed --quick\n"
+               "check; 128 + N when stopped by signal N (SIGINT, SIGTERM: the step in flight ends, every output is written).",
                "sphfem-run"};
   app.add_option("scene", c.scene, "the scene file (JSON)");
   app.add_option("--out", c.out, "output folder (default out/<scene name>)")->check([](const std::string& v) {
@@ -167,6 +179,7 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["configuration"] = r.configuration;
   j["completed"] = r.completed;
   if (!r.completed) j["error"] = r.error;
+  j["stopped_by_signal"] = r.stopped_by_signal != 0 ? nlohmann::ordered_json(r.stopped_by_signal) : nlohmann::ordered_json(nullptr);
   j["quick"] = cli.quick;
   j["scene_file"] = cli.scene.string();
   j["particles"] = r.particles;
@@ -255,9 +268,14 @@ int main(int argc, char** argv) try {
                  .max_output_bytes = cli.max_output > 0 ? static_cast<double>(cli.max_output) : disk > 0 ? 0.9 * disk : inf});
   }
   if (cli.threads > 0) sphfem::set_num_threads(cli.threads);
+  // SIGINT / SIGTERM end the run after the step in flight, with every output
+  // written; a file-size limit (SIGXFSZ) becomes a failed write that names the file.
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+  std::signal(SIGXFSZ, SIG_IGN);
   sphfem_run::RunOptions o{.out = out_dir, .quick = cli.quick,
                              .flush_s = cli.flush_every, .energy_tolerance = cli.energy_tolerance,
-                             .perturb_over_dx = cli.perturb};
+                             .perturb_over_dx = cli.perturb, .stop_request = &stop_signal};
 
   std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, %d thread(s) -> %s\n",
               scene.name.c_str(), cli.quick ? " (quick)" : "", std::string(config.name).c_str(), scene.dx, scene.numerics.end_time,
@@ -268,8 +286,14 @@ int main(int argc, char** argv) try {
   const sphfem_run::RunResult r = config.run(scene, o);
 
   const double written = bytes_under(o.out);
-  sphfem::io::write_atomically(o.out / "summary.json",
-                               [&](std::ostream& os) { os << summary(scene, r, cli, budget, written).dump(2) << '\n'; });
+  try {
+    sphfem::io::write_atomically(o.out / "summary.json",
+                                 [&](std::ostream& os) { os << summary(scene, r, cli, budget, written).dump(2) << '\n'; });
+  } catch (const std::exception& e) {
+    // The run's own error, if any, is the one to report first.
+    if (!r.completed) std::cerr << r.error << '\n';
+    throw;
+  }
   std::printf("sphfem-run: %s: %lld particles, %lld elements, %lld steps to t = %.4g s in %.1f s wall (%.3g particle-steps/s, "
               "%d thread(s))\n",
               r.completed ? "done" : "STOPPED", r.particles, r.elements, r.steps, r.simulated_time_s, r.wall_time_s,
@@ -305,7 +329,7 @@ int main(int argc, char** argv) try {
   }
   if (!r.completed) {
     std::cerr << r.error << '\n';
-    return 1;
+    return r.stopped_by_signal != 0 ? 128 + r.stopped_by_signal : 1;
   }
   if (cli.quick && !scene.plates.empty()) {
     bool ok = true;

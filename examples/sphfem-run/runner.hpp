@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -377,6 +378,10 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         fluid.step(dt);
       }
       if (sensor_spec.time_average && !s.probes.pressure.empty()) sensors.accumulate(fluid.particles(), dt);
+      if (o.stop_request && *o.stop_request != 0) {
+        r.stopped_by_signal = static_cast<int>(*o.stop_request);
+        break;
+      }
       if (wall() - last_progress >= o.progress_s) {
         last_progress = wall();
         const double ps = static_cast<double>(n) * static_cast<double>(fluid.step_count()) / last_progress;
@@ -393,9 +398,14 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         std::fflush(stdout);
       }
     }
-    r.completed = true;
+    // A stopped run's last step is sampled and framed too: its outputs end where it ended.
     if (last_sample_t < fluid.time()) sample();  // the end time, unless the loop just sampled it
     if (fps > 0) write_frame();
+    r.completed = r.stopped_by_signal == 0;
+    if (!r.completed)
+      r.error = sphfem::detail::cat("sphfem-run: stopped by signal ", r.stopped_by_signal, " (",
+                                    r.stopped_by_signal == SIGINT ? "SIGINT" : r.stopped_by_signal == SIGTERM ? "SIGTERM" : "other",
+                                    ") after step ", fluid.step_count(), " at t = ", fluid.time(), " s");
   } catch (const std::runtime_error& e) {
     r.completed = false;
     r.error = e.what();
@@ -423,7 +433,14 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     r.peak_plate_energy_J = std::max(r.peak_plate_energy_J, e.kinetic + e.strain - e.initial);
   }
 
-  flush();
+  // The last rewrite of the series; when it fails (disk full) the files keep their
+  // previous, complete contents and the run reports the write that failed.
+  try {
+    flush();
+  } catch (const std::runtime_error& e) {
+    if (r.error.empty()) r.error = e.what();
+    r.completed = false;
+  }
 }
 
 }  // namespace detail

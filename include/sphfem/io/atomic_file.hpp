@@ -32,6 +32,9 @@ void write_atomically(const std::filesystem::path& path, Writer&& write,
       write(os);
       os.flush();
       if (!os) throw std::runtime_error("write failed");
+      // A full disk may only show when the buffer reaches the file at close.
+      os.close();
+      if (os.fail()) throw std::runtime_error("write failed at close");
     }
     fs::rename(tmp, path);
   } catch (const std::exception& e) {
