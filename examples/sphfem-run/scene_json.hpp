@@ -16,6 +16,7 @@
 #include <functional>
 #include <initializer_list>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -490,29 +491,40 @@ class Tracker {
 
 }  // namespace json_detail
 
-/// Reads and validates a scene file. JSON with `//` and `/* */` comments is
-/// accepted; a missing "name" becomes the file's stem. Throws
-/// `std::invalid_argument` when the file cannot be read, is not JSON, nests deeper
-/// than `max_json_depth`, gives a key twice in one object, holds a number outside
-/// the range of a double (each with the JSON pointer), or breaks a rule of the
-/// format (see `parse_scene`).
-[[nodiscard]] inline Scene load_scene(const std::filesystem::path& file) {
-  std::ifstream is(file);
-  if (!is) invalid("scene", "file", "be a readable JSON file", file.string());
+/// Reads and validates a scene from its text; `origin` names it in messages (a
+/// file name) and gives a missing "name" (its stem). JSON with `//` and `/* */`
+/// comments is accepted. Throws `std::invalid_argument` when the text is not JSON,
+/// nests deeper than `max_json_depth`, gives a key twice in one object, holds a
+/// number outside the range of a double (each with the JSON pointer), or breaks a
+/// rule of the format (see `parse_scene`). Any byte string gives a `Scene` or that
+/// exception (tests/fuzz/scene_fuzz.cpp).
+[[nodiscard]] inline Scene parse_scene_text(const std::string& text, const std::filesystem::path& origin) {
   nlohmann::json j;
   json_detail::Tracker tracker;
   try {
-    j = nlohmann::json::parse(is, std::ref(tracker), /*allow_exceptions=*/true, /*ignore_comments=*/true);
+    j = nlohmann::json::parse(text, std::ref(tracker), /*allow_exceptions=*/true, /*ignore_comments=*/true);
   } catch (const nlohmann::json::out_of_range& e) {
     // The lexer's number overflow (a literal beyond ±1.8e308).
-    invalid("scene", tracker.pointer().empty() ? file.string() : tracker.pointer(),
+    invalid("scene", tracker.pointer().empty() ? origin.string() : tracker.pointer(),
             "be a number in the range of a double", e.what());
   } catch (const nlohmann::json::exception& e) {
-    invalid("scene", file.string(), sphfem::detail::cat("be valid JSON (near ", tracker.pointer().empty() ? "the top" : tracker.pointer(), ")"),
+    invalid("scene", origin.string(),
+            sphfem::detail::cat("be valid JSON (near ", tracker.pointer().empty() ? "the top" : tracker.pointer(), ")"),
             e.what());
   }
-  if (j.is_object() && !j.contains("name")) j["name"] = file.stem().string();
+  if (j.is_object() && !j.contains("name")) j["name"] = origin.stem().string();
   return parse_scene(j);
+}
+
+/// Reads and validates a scene file (`parse_scene_text` of its contents). Throws
+/// `std::invalid_argument` when the file cannot be read, and as `parse_scene_text`.
+[[nodiscard]] inline Scene load_scene(const std::filesystem::path& file) {
+  std::ifstream is(file, std::ios::binary);
+  if (!is) invalid("scene", "file", "be a readable JSON file", file.string());
+  std::ostringstream text;
+  text << is.rdbuf();
+  if (!is && !is.eof()) invalid("scene", "file", "be a readable JSON file", file.string());
+  return parse_scene_text(text.str(), file);
 }
 
 /// The whole scene as JSON, every field written out (defaults included), in the
