@@ -5,6 +5,7 @@
 #include <concepts>
 
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/lanes.hpp>
 
 namespace sphfem::sph {
 
@@ -49,7 +50,9 @@ struct DeltaSph {
   template <class Scalar>
   struct Bound {
     Scalar coef, eta2;
-    [[nodiscard]] Scalar flux(Scalar rho_i, Scalar rho_j, Scalar f, Scalar r2) const {
+    /// ψ_ij of one pair or of lanes of pairs (`core/lanes.hpp`; the same bits per lane).
+    template <LanesOf<Scalar> T>
+    [[nodiscard]] T flux(T rho_i, T rho_j, T f, T r2) const {
       return coef * (rho_j - rho_i) * (-f * r2) / (r2 + eta2);
     }
   };

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/lanes.hpp>
 #include <sphfem/sph/pair_terms.hpp>
 
 namespace sphfem::sph {
@@ -59,15 +60,16 @@ struct Monaghan {
   template <class Scalar>
   struct Bound {
     Scalar h, alpha_half, beta, eta2;
-    template <int D>
-    [[nodiscard]] ViscousTerm<Scalar> term(const PairState<Scalar, D>& p) const {
-      const Scalar rho_sum = p.rho_i + p.rho_j;
+    /// The term of one pair, or of lanes of pairs (`core/lanes.hpp`; the same bits per lane).
+    template <LanesOf<Scalar> T, int D>
+    [[nodiscard]] ViscousTerm<T> term(const PairState<T, D>& p) const {
+      const T rho_sum = p.rho_i + p.rho_j;
       // One division for 1/(ρ_i+ρ_j) and 1/(r²+η²).
-      const Scalar e2 = p.r2() + eta2;
-      const Scalar inv = Scalar(1) / (rho_sum * e2);
+      const T e2 = p.r2() + eta2;
+      const T inv = Scalar(1) / (rho_sum * e2);
       // Only approaching pairs (v_ij·x_ij < 0) feel the viscosity: μ = 0 otherwise.
-      const Scalar mu = h * std::min(p.vx(), Scalar(0)) * (inv * rho_sum);
-      const Scalar inv_rho_sum = inv * e2;
+      const T mu = h * lane_min<T>(p.vx(), T{}) * (inv * rho_sum);
+      const T inv_rho_sum = inv * e2;
       return {(-alpha_half * (p.c_i + p.c_j) * mu + beta * mu * mu) * Scalar(2) * inv_rho_sum, inv_rho_sum};
     }
   };

@@ -5,6 +5,7 @@
 #include <concepts>
 
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/lanes.hpp>
 
 namespace sphfem::sph {
 
@@ -44,12 +45,17 @@ struct XSPH {
     require(eps >= 0.0 && eps <= 1.0, "sph::XSPH", "eps", "lie in [0, 1]", eps);
   }
 
-  /// `ε/ρ̄_ij = 2ε/(ρ_i+ρ_j)`, split as `scale = 2ε` and `w_ij = W_ij/(ρ_i+ρ_j)`.
+  /// `ε/ρ̄_ij = 2ε/(ρ_i+ρ_j)`, split as `scale = 2ε` and `w_ij = W_ij/(ρ_i+ρ_j)`; the
+  /// weights of one pair or of lanes of pairs (`core/lanes.hpp`).
   template <class Scalar>
   struct Bound {
     Scalar scale;
-    [[nodiscard]] Scalar weight(Scalar w, Scalar rho_i, Scalar rho_j) const { return w / (rho_i + rho_j); }
-    [[nodiscard]] Scalar weight_from(Scalar w, Scalar inv_rho_sum) const { return w * inv_rho_sum; }
+    /// `W_ij/(ρ_i+ρ_j)`, m³/kg × 1/m^D.
+    template <LanesOf<Scalar> T>
+    [[nodiscard]] T weight(T w, T rho_i, T rho_j) const { return w / (rho_i + rho_j); }
+    /// `W_ij · inv_rho_sum` with `inv_rho_sum = 1/(ρ_i+ρ_j)`.
+    template <LanesOf<Scalar> T>
+    [[nodiscard]] T weight_from(T w, T inv_rho_sum) const { return w * inv_rho_sum; }
   };
   /// The correction's constants (neither h nor c₀ enters).
   template <class Scalar>

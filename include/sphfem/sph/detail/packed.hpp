@@ -20,12 +20,16 @@ namespace sphfem::sph::detail {
 
 /// The packed entries of the fluid particles (or of their mirror ghosts) in cell
 /// order; `source[s]` is the fluid particle behind entry s. `pr2` holds P/ρ², Pa m⁶/kg².
+/// The positions have `padding` entries (of any value) after the last, so that the
+/// distance pass can read a whole group of lanes from the end of a range.
 template <SpaceLike S>
 struct Packed {
   using Scalar = typename S::Scalar;
   using Vector = typename S::Vector;
   static constexpr int dim = S::dim;
   using Arr = std::array<Scalar, dim>;
+  /// Entries after the last position: the widest group of lanes (`core/lanes.hpp`).
+  static constexpr std::size_t padding = 16;
 
   std::array<std::vector<Scalar>, dim> xs, vs;
   std::vector<Scalar> rho, pr2, c, m;
@@ -34,7 +38,7 @@ struct Packed {
   /// Room for `count` entries (contents unspecified).
   void resize(Index count) {
     const std::size_t u = static_cast<std::size_t>(count);
-    for (int k = 0; k < dim; ++k) xs[k].resize(u), vs[k].resize(u);
+    for (int k = 0; k < dim; ++k) xs[k].resize(u + padding), vs[k].resize(u);
     rho.resize(u), pr2.resize(u), c.resize(u), m.resize(u), source.resize(u);
   }
   /// Entry s: particle `src` at x with velocity v, density ρ and mass m.
@@ -76,12 +80,6 @@ struct Packed {
       for (int k = 0; k < dim; ++k) r[k] = px[k][t];
       return r;
     }
-    /// `d = xi - x_t`, `e = vi - v_t` component by component: plain scalar code, which
-    /// beats 2-wide packed Eigen arithmetic (lane shuffles) in the 2-D pair loops.
-    void diff(const Arr& xi, const Arr& vi, Index t, Arr& d, Arr& e) const {
-      unroll<dim>([&](auto k) { d[k] = xi[k] - px[k][t]; });
-      unroll<dim>([&](auto k) { e[k] = vi[k] - pv[k][t]; });
-    }
     Arr xa(Index t) const {
       Arr r;
       unroll<dim>([&](auto k) { r[k] = px[k][t]; });
@@ -91,18 +89,6 @@ struct Packed {
       Arr r;
       unroll<dim>([&](auto k) { r[k] = pv[k][t]; });
       return r;
-    }
-    /// Starts from the first square, not from 0: without fast-math `0 + d²` is an
-    /// add the compiler must keep (it is not `d²` for d² = -0), one more latency in
-    /// the hottest loop of a step.
-    Scalar dist2(const Arr& xi, Index t) const {
-      const Scalar d0 = xi[0] - px[0][t];
-      Scalar r2 = d0 * d0;
-      unroll<dim - 1>([&](auto k) {
-        const Scalar d = xi[k + 1] - px[k + 1][t];
-        r2 += d * d;
-      });
-      return r2;
     }
   };
   /// The view of the current arrays (invalidated by `resize`).

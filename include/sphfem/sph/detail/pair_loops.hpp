@@ -6,6 +6,12 @@
 /// pair is visited once and scattered deterministically (`ChunkedScatter`). The
 /// passes are generic over the bound pair-term policies: the viscosity gives Π_ij,
 /// XSPH its weight, the density diffusion its flux (`sph/pair_terms.hpp`).
+///
+/// Each particle's neighbours are taken in groups of W (`core/lanes.hpp`): the pair
+/// terms of a group are evaluated in vector lanes (gathers by index, square root,
+/// kernel, viscosity), and a scalar loop then adds them to the particle's sums and
+/// scatters the neighbours' shares in list order, so every sum has the terms and the
+/// order of the scalar loops (W = 1) and their bits.
 
 #include <algorithm>
 #include <array>
@@ -17,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include <sphfem/core/lanes.hpp>
 #include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
 #include <sphfem/sph/cell_list.hpp>
@@ -28,9 +35,40 @@
 
 namespace sphfem::sph::detail {
 
-/// Neighbour lists, scatter buffers and the two passes for the policies `K`, `V`, `X`,
-/// `Dd` of a fluid in the space `S`.
+/// The group width of the pair loops for the policies `K`, `V`, `X`, `Dd` in the space
+/// `S`: the target's lanes (`native_lanes`) where every enabled bound policy takes
+/// lanes of `S::Scalar` (the library's do), else 1 (scalar loops).
 template <SpaceLike S, class K, class V, class X, class Dd>
+consteval int pair_lanes() {
+  using Scalar = typename S::Scalar;
+  constexpr int W = native_lanes<Scalar>;
+  if constexpr (W == 1) {
+    return 1;
+  } else {
+    using T = Lanes<Scalar, W>;
+    const bool kernel = requires(const decltype(std::declval<const K&>().bind(Scalar{}))& k, T r) {
+      { k.derivative(r) } -> std::same_as<T>;
+      { k.value(r) } -> std::same_as<T>;
+    };
+    const bool viscosity = !V::enabled || requires(const decltype(std::declval<const V&>().bind(Scalar{}, Scalar{}))& v,
+                                                   const PairState<T, S::dim>& p) {
+      { v.term(p) } -> std::same_as<ViscousTerm<T>>;
+    };
+    const bool xsph = !X::enabled || requires(const decltype(std::declval<const X&>().bind(Scalar{}, Scalar{}))& x, T w) {
+      { x.weight(w, w, w) } -> std::same_as<T>;
+      { x.weight_from(w, w) } -> std::same_as<T>;
+    };
+    const bool diffusion = !Dd::enabled || requires(const decltype(std::declval<const Dd&>().bind(Scalar{}, Scalar{}))& d,
+                                                    T x) {
+      { d.flux(x, x, x, x) } -> std::same_as<T>;
+    };
+    return kernel && viscosity && xsph && diffusion ? W : 1;
+  }
+}
+
+/// Neighbour lists, scatter buffers and the two passes for the policies `K`, `V`, `X`,
+/// `Dd` of a fluid in the space `S`, neighbours in groups of `W` (1: scalar loops).
+template <SpaceLike S, class K, class V, class X, class Dd, int W = pair_lanes<S, K, V, X, Dd>()>
 class PairLoops {
  public:
   using Scalar = typename S::Scalar;
@@ -38,6 +76,11 @@ class PairLoops {
   using IVector = typename S::IVector;
   static constexpr int dim = S::dim;
   using Arr = std::array<Scalar, dim>;
+  /// W lanes of scalars, and a D-vector of them.
+  using T = Lanes<Scalar, W>;
+  using ArrT = std::array<T, dim>;
+  /// Neighbours per group.
+  static constexpr int lanes = W;
 
   /// Binds the pair-term policies to h (> 0, m) and c₀ (> 0, m/s).
   void configure(const V& viscosity, const X& xsph, const Dd& diffusion, Scalar h, Scalar c0) {
@@ -104,9 +147,9 @@ class PairLoops {
         Ranges fr, gr;
         for_each_forward_range(cells, s, cell, [&](Index lo, Index hi) { fr.add(lo, hi); });
         ghost_cells.for_each_range(glo, ghi, [&](Index lo, Index hi) { gr.add(lo, hi); });
-        const Index candidates = fr.total + gr.total;
-        if (used + static_cast<std::size_t>(candidates) > ids.size())
-          ids.resize(std::max(2 * ids.size(), used + static_cast<std::size_t>(candidates)));
+        // W entries of slack: a group's lanes are stored whole.
+        const std::size_t need = used + static_cast<std::size_t>(fr.total + gr.total + W);
+        if (need > ids.size()) ids.resize(std::max(2 * ids.size(), need));
         if (fs.size() < ids.size()) fs.resize(ids.size());
         Scalar* __restrict fl = fs.data() + used;
         [[maybe_unused]] Scalar* __restrict rl = nullptr;
@@ -118,52 +161,61 @@ class PairLoops {
         std::int32_t* __restrict bl = ids.data() + used;
         Index nf = 0;
         for (int k = 0; k < fr.count; ++k)
-          for (Index t = fr.lo[static_cast<std::size_t>(k)], hi = fr.hi[static_cast<std::size_t>(k)]; t < hi; ++t) {
-            const Scalar r2 = F.dist2(xi, t);
-            bl[nf] = static_cast<std::int32_t>(t);
-            nf += (r2 < r2max) & (r2 > Scalar(0));
-          }
+          nf = keep_within(F, xi, r2max, fr.lo[static_cast<std::size_t>(k)], fr.hi[static_cast<std::size_t>(k)], bl, nf);
         Index ng = 0;
         std::int32_t* __restrict bg = bl + nf;
         for (int k = 0; k < gr.count; ++k)
-          for (Index t = gr.lo[static_cast<std::size_t>(k)], hi = gr.hi[static_cast<std::size_t>(k)]; t < hi; ++t) {
-            const Scalar r2 = G.dist2(xi, t);
-            bg[ng] = static_cast<std::int32_t>(t);
-            ng += (r2 < r2max) & (r2 > Scalar(0));
-          }
+          ng = keep_within(G, xi, r2max, gr.lo[static_cast<std::size_t>(k)], gr.hi[static_cast<std::size_t>(k)], bg, ng);
         nb_begin_[static_cast<std::size_t>(s)] = static_cast<Index>(used);
         nb_count_[static_cast<std::size_t>(2 * s)] = nf;
         nb_count_[static_cast<std::size_t>(2 * s + 1)] = ng;
         used += static_cast<std::size_t>(nf + ng);
         Scalar dr = 0;
-        for (Index q = 0; q < nf; ++q) {
-          const Index t = bl[q];
-          Arr x_ij, v_ij;
-          F.diff(xi, vi, t, x_ij, v_ij);
-          const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
-          const Scalar f = kernel.derivative(r) / r;  // ∇_i W_ij = f x_ij
-          fl[q] = f;
-          if constexpr (X::enabled) rl[q] = r;
-          const Scalar w = f * dot(v_ij, x_ij);
-          Scalar to_i = F.m[t] * w, to_j = m_i * w;
+        for (Index q0 = 0; q0 < nf; q0 += W) {
+          const Group g(bl + q0, nf - q0);
+          ArrT x_ij, v_ij;
+          diff(F, xi, vi, g.id.data(), x_ij, v_ij);
+          const T r2 = dot(x_ij, x_ij), r = lane_sqrt(r2);
+          const T f = kernel.derivative(r) / r;  // ∇_i W_ij = f x_ij
+          store(f, fl + q0);
+          if constexpr (X::enabled) store(r, rl + q0);
+          const T w = f * dot(v_ij, x_ij);
+          const T m_j = gather<T>(F.m, g.id.data());
+          T to_i = m_j * w, to_j = m_i * w;
           if constexpr (Dd::enabled) {
-            const Scalar d = diffusion.flux(rho_i, F.rho[t], f, r2);
-            to_i += d * F.m[t] / F.rho[t];
+            const T rho_j = gather<T>(F.rho, g.id.data());
+            const T d = diffusion.flux(splat<T>(rho_i), rho_j, f, r2);
+            to_i += d * m_j / rho_j;
             to_j -= d * m_i / rho_i;
           }
-          dr += to_i;
-          buf[t] += to_j;
+          std::array<Scalar, W> ti, tj;
+          store(to_i, ti.data());
+          store(to_j, tj.data());
+          for (int l = 0; l < g.count; ++l) {
+            dr += ti[static_cast<std::size_t>(l)];
+            buf[g.id[static_cast<std::size_t>(l)]] += tj[static_cast<std::size_t>(l)];
+          }
         }
-        for (Index q = 0; q < ng; ++q) {
-          const Index t = bg[q];
-          Arr x_ij, v_ij;
-          G.diff(xi, vi, t, x_ij, v_ij);
-          const Scalar r2 = dot(x_ij, x_ij), r = std::sqrt(r2);
-          const Scalar f = kernel.derivative(r) / r;
-          fl[nf + q] = f;
-          if constexpr (X::enabled) rl[nf + q] = r;
-          dr += G.m[t] * f * dot(v_ij, x_ij);
-          if constexpr (Dd::enabled) dr += diffusion.flux(rho_i, G.rho[t], f, r2) * G.m[t] / G.rho[t];
+        for (Index q0 = 0; q0 < ng; q0 += W) {
+          const Group g(bg + q0, ng - q0);
+          ArrT x_ij, v_ij;
+          diff(G, xi, vi, g.id.data(), x_ij, v_ij);
+          const T r2 = dot(x_ij, x_ij), r = lane_sqrt(r2);
+          const T f = kernel.derivative(r) / r;
+          store(f, fl + nf + q0);
+          if constexpr (X::enabled) store(r, rl + nf + q0);
+          const T m_j = gather<T>(G.m, g.id.data());
+          std::array<Scalar, W> ti;
+          store(m_j * f * dot(v_ij, x_ij), ti.data());
+          [[maybe_unused]] std::array<Scalar, W> di;
+          if constexpr (Dd::enabled) {
+            const T rho_j = gather<T>(G.rho, g.id.data());
+            store(diffusion.flux(splat<T>(rho_i), rho_j, f, r2) * m_j / rho_j, di.data());
+          }
+          for (int l = 0; l < g.count; ++l) {
+            dr += ti[static_cast<std::size_t>(l)];
+            if constexpr (Dd::enabled) dr += di[static_cast<std::size_t>(l)];
+          }
         }
         buf[s] += dr;
       }
@@ -224,11 +276,11 @@ class PairLoops {
       // holds copies (no store through `buf` can alias them): the kernel bound to h and
       // the bound policies.
       const auto pair = [kernel = kernel_shared.bind(h_shared), viscosity = viscosity_shared, xsph_term = xsph_shared](
-                            const Arr& x_ij, const Arr& v_ij, Scalar f, [[maybe_unused]] Scalar r, Scalar rho_i,
-                            Scalar pr2_i, Scalar c_i, Scalar rho_j, Scalar pr2_j, Scalar c_j, Scalar& pf, Scalar& xw) {
-        Scalar pij = pr2_i + pr2_j;
+                            const ArrT& x_ij, const ArrT& v_ij, T f, [[maybe_unused]] T r, T rho_i, T pr2_i, T c_i,
+                            T rho_j, T pr2_j, T c_j, T& pf, T& xw) {
+        T pij = pr2_i + pr2_j;
         if constexpr (V::enabled) {
-          const ViscousTerm<Scalar> vt = viscosity.term(PairState<Scalar, dim>{x_ij, v_ij, rho_i, rho_j, c_i, c_j});
+          const ViscousTerm<T> vt = viscosity.term(PairState<T, dim>{x_ij, v_ij, rho_i, rho_j, c_i, c_j});
           pij += vt.pi;
           if constexpr (X::enabled) xw = xsph_term.weight_from(kernel.value(r), vt.inv_rho_sum);
         } else if constexpr (X::enabled) {
@@ -240,7 +292,8 @@ class PairLoops {
       const auto G = G_shared;
       for (Index s = b; s < e; ++s) {
         const Arr xi = F.xa(s), vi = F.va(s);
-        const Scalar rho_i = F.rho[s], pr2_i = F.pr2[s], c_i = F.c[s], m_i = F.m[s];
+        const Scalar m_i = F.m[s];
+        const T rho_i = splat<T>(F.rho[s]), pr2_i = splat<T>(F.pr2[s]), c_i = splat<T>(F.c[s]);
         const Index nf = nb_count_[static_cast<std::size_t>(2 * s)], ng = nb_count_[static_cast<std::size_t>(2 * s + 1)];
         const std::int32_t* __restrict bf = lists_[static_cast<std::size_t>(c)].data() + nb_begin_[static_cast<std::size_t>(s)];
         const std::int32_t* __restrict bg = bf + nf;
@@ -248,33 +301,52 @@ class PairLoops {
         [[maybe_unused]] const Scalar* __restrict rr = nullptr;
         if constexpr (X::enabled) rr = pair_r_[static_cast<std::size_t>(c)].data() + nb_begin_[static_cast<std::size_t>(s)];
         Arr acc{}, xs{};
-        for (Index q = 0; q < nf; ++q) {
-          const Index t = bf[q];
-          Arr x_ij, v_ij;
-          F.diff(xi, vi, t, x_ij, v_ij);
-          Scalar pf, xw = 0;
-          pair(x_ij, v_ij, ff[q], X::enabled ? rr[q] : Scalar(0), rho_i, pr2_i, c_i, F.rho[t], F.pr2[t], F.c[t], pf, xw);
-          const Scalar m_j = F.m[t];
-          Scalar* bt = buf + t * width;
-          // Own sums first, then the neighbour's: the stores to `bt` stay adjacent, so
-          // the compiler can pack them into one vector update.
-          const Scalar to_i = m_j * pf, to_j = m_i * pf;
-          unroll<dim>([&](auto k) { acc[k] -= to_i * x_ij[k]; });
-          unroll<dim>([&](auto k) { bt[k] += to_j * x_ij[k]; });
+        // The lanes' products, [component][lane]: own sums, then the neighbours' shares.
+        std::array<std::array<Scalar, W>, dim> ai, bj;
+        [[maybe_unused]] std::array<std::array<Scalar, W>, dim> xi_s, xj_s;
+        for (Index q0 = 0; q0 < nf; q0 += W) {
+          const Group g(bf + q0, nf - q0);
+          ArrT x_ij, v_ij;
+          diff(F, xi, vi, g.id.data(), x_ij, v_ij);
+          T pf, xw{};
+          pair(x_ij, v_ij, load<T>(ff + q0), X::enabled ? load<T>(rr + q0) : T{}, rho_i, pr2_i, c_i,
+               gather<T>(F.rho, g.id.data()), gather<T>(F.pr2, g.id.data()), gather<T>(F.c, g.id.data()), pf, xw);
+          const T m_j = gather<T>(F.m, g.id.data());
+          const T to_i = m_j * pf, to_j = m_i * pf;
+          unroll<dim>([&](auto k) { store(T(to_i * x_ij[k]), ai[k].data()); });
+          unroll<dim>([&](auto k) { store(T(to_j * x_ij[k]), bj[k].data()); });
           if constexpr (X::enabled) {
-            unroll<dim>([&](auto k) { xs[k] -= (m_j * xw) * v_ij[k]; });
-            unroll<dim>([&](auto k) { bt[dim + k] += (m_i * xw) * v_ij[k]; });
+            unroll<dim>([&](auto k) { store(T((m_j * xw) * v_ij[k]), xi_s[k].data()); });
+            unroll<dim>([&](auto k) { store(T((m_i * xw) * v_ij[k]), xj_s[k].data()); });
+          }
+          for (int l = 0; l < g.count; ++l) {
+            const std::size_t u = static_cast<std::size_t>(l);
+            Scalar* bt = buf + g.id[u] * width;
+            // Own sums first, then the neighbour's: the stores to `bt` stay adjacent, so
+            // the compiler can pack them into one vector update.
+            unroll<dim>([&](auto k) { acc[k] -= ai[k][u]; });
+            unroll<dim>([&](auto k) { bt[k] += bj[k][u]; });
+            if constexpr (X::enabled) {
+              unroll<dim>([&](auto k) { xs[k] -= xi_s[k][u]; });
+              unroll<dim>([&](auto k) { bt[dim + k] += xj_s[k][u]; });
+            }
           }
         }
-        for (Index q = 0; q < ng; ++q) {
-          const Index t = bg[q];
-          Arr x_ij, v_ij;
-          G.diff(xi, vi, t, x_ij, v_ij);
-          Scalar pf, xw = 0;
-          pair(x_ij, v_ij, ff[nf + q], X::enabled ? rr[nf + q] : Scalar(0), rho_i, pr2_i, c_i, G.rho[t], G.pr2[t], G.c[t], pf,
-               xw);
-          unroll<dim>([&](auto k) { acc[k] -= (G.m[t] * pf) * x_ij[k]; });
-          if constexpr (X::enabled) unroll<dim>([&](auto k) { xs[k] -= (G.m[t] * xw) * v_ij[k]; });
+        for (Index q0 = 0; q0 < ng; q0 += W) {
+          const Group g(bg + q0, ng - q0);
+          ArrT x_ij, v_ij;
+          diff(G, xi, vi, g.id.data(), x_ij, v_ij);
+          T pf, xw{};
+          pair(x_ij, v_ij, load<T>(ff + nf + q0), X::enabled ? load<T>(rr + nf + q0) : T{}, rho_i, pr2_i, c_i,
+               gather<T>(G.rho, g.id.data()), gather<T>(G.pr2, g.id.data()), gather<T>(G.c, g.id.data()), pf, xw);
+          const T m_j = gather<T>(G.m, g.id.data());
+          unroll<dim>([&](auto k) { store(T((m_j * pf) * x_ij[k]), ai[k].data()); });
+          if constexpr (X::enabled) unroll<dim>([&](auto k) { store(T((m_j * xw) * v_ij[k]), xi_s[k].data()); });
+          for (int l = 0; l < g.count; ++l) {
+            const std::size_t u = static_cast<std::size_t>(l);
+            unroll<dim>([&](auto k) { acc[k] -= ai[k][u]; });
+            if constexpr (X::enabled) unroll<dim>([&](auto k) { xs[k] -= xi_s[k][u]; });
+          }
         }
         Scalar* bs = buf + s * width;
         unroll<dim>([&](auto k) { bs[k] += acc[k]; });
@@ -294,6 +366,49 @@ class PairLoops {
   }
 
  private:
+  /// A group of at most W listed neighbours: `count` of them, and W indices (a short
+  /// group repeats its first neighbour in the unused lanes, whose results are dropped).
+  struct Group {
+    std::array<std::int32_t, W> id;
+    int count;
+    Group(const std::int32_t* list, Index left) : count(static_cast<int>(std::min<Index>(W, left))) {
+      for (int l = 0; l < W; ++l) id[static_cast<std::size_t>(l)] = list[l < count ? l : 0];
+    }
+  };
+
+  /// `x_ij = xi - x_t`, `v_ij = vi - v_t` for the W neighbours t = `id[l]` of the view `P`.
+  static void diff(const typename Packed<S>::View& P, const Arr& xi, const Arr& vi, const std::int32_t* id, ArrT& x_ij,
+                   ArrT& v_ij) {
+    unroll<dim>([&](auto k) { x_ij[k] = xi[k] - gather<T>(P.px[k], id); });
+    unroll<dim>([&](auto k) { v_ij[k] = vi[k] - gather<T>(P.pv[k], id); });
+  }
+
+  /// Appends to `out`, from entry `count` on, the entries t in [lo, hi) of `P` with
+  /// 0 < |xi - x_t|² < `r2max`, in order; returns the new count. The distances are
+  /// computed W at a time from contiguous positions (read past `hi` into the padding
+  /// of `Packed`), and the list is compacted without a branch (`out` has room for
+  /// every candidate).
+  static Index keep_within(const typename Packed<S>::View& P, const Arr& xi, Scalar r2max, Index lo, Index hi,
+                           std::int32_t* __restrict out, Index count) {
+    for (Index t0 = lo; t0 < hi; t0 += W) {
+      // Starts from the first square, not from 0: without fast-math `0 + d²` is an add
+      // the compiler must keep (it is not `d²` for d² = -0).
+      const T d0 = xi[0] - load<T>(P.px[0] + t0);
+      T r2 = d0 * d0;
+      unroll<dim - 1>([&](auto k) {
+        const T d = xi[k + 1] - load<T>(P.px[k + 1] + t0);
+        r2 += d * d;
+      });
+      const LaneMask<T> keep = (r2 < r2max) & (r2 > Scalar(0));
+      const int m = static_cast<int>(std::min<Index>(W, hi - t0));
+      for (int l = 0; l < m; ++l) {
+        out[count] = static_cast<std::int32_t>(t0 + l);
+        count += lane_bit(keep, l);
+      }
+    }
+    return count;
+  }
+
   /// The candidate ranges of one particle's search: at most one per row of a 3^D
   /// stencil (empty ones dropped), with their total length.
   struct Ranges {

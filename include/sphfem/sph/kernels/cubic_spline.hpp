@@ -4,6 +4,7 @@
 
 #include <numbers>
 
+#include <sphfem/core/lanes.hpp>
 #include <sphfem/core/space.hpp>
 
 namespace sphfem::sph {
@@ -24,26 +25,33 @@ struct CubicSpline {
   }
   /// The kernel at one smoothing length: 1/h and σ(h) computed once (`bind`), so a
   /// pair loop evaluates no division for the kernel. Both pieces are evaluated and one
-  /// is selected, so the pair loop has no unpredictable branch.
+  /// is selected, so the pair loop has no unpredictable branch; the functions take one
+  /// r or lanes of them (`core/lanes.hpp`), with the same bits per lane.
   struct Bound {
     Scalar ih, sig, sig_ih;  ///< 1/h (1/m), σ (1/m^D), σ/h (1/m^(D+1))
     /// W(r), 1/m^D.
-    [[nodiscard]] Scalar value(Scalar r) const {
-      const Scalar q = r * ih;
-      const Scalar t = Scalar(2) - q;
-      const Scalar inner = Scalar(1) - Scalar(1.5) * q * q + Scalar(0.75) * q * q * q;
-      const Scalar outer = Scalar(0.25) * t * t * t;
-      const Scalar w = q < Scalar(1) ? inner : outer;
-      return sig * (q < Scalar(2) ? w : Scalar(0));
+    [[nodiscard]] Scalar value(Scalar r) const { return value<Scalar>(r); }
+    /// W(r) lane by lane, 1/m^D.
+    template <LanesOf<Scalar> T>
+    [[nodiscard]] T value(T r) const {
+      const T q = r * ih;
+      const T t = Scalar(2) - q;
+      const T inner = Scalar(1) - Scalar(1.5) * q * q + Scalar(0.75) * q * q * q;
+      const T outer = Scalar(0.25) * t * t * t;
+      const T w = select<T>(q < Scalar(1), inner, outer);
+      return sig * select<T>(q < Scalar(2), w, T{});
     }
     /// dW/dr (r), 1/m^(D+1).
-    [[nodiscard]] Scalar derivative(Scalar r) const {
-      const Scalar q = r * ih;
-      const Scalar t = Scalar(2) - q;
-      const Scalar inner = Scalar(-3) * q + Scalar(2.25) * q * q;
-      const Scalar outer = Scalar(-0.75) * t * t;
-      const Scalar d = q < Scalar(1) ? inner : outer;
-      return sig_ih * (q < Scalar(2) ? d : Scalar(0));
+    [[nodiscard]] Scalar derivative(Scalar r) const { return derivative<Scalar>(r); }
+    /// dW/dr lane by lane, 1/m^(D+1).
+    template <LanesOf<Scalar> T>
+    [[nodiscard]] T derivative(T r) const {
+      const T q = r * ih;
+      const T t = Scalar(2) - q;
+      const T inner = Scalar(-3) * q + Scalar(2.25) * q * q;
+      const T outer = Scalar(-0.75) * t * t;
+      const T d = select<T>(q < Scalar(1), inner, outer);
+      return sig_ih * select<T>(q < Scalar(2), d, T{});
     }
   };
   /// The kernel at smoothing length h (> 0, m).

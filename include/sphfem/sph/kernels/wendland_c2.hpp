@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <numbers>
 
+#include <sphfem/core/lanes.hpp>
 #include <sphfem/core/space.hpp>
 
 namespace sphfem::sph {
@@ -28,16 +29,22 @@ struct WendlandC2 {
   struct Bound {
     Scalar ih, sig, d_coef;  ///< 1/h (1/m), σ (1/m^D), -5σ/h (1/m^(D+1))
     /// W(r), 1/m^D.
-    [[nodiscard]] Scalar value(Scalar r) const {
-      const Scalar q = r * ih;
-      const Scalar t = std::max(Scalar(1) - Scalar(0.5) * q, Scalar(0));
-      const Scalar t2 = t * t;
+    [[nodiscard]] Scalar value(Scalar r) const { return value<Scalar>(r); }
+    /// W(r) lane by lane (`core/lanes.hpp`), 1/m^D.
+    template <LanesOf<Scalar> T>
+    [[nodiscard]] T value(T r) const {
+      const T q = r * ih;
+      const T t = lane_max<T>(Scalar(1) - Scalar(0.5) * q, T{});
+      const T t2 = t * t;
       return sig * t2 * t2 * (Scalar(2) * q + Scalar(1));
     }
     /// dW/dr (r) = -5σ q (1 - q/2)³ / h, 1/m^(D+1).
-    [[nodiscard]] Scalar derivative(Scalar r) const {
-      const Scalar q = r * ih;
-      const Scalar t = std::max(Scalar(1) - Scalar(0.5) * q, Scalar(0));
+    [[nodiscard]] Scalar derivative(Scalar r) const { return derivative<Scalar>(r); }
+    /// dW/dr lane by lane, 1/m^(D+1).
+    template <LanesOf<Scalar> T>
+    [[nodiscard]] T derivative(T r) const {
+      const T q = r * ih;
+      const T t = lane_max<T>(Scalar(1) - Scalar(0.5) * q, T{});
       return d_coef * q * t * t * t;
     }
   };
