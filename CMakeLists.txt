@@ -11,6 +11,7 @@ endif()
 option(SPHFEM_BUILD_TESTS "Build the doctest suite" ${_sphfem_top})
 option(SPHFEM_BUILD_EXAMPLES "Build the example programs" ${_sphfem_top})
 option(SPHFEM_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+option(SPHFEM_BENCH_NATIVE "Compile the benchmark programs with -march=native (never the library's default)" OFF)
 set(SPHFEM_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder with the reference data (martin_moyce_1952_front.csv, ...)")
 
