@@ -5,7 +5,10 @@
 //    XSPH ε = 0.05, leap-frog) vs `HandFluid`: the same algorithm with plain
 //    arrays, 2-D, double, no templates, no Eigen (mirror ghosts, counting-sort
 //    cell list in the same order, packed neighbour arrays, density pass with
-//    stored neighbour lists, ρ update, force pass, kick-drift-kick);
+//    stored neighbour lists, ρ update, force pass, kick-drift-kick), and the same
+//    vectorisation across neighbours as the library's pair loops, written directly
+//    with GCC vector types: distances of candidates W at a time, pair terms of W
+//    listed neighbours at a time (gathers, vector square root), sums in list order;
 //  * fluid step with no viscosity, no XSPH, no diffusion named vs the same
 //    hand-written loop with those terms deleted, and the paper set plus δ-SPH,
 //    to show what naming a feature costs;
@@ -46,6 +49,10 @@
 #include <sphfem/fem.hpp>
 #include <sphfem/sph.hpp>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include "paired.hpp"
 
 using namespace sphfem;
@@ -80,6 +87,46 @@ sph::Particles<S> flowing_particles() {
     return f.particles();
   }();
   return p;
+}
+
+// ---------------------------------------------------------------------------
+// The hand-written lanes: kHandW doubles in one GCC vector (the width the library
+// picks for the target: 4 with AVX, 2 with SSE2), and the few operations the
+// passes use.
+// ---------------------------------------------------------------------------
+#if defined(__AVX__)
+constexpr int kHandW = 4;
+#else
+constexpr int kHandW = 2;
+#endif
+typedef double HandLanes __attribute__((vector_size(kHandW * sizeof(double))));
+
+HandLanes hand_sqrt(HandLanes x) {
+#if defined(__AVX__)
+  return reinterpret_cast<HandLanes>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));
+#elif defined(__SSE2__)
+  return reinterpret_cast<HandLanes>(_mm_sqrt_pd(reinterpret_cast<__m128d>(x)));
+#else
+  for (int l = 0; l < kHandW; ++l) x[l] = std::sqrt(x[l]);
+  return x;
+#endif
+}
+HandLanes hand_load(const double* p) {
+  HandLanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+HandLanes hand_gather(const std::vector<double>& p, const std::int32_t* id) {
+  HandLanes v;
+  for (int l = 0; l < kHandW; ++l) v[l] = p[static_cast<std::size_t>(id[l])];
+  return v;
+}
+// The indices of the group of listed neighbours from `list` on (`left` remain): the
+// unused lanes of a short group repeat its first neighbour; returns the group's size.
+int hand_group(const std::int32_t* list, Index left, std::int32_t* id) {
+  const int count = static_cast<int>(std::min<Index>(kHandW, left));
+  for (int l = 0; l < kHandW; ++l) id[l] = list[l < count ? l : 0];
+  return count;
 }
 
 // ---------------------------------------------------------------------------
@@ -230,9 +277,10 @@ class HandFluid {
     bin(n, x_.data(), y_.data(), cell_start_, order_, cell_of_);
     bin(g, gx_.data(), gy_.data(), gcell_start_, gorder_, gcell_of_);
     const std::size_t un = static_cast<std::size_t>(n), ug = static_cast<std::size_t>(g);
-    fx_.resize(un), fy_.resize(un), fvx_.resize(un), fvy_.resize(un);
+    // kHandW entries of padding after the positions: the distance scan reads whole groups.
+    fx_.resize(un + kHandW), fy_.resize(un + kHandW), fvx_.resize(un), fvy_.resize(un);
     frho_.resize(un), fpr2_.resize(un), fc_.resize(un), fm_.resize(un), fsrc_.resize(un);
-    qx_.resize(ug), qy_.resize(ug), qvx_.resize(ug), qvy_.resize(ug);
+    qx_.resize(ug + kHandW), qy_.resize(ug + kHandW), qvx_.resize(ug), qvy_.resize(ug);
     qrho_.resize(ug), qpr2_.resize(ug), qc_.resize(ug), qm_.resize(ug), qsrc_.resize(ug);
     // P/ρ² and c from the EOS as each entry is packed; one parallel region.
     SPHFEM_PRAGMA(omp parallel)
@@ -296,16 +344,17 @@ class HandFluid {
       for (int k = 0; k < width; ++k) out[k] += b[k];
     }
   }
-  // The cubic spline with 1/h and σ passed in (locals of the calling loop, hoisted).
-  static double dwdr(double r, double ih, double sig) {
-    const double q = r * ih, t = 2 - q;
-    const double d = q < 1 ? -3 * q + 2.25 * q * q : -0.75 * t * t;
-    return q < 2 ? sig * ih * d : 0.0;
+  // The cubic spline with 1/h and σ passed in (locals of the calling loop, hoisted),
+  // on kHandW distances; both pieces are evaluated and selected lane by lane.
+  static HandLanes dwdr(HandLanes r, double ih, double sig) {
+    const HandLanes q = r * ih, t = 2.0 - q, zero{};
+    const HandLanes d = q < 1.0 ? -3.0 * q + 2.25 * q * q : -0.75 * t * t;
+    return q < 2.0 ? sig * ih * d : zero;
   }
-  static double w(double r, double ih, double sig) {
-    const double q = r * ih, t = 2 - q;
-    const double v = q < 1 ? 1 - 1.5 * q * q + 0.75 * q * q * q : 0.25 * t * t * t;
-    return q < 2 ? sig * v : 0.0;
+  static HandLanes w(HandLanes r, double ih, double sig) {
+    const HandLanes q = r * ih, t = 2.0 - q, zero{};
+    const HandLanes v = q < 1.0 ? 1.0 - 1.5 * q * q + 0.75 * q * q * q : 0.25 * t * t * t;
+    return q < 2.0 ? sig * v : zero;
   }
   // Pass 1: neighbour lists (forward fluid cells, all ghost cells) and dρ/dt, each fluid pair once.
   // With density_dt > 0, then ρ += density_dt · dρ/dt and the packed ρ, P/ρ², c.
@@ -343,57 +392,68 @@ class HandFluid {
         Index candidates = std::max<Index>(a1 - a0, 0) + (b1 - b0);
         for (Index yy = y0; yy <= y1; ++yy)
           candidates += gcell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)] - gcell_start_[static_cast<std::size_t>(yy * ncx_ + x0)];
-        if (used + static_cast<std::size_t>(candidates) > ids.size())
-          ids.resize(std::max(2 * ids.size(), used + static_cast<std::size_t>(candidates)));
+        // kHandW entries of slack: a group's lanes are stored whole.
+        const std::size_t need = used + static_cast<std::size_t>(candidates + kHandW);
+        if (need > ids.size()) ids.resize(std::max(2 * ids.size(), need));
         if (fs.size() < ids.size()) fs.resize(ids.size());
         if (full && rs.size() < ids.size()) rs.resize(ids.size());
         std::int32_t* __restrict bf = ids.data() + used;
         double* __restrict fl = fs.data() + used;
         double* __restrict rl = full ? rs.data() + used : nullptr;
         Index nf = 0, ng = 0;
-        auto scan_fluid = [&](Index lo, Index hi) {
-          for (Index t = lo; t < hi; ++t) {
-            const double dx = xi - fx_[static_cast<std::size_t>(t)], dy = yi - fy_[static_cast<std::size_t>(t)];
-            const double r2 = dx * dx + dy * dy;
-            bf[nf] = static_cast<std::int32_t>(t);
-            nf += (r2 < r2max) & (r2 > 0.0);
+        // Distances of kHandW consecutive candidates at once (reading past `hi` into
+        // the padding), kept in order without a branch.
+        const auto scan = [&](const std::vector<double>& px, const std::vector<double>& py, Index lo, Index hi,
+                              std::int32_t* __restrict out, Index& count) {
+          for (Index t0 = lo; t0 < hi; t0 += kHandW) {
+            const HandLanes dx = xi - hand_load(px.data() + t0), dy = yi - hand_load(py.data() + t0);
+            const HandLanes r2 = dx * dx + dy * dy;
+            const auto keep = (r2 < r2max) & (r2 > 0.0);
+            const int m = static_cast<int>(std::min<Index>(kHandW, hi - t0));
+            for (int l = 0; l < m; ++l) {
+              out[count] = static_cast<std::int32_t>(t0 + l);
+              count += keep[l] != 0;
+            }
           }
         };
-        scan_fluid(a0, a1);
-        scan_fluid(b0, b1);
+        scan(fx_, fy_, a0, a1, bf, nf);
+        scan(fx_, fy_, b0, b1, bf, nf);
         std::int32_t* __restrict bg = bf + nf;
-        for (Index yy = y0; yy <= y1; ++yy) {
-          const Index lo = gcell_start_[static_cast<std::size_t>(yy * ncx_ + x0)];
-          const Index hi = gcell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)];
-          for (Index t = lo; t < hi; ++t) {
-            const double dx = xi - qx_[static_cast<std::size_t>(t)], dy = yi - qy_[static_cast<std::size_t>(t)];
-            const double r2 = dx * dx + dy * dy;
-            bg[ng] = static_cast<std::int32_t>(t);
-            ng += (r2 < r2max) & (r2 > 0.0);
-          }
-        }
+        for (Index yy = y0; yy <= y1; ++yy)
+          scan(qx_, qy_, gcell_start_[static_cast<std::size_t>(yy * ncx_ + x0)],
+               gcell_start_[static_cast<std::size_t>(yy * ncx_ + x1 + 1)], bg, ng);
         nb_begin_[us] = static_cast<Index>(used), nb_count_[2 * us] = nf, nb_count_[2 * us + 1] = ng;
         used += static_cast<std::size_t>(nf + ng);
         double dr = 0;
-        for (Index q = 0; q < nf; ++q) {
-          const std::size_t t = static_cast<std::size_t>(bf[q]);
-          const double dx = xi - fx_[t], dy = yi - fy_[t], dvx = vxi - fvx_[t], dvy = vyi - fvy_[t];
-          const double r = std::sqrt(dx * dx + dy * dy);
-          const double f = dwdr(r, ih, sig) / r;
-          fl[q] = f;
-          if constexpr (full) rl[q] = r;
-          const double w = f * (dvx * dx + dvy * dy);
-          dr += fm_[t] * w;
-          buf[t] += m_i * w;
+        std::int32_t id[kHandW];
+        double ti[kHandW], tj[kHandW];
+        for (Index q0 = 0; q0 < nf; q0 += kHandW) {
+          const int cnt = hand_group(bf + q0, nf - q0, id);
+          const HandLanes dx = xi - hand_gather(fx_, id), dy = yi - hand_gather(fy_, id);
+          const HandLanes dvx = vxi - hand_gather(fvx_, id), dvy = vyi - hand_gather(fvy_, id);
+          const HandLanes r = hand_sqrt(dx * dx + dy * dy);
+          const HandLanes f = dwdr(r, ih, sig) / r;
+          std::memcpy(fl + q0, &f, sizeof f);
+          if constexpr (full) std::memcpy(rl + q0, &r, sizeof r);
+          const HandLanes w = f * (dvx * dx + dvy * dy);
+          const HandLanes to_i = hand_gather(fm_, id) * w, to_j = m_i * w;
+          std::memcpy(ti, &to_i, sizeof ti), std::memcpy(tj, &to_j, sizeof tj);
+          for (int l = 0; l < cnt; ++l) {
+            dr += ti[l];
+            buf[id[l]] += tj[l];
+          }
         }
-        for (Index q = 0; q < ng; ++q) {
-          const std::size_t t = static_cast<std::size_t>(bg[q]);
-          const double dx = xi - qx_[t], dy = yi - qy_[t], dvx = vxi - qvx_[t], dvy = vyi - qvy_[t];
-          const double r = std::sqrt(dx * dx + dy * dy);
-          const double f = dwdr(r, ih, sig) / r;
-          fl[nf + q] = f;
-          if constexpr (full) rl[nf + q] = r;
-          dr += qm_[t] * f * (dvx * dx + dvy * dy);
+        for (Index q0 = 0; q0 < ng; q0 += kHandW) {
+          const int cnt = hand_group(bg + q0, ng - q0, id);
+          const HandLanes dx = xi - hand_gather(qx_, id), dy = yi - hand_gather(qy_, id);
+          const HandLanes dvx = vxi - hand_gather(qvx_, id), dvy = vyi - hand_gather(qvy_, id);
+          const HandLanes r = hand_sqrt(dx * dx + dy * dy);
+          const HandLanes f = dwdr(r, ih, sig) / r;
+          std::memcpy(fl + nf + q0, &f, sizeof f);
+          if constexpr (full) std::memcpy(rl + nf + q0, &r, sizeof r);
+          const HandLanes to_i = hand_gather(qm_, id) * f * (dvx * dx + dvy * dy);
+          std::memcpy(ti, &to_i, sizeof ti);
+          for (int l = 0; l < cnt; ++l) dr += ti[l];
         }
         buf[s] += dr;
       }
@@ -442,14 +502,16 @@ class HandFluid {
       // Copies in the closure, local to the thread's loop: stores through `buf` cannot alias them.
       // f = ∇W/r and r come from the density pass.
       const auto pair = [ih = 1 / h_, sig = sigma_, h = h_, eta2 = eta2_, ah = alpha_half_, be = beta_](
-                            double dx, double dy, double dvx, double dvy, double f, double r, double rho_i, double pr2_i,
-                            double c_i, double rho_j, double pr2_j, double c_j, double& pf, double& xw) {
-        double pij = pr2_i + pr2_j;
+                            HandLanes dx, HandLanes dy, HandLanes dvx, HandLanes dvy, HandLanes f, HandLanes r,
+                            double rho_i, double pr2_i, double c_i, HandLanes rho_j, HandLanes pr2_j, HandLanes c_j,
+                            HandLanes& pf, HandLanes& xw) {
+        HandLanes pij = pr2_i + pr2_j;
         if constexpr (full) {
-          const double rho_sum = rho_i + rho_j;
-          const double e2 = (dx * dx + dy * dy) + eta2;
-          const double inv = 1 / (rho_sum * e2);
-          const double mu = h * std::min(dvx * dx + dvy * dy, 0.0) * (inv * rho_sum);
+          const HandLanes rho_sum = rho_i + rho_j;
+          const HandLanes e2 = (dx * dx + dy * dy) + eta2;
+          const HandLanes inv = 1.0 / (rho_sum * e2);
+          const HandLanes vx = dvx * dx + dvy * dy, zero{};
+          const HandLanes mu = h * (zero < vx ? zero : vx) * (inv * rho_sum);  // std::min(vx, 0)
           pij += (-ah * (c_i + c_j) * mu + be * mu * mu) * 2.0 * (inv * e2);
           xw = w(r, ih, sig) * (inv * e2);
         }
@@ -465,27 +527,53 @@ class HandFluid {
         const double* __restrict ff = pair_f_[static_cast<std::size_t>(c)].data() + nb_begin_[us];
         const double* __restrict rr = full ? pair_r_[static_cast<std::size_t>(c)].data() + nb_begin_[us] : nullptr;
         double accx = 0, accy = 0, xsx = 0, xsy = 0;
-        for (Index q = 0; q < nf; ++q) {
-          const std::size_t t = static_cast<std::size_t>(bf[q]);
-          const double dx = xi - fx_[t], dy = yi - fy_[t], dvx = vxi - fvx_[t], dvy = vyi - fvy_[t];
-          double pf, xw = 0;
-          pair(dx, dy, dvx, dvy, ff[q], full ? rr[q] : 0.0, rho_i, pr2_i, c_i, frho_[t], fpr2_[t], fc_[t], pf, xw);
-          const double m_j = fm_[t];
-          accx -= (m_j * pf) * dx, accy -= (m_j * pf) * dy;
-          double* bt = buf + static_cast<Index>(t) * width;
-          bt[0] += (m_i * pf) * dx, bt[1] += (m_i * pf) * dy;
+        std::int32_t id[kHandW];
+        // The lanes' products: own sums (a*), the neighbours' shares (b*).
+        double ax[kHandW], ay[kHandW], bx[kHandW], by[kHandW], sx[kHandW], sy[kHandW], tx[kHandW], ty[kHandW];
+        for (Index q0 = 0; q0 < nf; q0 += kHandW) {
+          const int cnt = hand_group(bf + q0, nf - q0, id);
+          const HandLanes dx = xi - hand_gather(fx_, id), dy = yi - hand_gather(fy_, id);
+          const HandLanes dvx = vxi - hand_gather(fvx_, id), dvy = vyi - hand_gather(fvy_, id);
+          HandLanes pf, xw{};
+          pair(dx, dy, dvx, dvy, hand_load(ff + q0), full ? hand_load(rr + q0) : HandLanes{}, rho_i, pr2_i, c_i,
+               hand_gather(frho_, id), hand_gather(fpr2_, id), hand_gather(fc_, id), pf, xw);
+          const HandLanes m_j = hand_gather(fm_, id);
+          const HandLanes vax = (m_j * pf) * dx, vay = (m_j * pf) * dy, vbx = (m_i * pf) * dx, vby = (m_i * pf) * dy;
+          std::memcpy(ax, &vax, sizeof ax), std::memcpy(ay, &vay, sizeof ay);
+          std::memcpy(bx, &vbx, sizeof bx), std::memcpy(by, &vby, sizeof by);
           if constexpr (full) {
-            xsx -= (m_j * xw) * dvx, xsy -= (m_j * xw) * dvy;
-            bt[2] += (m_i * xw) * dvx, bt[3] += (m_i * xw) * dvy;
+            const HandLanes vsx = (m_j * xw) * dvx, vsy = (m_j * xw) * dvy, vtx = (m_i * xw) * dvx, vty = (m_i * xw) * dvy;
+            std::memcpy(sx, &vsx, sizeof sx), std::memcpy(sy, &vsy, sizeof sy);
+            std::memcpy(tx, &vtx, sizeof tx), std::memcpy(ty, &vty, sizeof ty);
+          }
+          for (int l = 0; l < cnt; ++l) {
+            double* bt = buf + static_cast<Index>(id[l]) * width;
+            accx -= ax[l], accy -= ay[l];
+            bt[0] += bx[l], bt[1] += by[l];
+            if constexpr (full) {
+              xsx -= sx[l], xsy -= sy[l];
+              bt[2] += tx[l], bt[3] += ty[l];
+            }
           }
         }
-        for (Index q = 0; q < ng; ++q) {
-          const std::size_t t = static_cast<std::size_t>(bg[q]);
-          const double dx = xi - qx_[t], dy = yi - qy_[t], dvx = vxi - qvx_[t], dvy = vyi - qvy_[t];
-          double pf, xw = 0;
-          pair(dx, dy, dvx, dvy, ff[nf + q], full ? rr[nf + q] : 0.0, rho_i, pr2_i, c_i, qrho_[t], qpr2_[t], qc_[t], pf, xw);
-          accx -= (qm_[t] * pf) * dx, accy -= (qm_[t] * pf) * dy;
-          if constexpr (full) xsx -= (qm_[t] * xw) * dvx, xsy -= (qm_[t] * xw) * dvy;
+        for (Index q0 = 0; q0 < ng; q0 += kHandW) {
+          const int cnt = hand_group(bg + q0, ng - q0, id);
+          const HandLanes dx = xi - hand_gather(qx_, id), dy = yi - hand_gather(qy_, id);
+          const HandLanes dvx = vxi - hand_gather(qvx_, id), dvy = vyi - hand_gather(qvy_, id);
+          HandLanes pf, xw{};
+          pair(dx, dy, dvx, dvy, hand_load(ff + nf + q0), full ? hand_load(rr + nf + q0) : HandLanes{}, rho_i, pr2_i,
+               c_i, hand_gather(qrho_, id), hand_gather(qpr2_, id), hand_gather(qc_, id), pf, xw);
+          const HandLanes m_j = hand_gather(qm_, id);
+          const HandLanes vax = (m_j * pf) * dx, vay = (m_j * pf) * dy;
+          std::memcpy(ax, &vax, sizeof ax), std::memcpy(ay, &vay, sizeof ay);
+          if constexpr (full) {
+            const HandLanes vsx = (m_j * xw) * dvx, vsy = (m_j * xw) * dvy;
+            std::memcpy(sx, &vsx, sizeof sx), std::memcpy(sy, &vsy, sizeof sy);
+          }
+          for (int l = 0; l < cnt; ++l) {
+            accx -= ax[l], accy -= ay[l];
+            if constexpr (full) xsx -= sx[l], xsy -= sy[l];
+          }
         }
         double* bs = buf + s * width;
         bs[0] += accx, bs[1] += accy;
