@@ -3,10 +3,14 @@
 // with the target's lanes and with one lane (plain scalar code: the reference) on
 // the same states of flowing dam breaks, step after step, for the library's policy
 // sets in 2-D and 3-D, double and float, and require every pair sum (dρ/dt, the
-// acceleration, the XSPH correction) of every particle to agree within 1e-13
-// relative in double (1e-5 in float). Each lane does the scalar operations in the
-// scalar order, so without contraction into fused multiply-adds the two agree bit
-// for bit, which the tests check on such targets.
+// acceleration, the XSPH correction) of every particle to agree within 1e-13 in
+// double and 1e-4 in float (about as many units in the last place: 450 and 840),
+// relative to the largest magnitude of that sum over the particles: a sum that cancels to nearly zero (a_x in a resting column) has no
+// relative precision of its own, so its round-off is measured on its field's scale.
+// Each lane does the scalar operations in the scalar order, so without contraction
+// into fused multiply-adds the two agree bit for bit, which the tests check on such
+// targets; with contraction (-march=native) the compiler fuses the lanes and the
+// scalar code differently and the sums differ at round-off.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -104,18 +108,23 @@ void compare_lanes_with_scalar(double dx, double w, int steps, Policies... polic
   const FluidParams<S> params{.h = Scalar(1.33 * dx), .dx = Scalar(dx), .gravity = grav,
                               .tank = {.box = Box<S>{Vec::Zero(), hi}, .walls = Tank<S>::closed()}};
   F fluid(water_block(Box<S>{Vec::Zero(), top}, Scalar(dx), eos, g), params, eos, policies...);
-  const double tol = std::is_same_v<Scalar, float> ? 1e-5 : 1e-13;
+  const double tol = std::is_same_v<Scalar, float> ? 1e-4 : 1e-13;
   double worst = 0;
   bool same_bits = true;
   for (int step = 0; step < steps; ++step) {
     fluid.step(Scalar(1e-4));
     const std::vector<double> lanes = pair_sums<W>(fluid), scalar = pair_sums<1>(fluid);
     REQUIRE(lanes.size() == scalar.size());
+    // The sums of one particle are `stride` consecutive entries; the scale of sum q is
+    // its largest magnitude over the particles.
+    const std::size_t stride = scalar.size() / static_cast<std::size_t>(fluid.particles().size());
+    std::vector<double> scale(stride, 0.0);
+    for (std::size_t k = 0; k < scalar.size(); ++k) scale[k % stride] = std::max(scale[k % stride], std::abs(scalar[k]));
     for (std::size_t k = 0; k < lanes.size(); ++k) {
-      const double diff = std::abs(lanes[k] - scalar[k]);
+      const double diff = std::abs(lanes[k] - scalar[k]), ref = scale[k % stride];
       same_bits = same_bits && lanes[k] == scalar[k];
-      if (diff > 0) worst = std::max(worst, diff / std::abs(scalar[k]));
-      if (diff > tol * std::abs(scalar[k])) {
+      if (diff > 0) worst = std::max(worst, diff / ref);
+      if (diff > tol * ref) {
         FAIL_CHECK("step ", step, ", sum ", k, ": lanes ", lanes[k], ", scalar ", scalar[k]);
         return;
       }
