@@ -295,6 +295,15 @@ class ContactMechanics {
     last_.clear();
   }
 
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) the nodal force of
+  /// the last exchange, which the next exchange starts its passes from. The rest is
+  /// rebuilt within each exchange (search, contact set, predictions) or cleared by
+  /// `finish` (the restitution touches).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(f_last_);
+  }
+
  private:
   struct Touch {
     Index id, node_a, node_b;

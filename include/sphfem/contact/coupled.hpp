@@ -156,6 +156,20 @@ class CoupledSystem {
     return r;
   }
 
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) what the driver
+  /// carries between steps: the structure load, the previous step's coupling force
+  /// (the sub-steps' load and the work's trapezoid), the transferred energy, and the
+  /// coupling policy's state when it has a `serialize`. Not the fluid or the
+  /// structure: they are archived by their owners.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(load_, f_prev_, transferred_);
+    if constexpr (requires { coupling_.serialize(ar); }) coupling_.serialize(ar);
+    if constexpr (Ar::loading)
+      if (load_.size() != structure_.num_dofs() || f_prev_.size() != structure_.num_dofs())
+        ar.fail("its coupling loads do not have this structure's number of degrees of freedom");
+  }
+
   /// Work of the coupling forces on the structure since the start, J.
   [[nodiscard]] double transferred_energy() const { return transferred_; }
   /// The fluid.

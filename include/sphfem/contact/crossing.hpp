@@ -164,6 +164,14 @@ class CrossingDetector {
     return observe(scratch_, std::span(segments), pa.x(), pa.id());
   }
 
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) the previous call's
+  /// boundary and particle positions by id and the totals: a restarted run sees the
+  /// crossings of its first step as the uninterrupted run does.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(started_, nodes_, a_, b_, x_prev_, seen_, steps_, crossings_, inside_, particles_crossed_);
+  }
+
   /// Steps observed (calls after the first).
   [[nodiscard]] long long steps() const { return steps_; }
   /// Boundary crossings summed over all steps.

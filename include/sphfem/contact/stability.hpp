@@ -178,6 +178,14 @@ class CoupledMonitor {
     return r;
   }
 
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) the reference energies,
+  /// the scale, the maxima so far and the call count (which sets the phase of the
+  /// check every `params.every` calls).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(e0_, w0_, scale_, max_excess_, max_structure_excess_, calls_);
+  }
+
   /// Largest growth seen, as a fraction of the scale (negative: below the start).
   [[nodiscard]] double max_excess() const { return max_excess_; }
   /// Largest energy the structure created by itself (its kinetic + strain + dissipated

@@ -16,6 +16,12 @@ namespace sphfem::fem {
 struct RayleighCoefficients {
   double alpha0 = 0;  ///< mass-proportional, 1/s
   double alpha1 = 0;  ///< stiffness-proportional, s
+
+  /// Writes or reads (`Ar::loading`) both coefficients (sphfem/io/checkpoint.hpp).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(alpha0, alpha1);
+  }
 };
 
 /// A damping policy: `active`, `validate()`; active ones also `coefficients(omega)`.

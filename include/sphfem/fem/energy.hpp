@@ -33,6 +33,13 @@ struct Energy {
   double step_dissipated = 0;     ///< damping work of the last step
   double step_algorithmic = 0;    ///< algorithmic dissipation of the last step
 
+  /// Writes or reads (`Ar::loading`) every field (sphfem/io/checkpoint.hpp).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(kinetic, strain, dissipated, algorithmic, external_work, initial, step_external_work, step_dissipated,
+       step_algorithmic);
+  }
+
   /// What the balance leaves: work − (kinetic + strain − initial) − dissipated − algorithmic, J.
   [[nodiscard]] double residual() const { return external_work - (kinetic + strain - initial) - dissipated - algorithmic; }
 };

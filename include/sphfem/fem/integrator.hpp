@@ -27,6 +27,12 @@ struct ImplicitCoefficients {
   double a_u = 0, a_v = 0, a_a = 0;  ///< acceleration at the point
   double v_u = 0, v_v = 0, v_a = 0;  ///< velocity at the point
   double end_per_point = 1;  ///< `d u_{n+1} / d u_s` (1/theta³ for Wilson-θ)
+
+  /// Writes or reads (`Ar::loading`) every field (sphfem/io/checkpoint.hpp).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(theta, a_u, a_v, a_a, v_u, v_v, v_a, end_per_point);
+  }
 };
 
 /// Whether a scheme accepts a structure with penalty walls (`Structure::set_walls`),

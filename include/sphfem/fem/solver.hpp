@@ -168,6 +168,28 @@ class Solver {
   [[nodiscard]] VectorX velocity() const { return structure_.expand(v_, VectorX::Zero(num_dofs())); }
   /// Committed acceleration (full), m/s².
   [[nodiscard]] VectorX acceleration() const { return structure_.expand(a_, VectorX::Zero(num_dofs())); }
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) the integration state:
+  /// the committed and trial vectors, loads, the energy bookkeeping (and the balance
+  /// of the committed state it carries), time, step counts, the step size the
+  /// factorisation belongs to, the effective stiffness `K^`, the tangent, the damping
+  /// matrices, and the caches whose reuse a later step depends on. The factorisation
+  /// itself is not archived: reading refactorises the archived `K^` (the same
+  /// numbers, since the symbolic analysis comes from the same pattern), so a linear
+  /// structure that reuses its factor for an unchanged Δt reuses the same one. Read
+  /// into a solver built from the same structure, integrator and damping.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(coef_, Khat_, KT_, u_, v_, a_, us_, u1_, v1_, a1_, fi_, r_, f_n_, f_end_, u_full_, u1_full_, energy_, strain_,
+       strain_step_, strain_valid_, r_commit_, balance_valid_, t_, dt_, factor_dt_, step_, iterations_, stalled_steps_,
+       in_step_, solved_, factorized_);
+    if constexpr (D::active) ar(damping_.C, damping_.Kmat, damping_.coefficients);
+    if constexpr (Ar::loading) {
+      if (u_.size() != structure_.num_free() || u_full_.size() != num_dofs() || Khat_.rows() != structure_.num_free())
+        ar.fail("its structure has another number of degrees of freedom than this scene's");
+      if (factorized_) factorize();
+    }
+  }
+
   /// Committed external load (full), N.
   [[nodiscard]] const VectorX& load() const { return f_n_; }
   /// Current position of node `n`: reference + trial displacement, m.

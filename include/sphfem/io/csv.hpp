@@ -46,6 +46,14 @@ class CsvSeries {
     });
   }
 
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) the columns and rows.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(columns_, data_);
+    if constexpr (Ar::loading)
+      if (columns_.empty() || data_.size() % columns_.size() != 0) ar.fail("a CSV series with partial rows");
+  }
+
  private:
   std::vector<std::string> columns_;
   std::vector<double> data_;

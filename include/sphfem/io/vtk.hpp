@@ -293,6 +293,12 @@ class PvdSeries {
   struct Entry {
     double time_s;       ///< simulated time of the frame, s
     std::string file;    ///< path of the `.vtu`, relative to the `.pvd`'s folder where possible
+
+    /// Writes or reads (`Ar::loading`) time and file (sphfem/io/checkpoint.hpp).
+    template <class Ar>
+    void serialize(Ar& ar) {
+      ar(time_s, file);
+    }
   };
 
   /// A series stored in `pvd_file` (written on the first `add`; an existing file is
@@ -322,6 +328,14 @@ class PvdSeries {
   [[nodiscard]] const std::vector<Entry>& entries() const { return entries_; }
   /// The `.pvd` path.
   [[nodiscard]] const std::filesystem::path& file() const { return pvd_; }
+
+  /// Writes or reads (`Ar::loading`) the frames so far (not the `.pvd` path: a
+  /// restarted run writes its series where it is told to). The file is rewritten at
+  /// the next `add`.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(entries_);
+  }
 
  private:
   [[nodiscard]] std::string relative_to_pvd(const std::filesystem::path& vtu) const {

@@ -199,6 +199,19 @@ class Fluid {
   /// Total fluid mass, kg.
   [[nodiscard]] double total_mass() const { return particles_.m().template cast<double>().sum(); }
 
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) the state that one
+  /// step hands the next: every particle field in the current order, time, step
+  /// count, the reorder phase, the CFL maxima, the XSPH correction of the last
+  /// evaluation and the integrator's own state (when it has a `serialize`). The
+  /// ghosts, cell lists and packed arrays are not archived: the next step rebuilds
+  /// them after its drift, before anything reads them. Read into a fluid built from
+  /// the same scene (the same policies and particle count).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(particles_, time_, step_, since_reorder_, sorted_, max_v2_, max_a2_, loops_);
+    if constexpr (requires { models_.integrator.serialize(ar); }) models_.integrator.serialize(ar);
+  }
+
  private:
   /// What an integrator may do to the fluid during `advance`.
   struct StepOps {

@@ -123,6 +123,13 @@ struct Verlet {
     rho_old_.swap(r);
   }
 
+  /// Writes or reads (`Ar::loading`) the step count and `v⁻`, `ρ⁻`: the state a
+  /// restart needs to continue the same odd/even sequence (sphfem/io/checkpoint.hpp).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(count_, v_old_, rho_old_);
+  }
+
   /// One step of length `dt`.
   template <class Ops>
   void advance(Ops& ops, Scalar dt) {

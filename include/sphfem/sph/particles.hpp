@@ -109,6 +109,20 @@ class Particles {
     });
   }
 
+  /// Writes or reads (`Ar::loading`) the count and every field, in storage order
+  /// (sphfem/io/checkpoint.hpp). Reading replaces the particles; the scratch arrays
+  /// carry nothing between calls and are not archived.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(n_);
+    for_each_field([&](auto& f, auto) { ar(f); });
+    if constexpr (Ar::loading) {
+      bool ok = n_ >= 0;
+      for_each_field([&](auto& f, auto width) { ok = ok && f.size() == static_cast<std::size_t>(n_ * width); });
+      if (!ok) ar.fail("its particle fields do not all hold the particle count");
+    }
+  }
+
  private:
   /// The one list of fields (with their width): resize and reorder go through it.
   template <class F>

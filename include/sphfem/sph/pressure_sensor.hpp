@@ -59,6 +59,12 @@ struct SensorReading {
   Scalar pressure = 0;  ///< face-averaged pressure, Pa (0 when dry)
   Scalar support = 0;   ///< face-averaged support `Σ W V` (fluid + mirror images), dimensionless, ~1 when wet
   bool wet = false;     ///< at least one face point wet
+
+  /// Writes or reads (`Ar::loading`) the three values (sphfem/io/checkpoint.hpp).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(pressure, support, wet);
+  }
 };
 
 /// A pressure transducer with centre `centre` in tank `tank`. When its diameter is
@@ -267,6 +273,16 @@ class SensorArray {
     integral_.assign(sensors_.size(), Reading{});
     span_ = 0;
     return out;
+  }
+
+  /// Writes or reads (`Ar::loading`) the running integrals and their time span, so a
+  /// restarted run's next time average covers the same interval (the sensors
+  /// themselves are rebuilt from the scene; the near lists from every reading).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(integral_, span_);
+    if constexpr (Ar::loading)
+      if (integral_.size() != sensors_.size()) ar.fail("its pressure sensors are not this scene's");
   }
 
  private:

@@ -293,6 +293,14 @@ class PairLoops {
     }
   }
 
+  /// Writes or reads (`Ar::loading`) the XSPH correction of the last evaluation: the
+  /// one result of the pair loops that the next step reads before it evaluates again
+  /// (the lists, pair terms and scatter plan are rebuilt by every evaluation).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(xsph_);
+  }
+
  private:
   /// The candidate ranges of one particle's search: at most one per row of a 3^D
   /// stencil (empty ones dropped), with their total length.
