@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <csignal>
 #include <filesystem>
 #include <stdexcept>
@@ -63,6 +65,19 @@ struct RunOptions {
   /// Set asynchronously (a signal handler) to ask the run to stop after the current
   /// step: the signal's number, 0 while running. Null: the run is never asked.
   const volatile std::sig_atomic_t* stop_request = nullptr;
+  /// Write a checkpoint (`out`/checkpoint.bin) at least every this many wall seconds
+  /// (> 0; 0: never by wall time).
+  double checkpoint_every_s = 0;
+  /// Write a checkpoint at the first step boundary at or after each of these
+  /// simulated times (s, > 0, ascending).
+  std::vector<double> checkpoint_at;
+  /// The hash the checkpoints carry and a resumed run must match (`scene_hash`).
+  std::uint64_t scene_hash = 0;
+  /// The payload of the checkpoint to resume from (`io::read_checkpoint`, already
+  /// checked against `scene_hash`); none: start at t = 0.
+  std::optional<std::string> resume;
+  /// The checkpoint file `resume` came from, for messages.
+  std::filesystem::path resume_file;
 };
 
 /// What a run did (the numbers of summary.json). Energies in J, forces in N,
@@ -106,6 +121,24 @@ struct RunResult {
   double peak_contact_force_N = 0;        ///< max over steps |F_fluid|
   long long flushes = 0;                  ///< CSV rewrites during the run (the final one not counted)
   double flush_wall_s = 0;                ///< wall time spent in them, s
+  long long checkpoints = 0;              ///< checkpoints written (this run and the runs it resumes)
+  double resumed_at_s = -1;               ///< simulated time this run resumed at, s (-1: started at t = 0)
+
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) every field, so a
+  /// resumed run's summary carries the maxima and counts of the run before it.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(configuration, completed, error, stopped_by_signal, particles, elements, nodes, steps, structure_walls,
+       simulated_time_s, wall_time_s, particle_steps_per_second, threads, sound_speed_m_s, h_m, dt_min_s, dt_max_s,
+       natural_frequencies_hz, alpha0, alpha1, peak_tip_displacement_m, peak_tip_time_s, peak_tip_ux_m, peak_tip_uy_m,
+       has_pressure, peak_pressure_Pa, peak_pressure_height_m, peak_pressure_x_m, peak_pressure_time_s,
+       energy_transferred_J, final_kinetic_J, final_strain_J, final_dissipated_J, final_algorithmic_J, load_work_J,
+       energy_balance_residual_J, peak_plate_energy_J, peak_high_mode_kinetic_J, max_penetration_m,
+       max_penetration_over_dx, max_penetration_time_s, max_particles_inside, crossings, inside_by_id,
+       first_crossing_time_s, first_crossing_id, max_action_reaction_N, max_action_reaction_rel, max_contacts,
+       unconverged_steps, newton_stalled_steps, max_energy_excess, max_structure_excess, energy_scale_J,
+       peak_contact_force_N, flushes, flush_wall_s, checkpoints, resumed_at_s);
+  }
 };
 
 // ---------------------------------------------------------------------------

@@ -60,6 +60,12 @@ if(TARGET sphfem-run)
     # writes everything; one under a file-size limit names the file it could not
     # write and leaves no part of it (flush_test.cmake).
     _sphfem_run_script_test(flush flush_test.cmake 120 complete interrupted sigterm file_limit)
+    # Checkpoint and restart: a run resumed from a checkpoint (--checkpoint-at,
+    # --checkpoint-every, SIGTERM; coupled on 1 and 2 threads, and fluid-only) writes
+    # CSVs and summary physics identical to the run without checkpoints; corrupted,
+    # foreign and other-version checkpoints and bad option values are refused before
+    # any work (restart_test.cmake).
+    _sphfem_run_script_test(restart restart_test.cmake 180 exact_1thread exact_2threads sigterm fluid_only refused)
     # "structure_walls": true reaches the plate (the run says so and finishes);
     # with central difference the scene is refused.
     _sphfem_run_script_test(structure_walls structure_walls_test.cmake 120 wilson central_difference)

@@ -3,6 +3,7 @@
 // ParaView frames and PNG plots into --out. `sphfem-run --help` for the options.
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -21,6 +23,7 @@
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/parallel.hpp>
 #include <sphfem/io/atomic_file.hpp>
+#include <sphfem/io/checkpoint.hpp>
 #include <sphfem/scenes/scene.hpp>
 
 #include "budget.hpp"
@@ -60,7 +63,18 @@ struct Cli {
   std::string list;  // --list-configurations: "", "text" or "json"
   std::uint64_t max_memory = 0;  // bytes; 0: 80 % of the memory available at the start
   std::uint64_t max_output = 0;  // bytes; 0: 90 % of the free space where --out goes
+  double checkpoint_every = 0;   // wall seconds; 0: none
+  std::vector<double> checkpoint_at;  // simulated seconds
+  fs::path resume;               // folder holding checkpoint.bin; empty: start at t = 0
 };
+
+/// The hash a checkpoint carries: the scene as run (after --quick and --end-time)
+/// and the start's perturbation, which together fix the trajectory.
+std::uint64_t scene_hash(const sc::Scene& s, double perturb) {
+  char p[40];
+  std::snprintf(p, sizeof p, "\nperturb %.17g", perturb);
+  return sphfem::io::fnv1a64(p, sphfem::io::fnv1a64(sc::to_json(s).dump()));
+}
 
 /// What each configuration fixes, as the scene keys that select it.
 nlohmann::ordered_json configurations_json() {
@@ -84,6 +98,20 @@ nlohmann::ordered_json configurations_json() {
   return all;
 }
 
+/// A CLI11 check: the value is a finite number > 0 (a time in s), with a message that
+/// says so (CLI::PositiveNumber's names the largest double).
+std::string positive_seconds(const std::string& v) {
+  std::size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != v.size() || !std::isfinite(x) || !(x > 0)) return cat("must be a time in s, finite and > 0 (got \"", v, "\")");
+  return {};
+}
+
 /// Reads the command line (CLI11: --help, types, ranges). Returns the exit status
 /// when the program should stop here (0 after --help, 1 after a bad option).
 std::optional<int> parse(int argc, char** argv, Cli& c) {
@@ -91,7 +119,8 @@ std::optional<int> parse(int argc, char** argv, Cli& c) {
                "summary.json, tip.csv, pressure.csv, energy.csv, front.csv, gauges.csv, contact.csv, ParaView series\n"
                "(<fluid_folder>.pvd, <structure_folder>.pvd) and PNG plots into --out.\n"
                "Exit status: 0 done; 1 bad input (nothing written), an unstable run, a failed write, or a failed --quick\n"
-               "check; 128 + N when stopped by signal N (SIGINT, SIGTERM: the step in flight ends, every output is written).",
+               "check; 128 + N when stopped by signal N (SIGINT, SIGTERM: the step in flight ends, a checkpoint and\n"
+               "every output are written).",
                "sphfem-run"};
   app.add_option("scene", c.scene, "the scene file (JSON)");
   app.add_option("--out", c.out, "output folder (default out/<scene name>)")->check([](const std::string& v) {
@@ -127,6 +156,19 @@ std::optional<int> parse(int argc, char** argv, Cli& c) {
                  "refuse a scene that would write more than this into --out (bytes or with a unit; default: 90 % of "
                  "the free space there)")
       ->transform(CLI::AsSizeValue(false));
+  app.add_option("--checkpoint-every", c.checkpoint_every,
+                 "write a checkpoint (<out>/checkpoint.bin: the whole state, for --resume) at least every S wall "
+                 "seconds, at a step boundary")
+      ->check(positive_seconds);
+  app.add_option("--checkpoint-at", c.checkpoint_at,
+                 "write a checkpoint at the first step boundary at or after simulated time T (s, below the end "
+                 "time); may be given several times or as a list: 0.1,0.2")
+      ->delimiter(',')
+      ->check(positive_seconds);
+  app.add_option("--resume", c.resume,
+                 "continue the run whose checkpoint is DIR/checkpoint.bin (same scene file and --quick, --end-time, "
+                 "--perturb; written by a checkpoint option or a stop by SIGINT/SIGTERM); --out defaults to DIR")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--list-configurations", c.list,
                  "print the compiled configurations and exit: as text (the default) or as JSON (the scene values "
                  "each one fixes)")
@@ -241,6 +283,8 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["estimated_output_bytes"] = budget.output_bytes;
   j["output_bytes"] = output_bytes;
   j["perturb_over_dx"] = cli.perturb;
+  j["checkpoints_written"] = r.checkpoints;
+  j["resumed_at_s"] = r.resumed_at_s >= 0 ? nlohmann::ordered_json(r.resumed_at_s) : nlohmann::ordered_json(nullptr);
   j["scene"] = nlohmann::ordered_json::parse(sphfem::scenes::to_json(s).dump());
   return j;
 }
@@ -257,8 +301,24 @@ int main(int argc, char** argv) try {
     scene.numerics.end_time = cli.end_time;
     sphfem::scenes::validate(scene);
   }
+  for (double t : cli.checkpoint_at)
+    if (!(t < scene.numerics.end_time))
+      throw std::invalid_argument(cat("sphfem-run: --checkpoint-at ", t, " must lie before the end time ",
+                                      scene.numerics.end_time, " s (numerics.end_time, --end-time)"));
+  std::sort(cli.checkpoint_at.begin(), cli.checkpoint_at.end());
   const sphfem_run::ConfigurationInfo& config = sphfem_run::select_configuration(scene);
-  const fs::path out_dir = cli.out.empty() ? fs::path("out") / scene.name : cli.out;
+  const fs::path out_dir = !cli.out.empty() ? cli.out : !cli.resume.empty() ? cli.resume : fs::path("out") / scene.name;
+  // A checkpoint to resume from is read and checked (format, scene, checksum) before any work.
+  const std::uint64_t hash = scene_hash(scene, cli.perturb);
+  std::optional<std::string> resume_state;
+  const fs::path resume_file = cli.resume / "checkpoint.bin";
+  if (!cli.resume.empty()) {
+    try {
+      resume_state = sphfem::io::read_checkpoint(resume_file, hash);
+    } catch (const sphfem::io::CheckpointError& e) {
+      throw std::runtime_error(cat("sphfem-run: ", e.what()));
+    }
+  }
   const sphfem_run::Budget budget = sphfem_run::estimate_budget(scene);
   {
     const double avail = sphfem_run::available_memory_bytes(), disk = sphfem_run::free_disk_bytes(out_dir);
@@ -275,7 +335,9 @@ int main(int argc, char** argv) try {
   std::signal(SIGXFSZ, SIG_IGN);
   sphfem_run::RunOptions o{.out = out_dir, .quick = cli.quick,
                              .flush_s = cli.flush_every, .energy_tolerance = cli.energy_tolerance,
-                             .perturb_over_dx = cli.perturb, .stop_request = &stop_signal};
+                             .perturb_over_dx = cli.perturb, .stop_request = &stop_signal,
+                             .checkpoint_every_s = cli.checkpoint_every, .checkpoint_at = cli.checkpoint_at,
+                             .scene_hash = hash, .resume = std::move(resume_state), .resume_file = resume_file};
 
   std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, %d thread(s) -> %s\n",
               scene.name.c_str(), cli.quick ? " (quick)" : "", std::string(config.name).c_str(), scene.dx, scene.numerics.end_time,
@@ -283,7 +345,12 @@ int main(int argc, char** argv) try {
   if (scene.tank.structure_walls && !scene.plates.empty())
     std::printf("  structure walls: the tank's solid walls hold the plates' nodes (penalty 1000 E)\n");
   std::fflush(stdout);
-  const sphfem_run::RunResult r = config.run(scene, o);
+  sphfem_run::RunResult r;
+  try {
+    r = config.run(scene, o);
+  } catch (const sphfem::io::CheckpointError& e) {
+    throw std::runtime_error(cat("sphfem-run: ", e.what()));
+  }
 
   const double written = bytes_under(o.out);
   try {

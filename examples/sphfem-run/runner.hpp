@@ -6,6 +6,9 @@
 /// and progress lines, and writes the CSV series (rewritten atomically at every
 /// frame and at least every `RunOptions::flush_s` of wall time, and at the end).
 /// summary.json is written by main.cpp from the returned `RunResult`, at the end only.
+/// Checkpoints (`RunOptions::checkpoint_every_s`, `checkpoint_at`, and a stop by
+/// signal) hold the whole state at a step boundary: `march`'s `state` lists it once
+/// for writing and for resuming.
 
 #include <algorithm>
 #include <chrono>
@@ -39,6 +42,7 @@
 #include <sphfem/fem/modal.hpp>
 #include <sphfem/fem/solver.hpp>
 #include <sphfem/fem/structure.hpp>
+#include <sphfem/io/checkpoint.hpp>
 #include <sphfem/io/csv.hpp>
 #include <sphfem/io/vtk.hpp>
 #include <sphfem/scenes/build.hpp>
@@ -311,6 +315,46 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   // right through).
   ct::CrossingDetector<S> crossing;
   if constexpr (coupled) (void)crossing.observe(fluid, sys->structure());
+
+  // The whole state at a step boundary, in one list for writing and for reading: the
+  // fluid, the structure's solver, the coupling driver and its policy, the energy
+  // monitor, the crossing detector, the sensors' time averages, every series, the
+  // frame lists, the loop's counters and the result's accumulators. Everything else
+  // (the modal split, the sensor geometry, the columns) is rebuilt from the scene.
+  double wall_before = 0;  // wall seconds of the runs this one resumes
+  auto state = [&](auto& ar) {
+    ar(fluid);
+    if constexpr (coupled) ar(sys->structure(), *sys, *monitor);
+    ar(crossing, sensors, pressure_point, pressure, gauges, front, tip_csv, energy, contact, fluid_pvd, structure_pvd);
+    ar(frame_count, last_sample_t, k_sample, k_frame, last_contacts, r);
+  };
+  const fs::path checkpoint_file = o.out / "checkpoint.bin";
+  auto write_checkpoint = [&] {
+    r.wall_time_s = wall_before + wall();
+    ++r.checkpoints;
+    sphfem::io::CheckpointWriter ar;
+    state(ar);
+    sphfem::io::write_checkpoint(checkpoint_file, o.scene_hash, ar.bytes());
+    std::printf("  checkpoint at step %lld, t = %.6g s -> %s\n", fluid.step_count(), fluid.time(),
+                checkpoint_file.string().c_str());
+    std::fflush(stdout);
+  };
+  if (o.resume) {
+    sphfem::io::CheckpointReader ar(*o.resume, o.resume_file);
+    state(ar);
+    ar.finish();
+    wall_before = r.wall_time_s;
+    r.threads = sphfem::num_threads();
+    r.resumed_at_s = fluid.time();
+    std::printf("  resumed from %s at step %lld, t = %.6g s\n", o.resume_file.string().c_str(), fluid.step_count(),
+                fluid.time());
+    std::fflush(stdout);
+  }
+  // The next --checkpoint-at time still ahead (a resumed run has passed the earlier ones).
+  std::size_t next_at = 0;
+  while (next_at < o.checkpoint_at.size() && fluid.time() >= o.checkpoint_at[next_at]) ++next_at;
+  double last_checkpoint = 0;
+  const long long first_step = fluid.step_count();
   try {
     for (;;) {
       const double t = fluid.time();
@@ -378,13 +422,22 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         fluid.step(dt);
       }
       if (sensor_spec.time_average && !s.probes.pressure.empty()) sensors.accumulate(fluid.particles(), dt);
-      if (o.stop_request && *o.stop_request != 0) {
+      // A step boundary: the state here is what a checkpoint holds (the next
+      // iteration's sample and frame belong to the resumed run).
+      const bool stop = o.stop_request && *o.stop_request != 0;
+      bool checkpoint = stop || (o.checkpoint_every_s > 0 && wall() - last_checkpoint >= o.checkpoint_every_s);
+      for (; next_at < o.checkpoint_at.size() && fluid.time() >= o.checkpoint_at[next_at]; ++next_at) checkpoint = true;
+      if (checkpoint) {
+        write_checkpoint();
+        last_checkpoint = wall();
+      }
+      if (stop) {
         r.stopped_by_signal = static_cast<int>(*o.stop_request);
         break;
       }
       if (wall() - last_progress >= o.progress_s) {
         last_progress = wall();
-        const double ps = static_cast<double>(n) * static_cast<double>(fluid.step_count()) / last_progress;
+        const double ps = static_cast<double>(n) * static_cast<double>(fluid.step_count() - first_step) / last_progress;
         std::printf("  step %lld, t = %.4f s of %.4g, wall %.1f s, %.3g particle-steps/s", fluid.step_count(),
                     fluid.time(), end, last_progress, ps);
         if constexpr (coupled) {
@@ -415,10 +468,11 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     r.max_structure_excess = monitor->max_structure_excess();
     r.energy_scale_J = monitor->energy_scale();
   }
-  r.wall_time_s = wall();
+  r.wall_time_s = wall_before + wall();
   r.steps = fluid.step_count();
   r.simulated_time_s = fluid.time();
-  r.particle_steps_per_second = r.wall_time_s > 0 ? static_cast<double>(n) * static_cast<double>(r.steps) / r.wall_time_s : 0;
+  r.particle_steps_per_second =
+      wall() > 0 ? static_cast<double>(n) * static_cast<double>(r.steps - first_step) / wall() : 0;
   if (!std::isfinite(r.dt_min_s)) r.dt_min_s = 0;
   r.max_penetration_over_dx = r.max_penetration_m / dx;
   if constexpr (coupled) {
