@@ -117,7 +117,8 @@ std::string positive_seconds(const std::string& v) {
 std::optional<int> parse(int argc, char** argv, Cli& c) {
   CLI::App app{"sphfem-run: runs a scene (format: docs/scenes.md; default examples/scenes/quick_plate.json) and writes\n"
                "summary.json, tip.csv, pressure.csv, energy.csv, front.csv, gauges.csv, contact.csv, ParaView series\n"
-               "(<fluid_folder>.pvd, <structure_folder>.pvd) and PNG plots into --out.\n"
+               "(<fluid_folder>.pvd, <structure_folder>.pvd), PNG plots and checkpoint.bin (--checkpoint-every,\n"
+               "--checkpoint-at, a signal; read by --resume) into --out.\n"
                "Exit status: 0 done; 1 bad input (nothing written), an unstable run, a failed write, or a failed --quick\n"
                "check; 128 + N when stopped by signal N (SIGINT, SIGTERM: the step in flight ends, a checkpoint and\n"
                "every output are written).",
