@@ -365,6 +365,14 @@ class PairLoops {
     }
   }
 
+  /// Writes or reads (`Ar::loading`) the XSPH correction of the last evaluation: the
+  /// one result of the pair loops that the next step reads before it evaluates again
+  /// (the lists, pair terms and scatter plan are rebuilt by every evaluation).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(xsph_);
+  }
+
  private:
   /// A group of at most W listed neighbours: `count` of them, and W indices (a short
   /// group repeats its first neighbour in the unused lanes, whose results are dropped).
