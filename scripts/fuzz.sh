@@ -23,6 +23,10 @@ cmake --build "$build" --target scene_fuzz
 corpus="$build/corpus"
 mkdir -p "$corpus" "$build/findings"
 cp -n examples/scenes/*.json tests/fuzz/regressions/* "$corpus"/ 2>/dev/null || true
+# A smaller quarantine than ASan's 256 MB: its periodic recycling pass otherwise
+# takes over a second on a loaded machine and is reported as a timeout of
+# whatever input was running (two such reports, each input 10 ms when re-run).
+export ASAN_OPTIONS=${ASAN_OPTIONS:-quarantine_size_mb=16}
 seconds=$(awk -v m="$minutes" 'BEGIN { printf "%d", m * 60 }')
 echo "scripts/fuzz.sh: fuzzing the scene reader for $minutes min ($seconds s), corpus $corpus"
 set +e

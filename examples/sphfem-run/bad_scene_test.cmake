@@ -43,10 +43,10 @@ elseif(CASE STREQUAL "tiny_dx")
   string(REPLACE "\"dx\": 0.005," "\"dx\": 1e-6," bad "${text}")
   set(expect "sphfem-run: the scene needs about" "the largest part is the fluid" "8e+10 particles; raise /dx")
 elseif(CASE STREQUAL "absurd_output")
-  # A frame every 10 microseconds for 0.3 s: 30 000 frames of 3 200 particles.
+  # A frame every 10 microseconds for 0.3 s and one at the end: 30 002 frames of 3 200 particles.
   string(REPLACE "\"frames_per_second\": 20.0" "\"frames_per_second\": 100000.0" bad "${text}")
   set(args --max-output 1GB)
-  set(expect "sphfem-run: the run would write about" "30001 VTU frames" "(--max-output); lower /output/frames_per_second")
+  set(expect "sphfem-run: the run would write about" "30002 VTU frames" "(--max-output); lower /output/frames_per_second")
 else()
   message(FATAL_ERROR "bad_scene_test: unknown CASE ${CASE}")
 endif()

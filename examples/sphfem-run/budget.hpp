@@ -46,8 +46,8 @@ struct BudgetLimits {
 namespace budget_detail {
 
 // Sizes per item (docs/reliability.md, "Memory and output estimates", checks them).
-inline constexpr double program_bytes = 12e6;        ///< resident size of sphfem-run before the scene
-inline constexpr double particle_bytes = 470;        ///< per particle, besides its listed pairs
+inline constexpr double program_bytes = 6e6;         ///< resident size of sphfem-run before the scene
+inline constexpr double particle_bytes = 600;        ///< per particle, besides its listed pairs
 inline constexpr double pair_bytes = 20 * 1.3;       ///< per listed pair (id, ∇W/r, r), with the lists' growth slack
 inline constexpr double ghost_bytes = 120;           ///< per mirror ghost (packed copy, cell entry, source)
 inline constexpr double vtu_particle_bytes = 76;     ///< per particle and fluid frame
@@ -99,7 +99,8 @@ inline constexpr double csv_text_bytes = 14;         ///< per value written (10 
   if (!s.plates.empty()) columns += 3 + 9 + 5;  // tip, energy, contact
   b.series_bytes = b.sample_rows * columns * csv_value_bytes;
   b.memory_bytes = program_bytes + b.fluid_bytes + b.structure_bytes + b.modal_bytes + b.series_bytes;
-  b.frames = s.output.frames_per_second > 0 ? std::floor(t_end * s.output.frames_per_second) + 1 : 0;
+  // One frame per 1/fps from t = 0, and the last step's (a run ends with a frame).
+  b.frames = s.output.frames_per_second > 0 ? std::floor(t_end * s.output.frames_per_second) + 2 : 0;
   b.output_bytes = b.frames * (b.particles * vtu_particle_bytes + 2 * 1024 + b.plate_dofs * 40) +
                    b.sample_rows * columns * csv_text_bytes;
   return b;
