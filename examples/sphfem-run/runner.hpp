@@ -377,7 +377,10 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       }
       const double left = end - t;
       double dt = s.numerics.dt ? *s.numerics.dt : static_cast<double>(fluid.stable_dt());
-      if (left <= 1e-6 * dt) break;
+      // The summed step times drift from the end time by round-off (4e-10 s after
+      // 10^6 steps of 2e-5 s); a step of that size would ask Newton for a
+      // displacement below its tolerance. Such a remainder (< 1e-3 of a step) ends the run.
+      if (left <= 1e-3 * dt) break;
       dt = std::min(dt, left);
       r.dt_min_s = std::min(r.dt_min_s, dt);
       r.dt_max_s = std::max(r.dt_max_s, dt);
