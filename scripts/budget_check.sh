@@ -26,6 +26,8 @@ runs=(
   "lobovsky_dx0.005|examples/scenes/lobovsky_2014_h300.json --end-time 0.003"
   "lobovsky_dx0.002|$work/lobovsky_dx0.002.json --end-time 0.002"
   "lobovsky_dx0.001|$work/lobovsky_dx0.001.json --end-time 0.001"
+  "quick_plate_quick_checkpoint|examples/scenes/quick_plate.json --quick --end-time 0.02 --checkpoint-at 0.019"
+  "lobovsky_dx0.001_checkpoint|$work/lobovsky_dx0.001.json --end-time 0.001 --checkpoint-at 0.0009"
 )
 echo "| run | particles | plate nodes | estimated memory, MB | peak resident, MB | estimate − peak | estimated output, MB | written, MB | estimate − written |"
 echo "|---|---|---|---|---|---|---|---|---|"

@@ -2,7 +2,7 @@
 /// \file
 /// What a scene will cost `sphfem-run` before anything is allocated: the peak
 /// memory (particles with their neighbour lists, mirror ghosts, the plate's sparse
-/// factorisation and its dense modal analysis, the CSV series held in memory) and
+/// factorisation and its dense modal analysis, the CSV rows not yet flushed) and
 /// the volume written (VTU frames, CSV rows). `check_budget` refuses a scene above
 /// the limits, naming the estimate, its largest part and the keys to change. The
 /// per-item sizes are for 2-D in double; docs/reliability.md compares the estimate
@@ -22,6 +22,10 @@
 
 namespace sphfem_run {
 
+/// The runner flushes its CSV logs at least every this many samples, so that the
+/// rows held in memory are bounded whatever the frame rate and the wall time.
+inline constexpr long long csv_flush_rows = 4096;
+
 /// The estimate of one run, bytes (and its counts).
 struct Budget {
   double particles = 0;         ///< fluid particles at the start
@@ -30,7 +34,8 @@ struct Budget {
   double fluid_bytes = 0;       ///< particles, packed copies, neighbour lists, scatter, ghosts
   double structure_bytes = 0;   ///< sparse matrices and factorisation of the plate
   double modal_bytes = 0;       ///< the dense generalised eigen-analysis of the dry plate (natural frequencies)
-  double series_bytes = 0;      ///< the CSV series held in memory until the end
+  double series_bytes = 0;      ///< the CSV rows held in memory between flushes
+  double checkpoint_bytes = 0;  ///< a checkpoint held in memory (a run that writes or resumes one), else 0
   double memory_bytes = 0;      ///< peak resident memory, all of the above plus the program's own
   double frames = 0;            ///< VTU frames (fluid and structure each)
   double sample_rows = 0;       ///< rows of each CSV series
@@ -53,6 +58,7 @@ inline constexpr double ghost_bytes = 120;           ///< per mirror ghost (pack
 inline constexpr double vtu_particle_bytes = 76;     ///< per particle and fluid frame
 inline constexpr double csv_value_bytes = 8;         ///< per value of a series in memory
 inline constexpr double csv_text_bytes = 14;         ///< per value written (10 significant digits and a comma)
+inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a checkpoint (fields, integrator, crossing state)
 
 /// Support radius over h of a scene kernel.
 [[nodiscard]] inline double support(sphfem::scenes::KernelType k) {
@@ -62,8 +68,10 @@ inline constexpr double csv_text_bytes = 14;         ///< per value written (10 
 }  // namespace budget_detail
 
 /// The estimate for scene `s` (valid). Counts as the builders do: particles on the
-/// lattice of each water block, `(nx + 1)(ny + 1)` nodes per plate.
-[[nodiscard]] inline Budget estimate_budget(const sphfem::scenes::Scene& s) {
+/// lattice of each water block, `(nx + 1)(ny + 1)` nodes per plate. `checkpoints`:
+/// the run writes checkpoints or resumes one, and holds one in memory (a stop by
+/// signal also writes one, which a run without checkpoint options is not budgeted for).
+[[nodiscard]] inline Budget estimate_budget(const sphfem::scenes::Scene& s, bool checkpoints = false) {
   using namespace budget_detail;
   namespace sc = sphfem::scenes;
   Budget b;
@@ -97,8 +105,14 @@ inline constexpr double csv_text_bytes = 14;         ///< per value written (10 
   if (!s.probes.water_gauges.empty()) columns += 1 + static_cast<double>(s.probes.water_gauges.size());
   if (s.probes.surge_front) columns += 2;
   if (!s.plates.empty()) columns += 3 + 9 + 5;  // tip, energy, contact
-  b.series_bytes = b.sample_rows * columns * csv_value_bytes;
-  b.memory_bytes = program_bytes + b.fluid_bytes + b.structure_bytes + b.modal_bytes + b.series_bytes;
+  b.series_bytes = std::min(b.sample_rows, static_cast<double>(csv_flush_rows)) * columns * csv_value_bytes;
+  // A checkpoint: the particles' state, the structure's matrices and vectors, and
+  // the CSVs' text, in an archive string that grows by doubling (up to twice that).
+  if (checkpoints)
+    b.checkpoint_bytes = 2 * (b.particles * checkpoint_particle_bytes + b.structure_bytes +
+                              b.sample_rows * columns * csv_text_bytes);
+  b.memory_bytes =
+      program_bytes + b.fluid_bytes + b.structure_bytes + b.modal_bytes + b.series_bytes + b.checkpoint_bytes;
   // One frame per 1/fps from t = 0, and the last step's (a run ends with a frame).
   b.frames = s.output.frames_per_second > 0 ? std::floor(t_end * s.output.frames_per_second) + 2 : 0;
   b.output_bytes = b.frames * (b.particles * vtu_particle_bytes + 2 * 1024 + b.plate_dofs * 40) +

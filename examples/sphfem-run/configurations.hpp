@@ -54,7 +54,7 @@ struct RunOptions {
   std::filesystem::path out;   ///< output folder (created only once everything is built)
   bool quick = false;          ///< --quick: enforce the validation checks (exit 1 when violated)
   double progress_s = 2.0;     ///< wall seconds between progress lines (> 0)
-  double flush_s = 30.0;       ///< at most this many wall seconds between CSV rewrites (> 0; also at every frame)
+  double flush_s = 30.0;       ///< at most this many wall seconds between CSV flushes (> 0; also at every frame)
   /// contact::CoupledMonitor's tolerance (> 0, fraction of the releasable energy);
   /// 0: record the energy growth without stopping.
   double energy_tolerance = 0.05;
@@ -119,7 +119,7 @@ struct RunResult {
   double max_structure_excess = 0;     ///< largest energy the structure created by itself, same fraction
   double energy_scale_J = 0;           ///< that scale (releasable energy), J
   double peak_contact_force_N = 0;        ///< max over steps |F_fluid|
-  long long flushes = 0;                  ///< CSV rewrites during the run (the final one not counted)
+  long long flushes = 0;                  ///< CSV flushes (appends) during the run (the final one not counted)
   double flush_wall_s = 0;                ///< wall time spent in them, s
   long long checkpoints = 0;              ///< checkpoints written (this run and the runs it resumes)
   double resumed_at_s = -1;               ///< simulated time this run resumed at, s (-1: started at t = 0)

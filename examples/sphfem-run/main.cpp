@@ -135,7 +135,7 @@ std::optional<int> parse(int argc, char** argv, Cli& c) {
   app.add_option("--end-time", c.end_time, "simulated time, s (overrides numerics.end_time, also with --quick)")
       ->check(CLI::PositiveNumber);
   app.add_option("--flush-every", c.flush_every,
-                 "rewrite the CSVs at least every S wall seconds (default 30; also at every frame), so an "
+                 "append to the CSVs at least every S wall seconds (default 30; also at every frame), so an "
                  "interrupted run leaves them complete up to then (summary.json is written at the end only)")
       ->check(CLI::PositiveNumber);
   app.add_option("--energy-tolerance", c.energy_tolerance,
@@ -320,7 +320,8 @@ int main(int argc, char** argv) try {
       throw std::runtime_error(cat("sphfem-run: ", e.what()));
     }
   }
-  const sphfem_run::Budget budget = sphfem_run::estimate_budget(scene);
+  const sphfem_run::Budget budget =
+      sphfem_run::estimate_budget(scene, cli.checkpoint_every > 0 || !cli.checkpoint_at.empty() || !cli.resume.empty());
   {
     const double avail = sphfem_run::available_memory_bytes(), disk = sphfem_run::free_disk_bytes(out_dir);
     const double inf = std::numeric_limits<double>::infinity();
@@ -366,7 +367,7 @@ int main(int argc, char** argv) try {
               "%d thread(s))\n",
               r.completed ? "done" : "STOPPED", r.particles, r.elements, r.steps, r.simulated_time_s, r.wall_time_s,
               r.particle_steps_per_second, r.threads);
-  std::printf("  CSVs rewritten %lld times during the run, %.3f s wall in all (%.2f %% of the run)\n", r.flushes,
+  std::printf("  CSVs flushed %lld times during the run, %.3f s wall in all (%.2f %% of the run)\n", r.flushes,
               r.flush_wall_s, r.wall_time_s > 0 ? 100 * r.flush_wall_s / r.wall_time_s : 0.0);
   if (!scene.plates.empty()) {
     std::printf("  natural frequencies (dry):");

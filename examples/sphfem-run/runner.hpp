@@ -3,8 +3,9 @@
 /// The scene runner, generic in a configuration `C` (configurations.hpp); each
 /// configuration's generated translation unit instantiates `run<C>` once. Builds the fluid (and the plates'
 /// structure and the coupling), marches to the end time with the probes, frames
-/// and progress lines, and writes the CSV series (rewritten atomically at every
-/// frame and at least every `RunOptions::flush_s` of wall time, and at the end).
+/// and progress lines, and writes the CSV series (appended atomically at every
+/// frame, at least every `RunOptions::flush_s` of wall time and every
+/// `csv_flush_rows` samples, and at the end).
 /// summary.json is written by main.cpp from the returned `RunResult`, at the end only.
 /// Checkpoints (`RunOptions::checkpoint_every_s`, `checkpoint_at`, and a stop by
 /// signal) hold the whole state at a step boundary: `march`'s `state` lists it once
@@ -55,6 +56,7 @@
 #include <sphfem/sph/viscosity.hpp>
 #include <sphfem/sph/xsph.hpp>
 
+#include "budget.hpp"
 #include "configurations.hpp"
 
 namespace sphfem_run {
@@ -171,25 +173,31 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
                         .min_support = sensor_spec.min_support,
                         .tension = sensor_spec.tension == sc::Tension::clip ? sph::Tension::clip : sph::Tension::report},
       fluid.smoothing_length(), fluid.kernel());
-  sphfem::io::CsvSeries pressure_point(pcols);
-  sphfem::io::CsvSeries pressure(pcols), gauges(gcols), front({"t_s", "front_m"}), tip_csv({"t_s", "ux_m", "uy_m"}),
+  // Each series is a log appended to its file at every flush (every frame, every
+  // o.flush_s of wall time, every csv_flush_rows samples): memory holds only the rows
+  // since the last flush, and every append is atomic, so an interrupted run leaves
+  // CSVs complete up to the last flush.
+  using Log = sphfem::io::CsvLog;
+  Log pressure_point(pcols, o.out / "pressure_point.csv"), pressure(pcols, o.out / "pressure.csv"),
+      gauges(gcols, o.out / "gauges.csv"), front({"t_s", "front_m"}, o.out / "front.csv"),
+      tip_csv({"t_s", "ux_m", "uy_m"}, o.out / "tip.csv"),
       energy({"t_s", "kinetic_J", "strain_J", "dissipated_J", "algorithmic_J", "transferred_J", "load_work_J",
-              "residual_J", "kinetic_above_1kHz_J"}),
-      contact({"t_s", "contacts", "force_fluid_x_N", "force_fluid_y_N", "max_penetration_over_dx"});
+              "residual_J", "kinetic_above_1kHz_J"},
+             o.out / "energy.csv"),
+      contact({"t_s", "contacts", "force_fluid_x_N", "force_fluid_y_N", "max_penetration_over_dx"}, o.out / "contact.csv");
   const bool want_tip = coupled && s.probes.plate_tip;
-  // Each flush rewrites every series whole, atomically: an interrupted run leaves
-  // CSVs complete up to the last flush (at every frame and every o.flush_s of wall time).
   auto flush = [&] {
-    if (!s.probes.pressure.empty()) pressure.write(o.out / "pressure.csv");
-    if (!s.probes.pressure.empty() && point_series) pressure_point.write(o.out / "pressure_point.csv");
-    if (s.probes.surge_front) front.write(o.out / "front.csv");
-    if (!s.probes.water_gauges.empty()) gauges.write(o.out / "gauges.csv");
-    if (want_tip) tip_csv.write(o.out / "tip.csv");
+    if (!s.probes.pressure.empty()) pressure.flush();
+    if (!s.probes.pressure.empty() && point_series) pressure_point.flush();
+    if (s.probes.surge_front) front.flush();
+    if (!s.probes.water_gauges.empty()) gauges.flush();
+    if (want_tip) tip_csv.flush();
     if constexpr (coupled) {
-      energy.write(o.out / "energy.csv");
-      contact.write(o.out / "contact.csv");
+      energy.flush();
+      contact.flush();
     }
   };
+  long long samples_since_flush = 0;
 
   // Frames.
   const fs::path fluid_dir = o.out / s.output.fluid_folder, structure_dir = o.out / s.output.structure_folder;
@@ -244,6 +252,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   auto sample = [&] {
     const double t = fluid.time();
     last_sample_t = t;
+    ++samples_since_flush;
     if (!s.probes.pressure.empty() || s.probes.surge_front || !s.probes.water_gauges.empty()) {
       const sph::Probes probes(fluid);
       if (!s.probes.pressure.empty()) {
@@ -367,13 +376,14 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         while (fluid.time() >= static_cast<double>(k_frame) / fps - 1e-9 / fps) ++k_frame;
         flush_now = true;
       }
-      if (flush_now || wall() - last_flush >= o.flush_s) {
+      if (flush_now || wall() - last_flush >= o.flush_s || samples_since_flush >= csv_flush_rows) {
         const auto f0 = std::chrono::steady_clock::now();
         flush();
         r.flushes += 1;
         r.flush_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
         last_flush = wall();
         flush_now = false;
+        samples_since_flush = 0;
       }
       const double left = end - t;
       double dt = s.numerics.dt ? *s.numerics.dt : static_cast<double>(fluid.stable_dt());
@@ -490,7 +500,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     r.peak_plate_energy_J = std::max(r.peak_plate_energy_J, e.kinetic + e.strain - e.initial);
   }
 
-  // The last rewrite of the series; when it fails (disk full) the files keep their
+  // The last flush of the series; when it fails (disk full) the files keep their
   // previous, complete contents and the run reports the write that failed.
   try {
     flush();

@@ -120,9 +120,11 @@ TEST_CASE("A checkpoint file is refused when corrupted, of another scene or of a
   put_bytes(f, bad);
   CHECK(error_of(f, 42) == "checkpoint " + f.string() + ": its checksum does not match its contents (the file is corrupted)");
   bad = good;
-  bad[8] = 2;
+  bad[8] = static_cast<char>(io::checkpoint_format_version + 7);
   put_bytes(f, bad);
-  CHECK(error_of(f, 42).find("format version 2, but this program reads version 1") != std::string::npos);
+  CHECK(error_of(f, 42).find(sphfem::detail::cat("format version ", io::checkpoint_format_version + 7,
+                                                 ", but this program reads version ", io::checkpoint_format_version)) !=
+        std::string::npos);
   put_bytes(f, good.substr(0, 600));
   CHECK(error_of(f, 42).find("truncated or corrupted") != std::string::npos);
   put_bytes(f, "not a checkpoint at all, but long enough for a header");

@@ -1,9 +1,11 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include <sphfem/io/checkpoint.hpp>
 #include <sphfem/io/csv.hpp>
 
 namespace fs = std::filesystem;
@@ -38,5 +40,103 @@ TEST_CASE("a failed write leaves the old file intact") {
   std::string line;
   std::getline(is, line);
   CHECK(line == "old");
+  fs::remove_all(dir);
+}
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream is(p, std::ios::binary);
+  std::stringstream ss;
+  ss << is.rdbuf();
+  return ss.str();
+}
+int entries(const fs::path& dir) {
+  int n = 0;
+  for (auto& e : fs::directory_iterator(dir)) { (void)e; ++n; }
+  return n;
+}
+// Row k of a three-column test series (values that need all 10 digits).
+std::vector<double> row(int k) { return {1e-3 * k, std::sin(0.37 * k), 1.0 / (k + 3)}; }
+}  // namespace
+
+TEST_CASE("CsvLog appended in pieces writes the bytes of CsvSeries::write of the same rows") {
+  const fs::path dir = fs::temp_directory_path() / "sphfem_csvlog_test";
+  fs::remove_all(dir);
+  sphfem::io::CsvSeries whole({"t_s", "a", "b"});
+  sphfem::io::CsvLog log({"t_s", "a", "b"}, dir / "log.csv");
+  CHECK_THROWS_AS(log.add_row({1.0}), std::invalid_argument);
+  log.flush();  // a header alone: the file exists from the first flush
+  CHECK(slurp(dir / "log.csv") == "t_s,a,b\n");
+  for (int k = 0; k < 50; ++k) {
+    whole.add_row(row(k));
+    log.add_row(row(k));
+    if (k % 7 == 3) log.flush();
+    CHECK(log.rows() == static_cast<std::size_t>(k + 1));
+  }
+  log.flush();
+  CHECK(log.pending_rows() == 0);
+  whole.write(dir / "whole.csv");
+  CHECK(slurp(dir / "log.csv") == slurp(dir / "whole.csv"));
+  CHECK(entries(dir) == 2);  // no temporary left
+  fs::remove_all(dir);
+}
+
+TEST_CASE("CsvLog refuses to append to a file another program changed, and keeps it") {
+  const fs::path dir = fs::temp_directory_path() / "sphfem_csvlog_changed";
+  fs::remove_all(dir);
+  sphfem::io::CsvLog log({"t_s"}, dir / "t.csv");
+  log.add_row({0.5});
+  log.flush();
+  { std::ofstream(dir / "t.csv", std::ios::app) << "junk\n"; }
+  log.add_row({1.5});
+  const std::string changed = "cannot write " + (dir / "t.csv").string() + ": it holds 13 bytes where 8 were written";
+  CHECK_THROWS_WITH(log.flush(), doctest::Contains(changed.c_str()));
+  CHECK(slurp(dir / "t.csv") == "t_s\n0.5\njunk\n");
+  CHECK(log.pending_rows() == 1);  // the row is kept for a later flush
+  fs::remove(dir / "t.csv");
+  CHECK_THROWS_WITH(log.flush(), doctest::Contains("cannot be read back"));
+  CHECK(entries(dir) == 0);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("CsvLog through a checkpoint: the resumed log drops the rows after it and ends as the uninterrupted one") {
+  const fs::path dir = fs::temp_directory_path() / "sphfem_csvlog_resume";
+  fs::remove_all(dir);
+  const std::vector<std::string> cols{"t_s", "a", "b"};
+  sphfem::io::CsvLog ref(cols, dir / "ref.csv");
+  for (int k = 0; k < 40; ++k) {
+    ref.add_row(row(k));
+    if (k % 5 == 0) ref.flush();
+  }
+  ref.flush();
+
+  sphfem::io::CsvLog run(cols, dir / "run.csv");
+  for (int k = 0; k < 23; ++k) {
+    run.add_row(row(k));
+    if (k % 5 == 0) run.flush();
+  }
+  sphfem::io::CheckpointWriter w;
+  w(run);  // rows 0..20 on disk, 21..22 pending
+  for (int k = 23; k < 31; ++k) run.add_row(row(k));
+  run.flush();  // the run went on past the checkpoint, then was lost
+
+  sphfem::io::CsvLog resumed(cols, dir / "run.csv");
+  sphfem::io::CheckpointReader r(w.bytes(), "mem");
+  r(resumed);
+  r.finish();
+  CHECK(resumed.rows() == 23);
+  CHECK(resumed.pending_rows() == 2);
+  for (int k = 23; k < 40; ++k) {
+    resumed.add_row(row(k));
+    if (k % 5 == 0) resumed.flush();
+  }
+  resumed.flush();
+  CHECK(slurp(dir / "run.csv") == slurp(dir / "ref.csv"));
+
+  // A log of other columns does not take that checkpoint.
+  sphfem::io::CsvLog other({"t_s", "x"}, dir / "other.csv");
+  sphfem::io::CheckpointReader r2(w.bytes(), "mem");
+  CHECK_THROWS_WITH(r2(other), doctest::Contains("checkpoint mem: a CSV log of other columns"));
+  CHECK_FALSE(fs::exists(dir / "other.csv"));
   fs::remove_all(dir);
 }
