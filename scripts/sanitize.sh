@@ -34,7 +34,14 @@ if [ "$mode" = thread ]; then
   flags="-fsanitize=thread -g -O1"
   compiler=(-DCMAKE_CXX_COMPILER=clang++)
   [ -n "$regex" ] || regex='^(contact\.threads|sph\.pair_sums|sph\.fluid|sph\.recorded_bits|contact\.seams)$'
-  export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1"
+  # libomp is not built with TSan: Archer (LLVM's OpenMP tool for TSan) tells TSan
+  # about OpenMP's barriers, reductions and task edges, and the runtime's own
+  # uninstrumented code is left out of the reports.
+  archer=$(ls /usr/lib/llvm-*/lib/libarcher.so 2>/dev/null | head -n 1 || true)
+  [ -n "$archer" ] || { echo "scripts/sanitize.sh: libarcher.so (libomp-dev) not found; TSan would report OpenMP's own synchronisation" >&2; exit 2; }
+  export OMP_TOOL_LIBRARIES="$archer"
+  export ARCHER_OPTIONS="verbose=1"
+  export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ignore_noninstrumented_modules=1"
 else
   build=${SPHFEM_SANITIZE_BUILD_DIR:-build-asan}
   flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1"
@@ -44,7 +51,7 @@ else
 fi
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${compiler[@]}" \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="${flags%% -g*}" \
-  -DSPHFEM_BUILD_TESTS=ON -DSPHFEM_BUILD_EXAMPLES=OFF -DSPHFEM_BUILD_BENCHMARKS=OFF >/dev/null
+  -DSPHFEM_BUILD_TESTS=ON -DSPHFEM_BUILD_EXAMPLES=OFF -DSPHFEM_BUILD_BENCHMARKS=OFF -DSPHFEM_TEST_TIMEOUT_SCALE=10 >/dev/null
 if [ -n "$targets" ]; then
   # shellcheck disable=SC2086
   cmake --build "$build" -j "${SPHFEM_JOBS:-$(nproc)}" --target $targets

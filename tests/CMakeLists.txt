@@ -4,6 +4,10 @@ find_package(doctest REQUIRED)
 add_library(sphfem_test_main STATIC test_main.cpp)
 target_link_libraries(sphfem_test_main PUBLIC sphfem_dev doctest::doctest)
 
+# Sanitized builds run several times slower; scripts/sanitize.sh scales the limits.
+set(SPHFEM_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every unit test's time limit (300 s)")
+math(EXPR _sphfem_test_timeout "300 * ${SPHFEM_TEST_TIMEOUT_SCALE}")
+
 # One executable per tests/<module>/<name>.test.cpp, registered as <module>.<name>.
 # Globbing keeps parallel work on different modules free of merge conflicts.
 file(GLOB_RECURSE _sphfem_tests CONFIGURE_DEPENDS
@@ -15,7 +19,7 @@ foreach(_src IN LISTS _sphfem_tests)
   add_executable(${_target} "${_src}")
   target_link_libraries(${_target} PRIVATE sphfem_test_main)
   add_test(NAME "${_module}.${_name}" COMMAND ${_target})
-  set_tests_properties("${_module}.${_name}" PROPERTIES LABELS "${_module}" TIMEOUT 300)
+  set_tests_properties("${_module}.${_name}" PROPERTIES LABELS "${_module}" TIMEOUT ${_sphfem_test_timeout})
 endforeach()
 
 # Extra registrations (scripts, consumer builds) live beside their module.
