@@ -1,18 +1,23 @@
 # Each examples/NN_name/main.cpp is one program named NN_name; its --quick form is a
-# regression test under ctest (examples double as tests).
+# regression test under ctest (examples double as tests). Every program reads its
+# command line with CLI11 (Debian: libcli11-dev), which the library itself never
+# needs; examples/common/ holds what the programs share (common/cli.hpp).
+find_package(CLI11 CONFIG REQUIRED)
 file(GLOB _sphfem_examples CONFIGURE_DEPENDS
      RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*/main.cpp")
 foreach(_src IN LISTS _sphfem_examples)
   get_filename_component(_dir "${_src}" DIRECTORY)
   add_executable(${_dir} "${_src}")
-  target_link_libraries(${_dir} PRIVATE sphfem_dev)
+  target_link_libraries(${_dir} PRIVATE sphfem_dev CLI11::CLI11)
+  target_include_directories(${_dir} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   if(SPHFEM_BUILD_TESTS)
     add_test(NAME "example.${_dir}.quick"
              COMMAND ${_dir} --quick --out "${CMAKE_CURRENT_BINARY_DIR}/quick/${_dir}")
     set_tests_properties("example.${_dir}.quick" PROPERTIES LABELS example TIMEOUT 600)
   endif()
 endforeach()
-# Programs that need more than the library (JSON scenes) register themselves here.
+# Programs that need more than the library and CLI11 (JSON scenes, test fixtures)
+# register themselves here.
 file(GLOB _sphfem_example_cmake CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*/example.cmake")
 foreach(_f IN LISTS _sphfem_example_cmake)
   include("${_f}")

@@ -1,17 +1,20 @@
 // Example 01: water at rest in a tank. The simplest complete sphfem program: a water
 // block initialised in hydrostatic equilibrium settles, and a floor transducer reads
 // rho g H. Run `01_hydrostatic_tank --help` for the options.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
-#include <string>
+
+#include <CLI/CLI.hpp>
 
 #include <sphfem/io/atomic_file.hpp>
 #include <sphfem/io/csv.hpp>
 #include <sphfem/sph.hpp>
+
+#include "common/cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphfem;
@@ -19,34 +22,24 @@ using S = Space2d;
 using V = S::Vector;
 
 int main(int argc, char** argv) try {
+  CLI::App app{"Water 0.5 m deep in a 1 m wide tank settles; prints the floor pressure against rho g H and fails\n"
+               "unless |p / rho g H - 1| < 2 % and max|v| < 1 % sqrt(gH)."};
   fs::path out = "out/01_hydrostatic_tank";
   bool quick = false;
   double dx = 0.01, end_time = 2.0, dt = 0, fps = 20;
-  bool fps_set = false;
   int threads = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument("01_hydrostatic_tank: " + s + " needs a value");
-      return argv[++i];
-    };
-    if (s == "--out") out = next();
-    else if (s == "--quick") quick = true;
-    else if (s == "--dx") dx = std::stod(next());
-    else if (s == "--end-time") end_time = std::stod(next());
-    else if (s == "--dt") dt = std::stod(next());
-    else if (s == "--threads") threads = std::stoi(next());
-    else if (s == "--frames-per-second") fps = std::stod(next()), fps_set = true;
-    else if (s == "--help" || s == "-h") {
-      std::cout << "01_hydrostatic_tank [--out DIR] [--quick] [--dx M] [--end-time S] [--dt S] [--threads N]\n"
-                   "                    [--frames-per-second F]  (ParaView frames, particles.pvd; default 20, 0: none)\n"
-                   "  water 0.5 m deep in a 1 m wide tank settles; prints the floor pressure against rho g H.\n"
-                   "  --quick: dx = 0.02 m, 1 s; fails unless |p/rho g H - 1| < 2 % and max|v| < 1 % sqrt(gH).\n";
-      return 0;
-    } else throw std::invalid_argument("01_hydrostatic_tank: unknown option " + s);
-  }
+  app.option_defaults()->always_capture_default();
+  app.add_flag("--quick", quick, "dx = 0.02 m, at most 1 s, 2 frames/s (unless --frames-per-second)");
+  app.add_option("--out", out, "output folder");
+  app.add_option("--dx", dx, "particle spacing, m")->check(examples::above(0, 0.25));
+  app.add_option("--end-time", end_time, "simulated time, s")->check(examples::above(0, 1e4));
+  app.add_option("--dt", dt, "fixed time step, s (0: adaptive, CFL 0.25)")->check(examples::in_range(0, 1));
+  app.add_option("--threads", threads, "OpenMP threads (0: OpenMP's default)")->check(CLI::Range(0, 4096));
+  app.add_option("--frames-per-second", fps, "ParaView frames (particles.pvd) per simulated second (0: none)")
+      ->check(examples::in_range(0, 1e4));
+  CLI11_PARSE(app, argc, argv);
   if (quick) dx = 0.02, end_time = std::min(end_time, 1.0);
-  if (quick && !fps_set) fps = 2;
+  if (quick && app.count("--frames-per-second") == 0) fps = 2;
   if (threads > 0) set_num_threads(threads);
 
   const double g = 9.81, H = 0.5, W = 1.0;

@@ -7,13 +7,18 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include <sphfem/io/atomic_file.hpp>
 #include <sphfem/io/csv.hpp>
 #include <sphfem/sph.hpp>
+
+#include "common/cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphfem;
@@ -26,45 +31,36 @@ struct Options {
   fs::path out = "out/02_dam_break";
   bool quick = false;
   double dx = 0.01;        // m
-  double end_time = -1;    // s; default: T = 3 (0.68 s for a = 1 m), quick: T = 2.6
+  double end_time = -1;    // s; not given: T = 3 (0.68 s for a = 1 m), quick: T = 2.6
   double dt = 0;           // s; 0 = adaptive CFL
   int threads = 0;         // 0 = OpenMP default
   double a = 1.0;          // column width, m
   double fps = 20;         // frames per simulated second (0 = none)
 };
 
-void usage() {
-  std::cout << "02_dam_break [--out DIR] [--quick] [--dx M] [--end-time S] [--dt S] [--threads N]\n"
-               "             [--width A] [--frames-per-second F]\n"
-               "  Martin & Moyce dam break: water column A x 2A (default A = 1 m) in a 4A x 3A tank.\n"
-               "  --quick: dx = A/50, until T = 2.6, 5 frames/s; checks the front against Martin & Moyce (regression bound 12.5 %; target 10 %, missed).\n"
-               "  --frames-per-second F: ParaView frames (particles.pvd; rho, p, v, id) per simulated second\n"
-               "    (default 20; 0: none).\n";
-}
-
-Options parse(int argc, char** argv) {
-  Options o;
-  bool dx_set = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument("02_dam_break: " + s + " needs a value");
-      return argv[++i];
-    };
-    if (s == "--out") o.out = next();
-    else if (s == "--quick") o.quick = true;
-    else if (s == "--dx") o.dx = std::stod(next()), dx_set = true;
-    else if (s == "--end-time") o.end_time = std::stod(next());
-    else if (s == "--dt") o.dt = std::stod(next());
-    else if (s == "--threads") o.threads = std::stoi(next());
-    else if (s == "--width") o.a = std::stod(next());
-    else if (s == "--frames-per-second") o.fps = std::stod(next());
-    else if (s == "--help" || s == "-h") usage(), std::exit(0);
-    else throw std::invalid_argument("02_dam_break: unknown option " + s);
-  }
-  if (o.quick && !dx_set) o.dx = o.a / 50;
-  if (o.quick && o.fps == 20) o.fps = 5;
-  return o;
+/// Reads the command line (CLI11: --help, types, ranges). Returns the exit status
+/// when the program should stop here (0 after --help, non-zero after a bad option).
+std::optional<int> parse(int argc, char** argv, Options& o) {
+  CLI::App app{"Martin & Moyce dam break: water column A x 2A (default A = 1 m) in a 4A x 3A tank."};
+  app.option_defaults()->always_capture_default();
+  app.add_flag("--quick", o.quick,
+               "dx = A/50 (unless --dx), until T = 2.6, 5 frames/s (unless --frames-per-second); checks the front "
+               "against Martin & Moyce (regression bound 12.5 %; target 10 %, missed)");
+  app.add_option("--out", o.out, "output folder");
+  app.add_option("--dx", o.dx, "particle spacing, m")->check(examples::above(0, 1));
+  app.add_option("--end-time", o.end_time, "simulated time, s (auto: T = 3, with --quick T = 2.6)")
+      ->check(examples::above(0, 1e4))
+      ->default_str("auto");
+  app.add_option("--dt", o.dt, "fixed time step, s (0: adaptive, CFL 0.25)")->check(examples::in_range(0, 1));
+  app.add_option("--threads", o.threads, "OpenMP threads (0: OpenMP's default)")->check(CLI::Range(0, 4096));
+  app.add_option("--width", o.a, "column width A, m")->check(examples::above(0, 100));
+  app.add_option("--frames-per-second", o.fps,
+                 "ParaView frames (particles.pvd; rho, p, v, id) per simulated second (0: none)")
+      ->check(examples::in_range(0, 1e4));
+  CLI11_PARSE(app, argc, argv);
+  if (o.quick && app.count("--dx") == 0) o.dx = o.a / 50;
+  if (o.quick && app.count("--frames-per-second") == 0) o.fps = 5;
+  return std::nullopt;
 }
 
 /// Martin & Moyce (1952) front, columns T, Z.
@@ -86,7 +82,8 @@ std::vector<std::pair<double, double>> martin_moyce() {
 }  // namespace
 
 int main(int argc, char** argv) try {
-  const Options o = parse(argc, argv);
+  Options o;
+  if (const auto status = parse(argc, argv, o)) return *status;
   if (o.threads > 0) set_num_threads(o.threads);
   const double g = 9.81, a = o.a;
   const double t_scale = std::sqrt(2 * g / a);  // T = t · √(2g/a)

@@ -6,18 +6,22 @@
 // /usr/bin/python3 with matplotlib is there), and measures the damping ratio
 // back from the damped record with the paper's eq. 23.
 //
-// Usage: 03_rubber_plate_step_load [--out DIR] [--quick] [--end-time T] [--dt DT]
-//                                  [--height H] [--nu NU]
+// Run `03_rubber_plate_step_load --help` for the options.
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include <sphfem/fem.hpp>
 #include <sphfem/io/csv.hpp>
+
+#include "common/cli.hpp"
 
 using S = sphfem::Space2d;
 using sphfem::Index;
@@ -36,31 +40,24 @@ struct Options {
   double nu = 0.45;       // rubber; the paper does not give it
 };
 
-Options parse(int argc, char** argv) {
-  Options o;
-  bool end_given = false, dt_given = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      sphfem::require(i + 1 < argc, "examples::03", a, "be followed by a value", "end of arguments");
-      return argv[++i];
-    };
-    if (a == "--out") o.out = value();
-    else if (a == "--quick") o.quick = true;
-    else if (a == "--end-time") { o.end_time = std::stod(value()); end_given = true; }
-    else if (a == "--dt") { o.dt = std::stod(value()); dt_given = true; }
-    else if (a == "--height") o.height = std::stod(value());
-    else if (a == "--nu") o.nu = std::stod(value());
-    else sphfem::invalid("examples::03", "option", "be one of --out --quick --end-time --dt --height --nu", a);
-  }
+/// Reads the command line (CLI11: --help, types, ranges). Returns the exit status
+/// when the program should stop here (0 after --help, non-zero after a bad option).
+std::optional<int> parse(int argc, char** argv, Options& o) {
+  CLI::App app{"The paper's 50 N step load on the tip of the 10 mm rubber plate, damped (Rayleigh, zeta = 12 %) and\n"
+               "undamped, Wilson-theta 1.42; writes tip_displacement.csv and energy.csv and measures zeta back."};
+  app.option_defaults()->always_capture_default();
+  app.add_flag("--quick", o.quick, "dt = 2e-4 s (unless --dt) to 0.3 s (unless --end-time), and check the result");
+  app.add_option("--out", o.out, "output folder");
+  app.add_option("--end-time", o.end_time, "simulated time, s")->check(examples::above(0, 100));
+  app.add_option("--dt", o.dt, "time step, s (the paper's)")->check(examples::above(0, 0.1));
+  app.add_option("--height", o.height, "the plate's height, m (the paper's)")->check(examples::above(0, 10));
+  app.add_option("--nu", o.nu, "Poisson's ratio (the paper gives none)")->check(examples::strictly_between(-1, 0.5));
+  CLI11_PARSE(app, argc, argv);
   if (o.quick) {
-    if (!end_given) o.end_time = 0.3;
-    if (!dt_given) o.dt = 2e-4;
+    if (app.count("--end-time") == 0) o.end_time = 0.3;
+    if (app.count("--dt") == 0) o.dt = 2e-4;
   }
-  sphfem::require_positive(o.end_time, "examples::03", "--end-time");
-  sphfem::require_positive(o.dt, "examples::03", "--dt");
-  sphfem::require_positive(o.height, "examples::03", "--height");
-  return o;
+  return std::nullopt;
 }
 
 struct Record {
@@ -115,7 +112,8 @@ std::vector<double> peaks(const std::vector<double>& t, const std::vector<double
 
 int main(int argc, char** argv) {
   try {
-    const Options o = parse(argc, argv);
+    Options o;
+    if (const auto status = parse(argc, argv, o)) return *status;
     const double thickness = 0.01, force = 50;  // m, N (per metre of depth, plane strain)
     fem::Rectangle<S> r{.origin = {0, 0}, .width = thickness, .height = o.height, .nx = 4, .ny = 30};
     fem::Constraints<S> c;

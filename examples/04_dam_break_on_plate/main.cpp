@@ -21,6 +21,8 @@
 #include <sphfem/io/csv.hpp>
 #include <sphfem/sph.hpp>
 
+#include "common/cli.hpp"
+
 using namespace sphfem;
 using S = Space2d;  // 2-D, double precision: everything is per metre of depth
 using V = S::Vector;
@@ -32,10 +34,11 @@ int main(int argc, char** argv) try {
   std::filesystem::path out = "out/04_dam_break_on_plate";
   double dx = 0.002, end_time = 1.0;
   int threads = 0;
+  app.option_defaults()->always_capture_default();
   app.add_flag("--quick", quick, "dx = 10 mm to 0.32 s (the peak deflection), and check the result");
   app.add_option("--out", out, "output folder");
-  app.add_option("--dx", dx, "particle spacing, m (the paper: 0.002)")->check(CLI::Range(0.001, 0.02));
-  app.add_option("--end-time", end_time, "simulated time, s")->check(CLI::Range(1e-3, 10.0));
+  app.add_option("--dx", dx, "particle spacing, m (the paper: 0.002)")->check(examples::in_range(0.001, 0.02));
+  app.add_option("--end-time", end_time, "simulated time, s")->check(examples::in_range(1e-3, 10.0));
   app.add_option("--threads", threads, "OpenMP threads (0: OpenMP's default)")->check(CLI::Range(0, 4096));
   CLI11_PARSE(app, argc, argv);
   if (quick) {

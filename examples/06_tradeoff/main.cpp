@@ -22,9 +22,12 @@
 #include <iostream>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include <sphfem/contact.hpp>
 #include <sphfem/fem.hpp>
@@ -32,6 +35,8 @@
 #include <sphfem/scenes/build.hpp>
 #include <sphfem/scenes/scene.hpp>
 #include <sphfem/sph.hpp>
+
+#include "common/cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphfem;
@@ -468,41 +473,30 @@ bool converges(const std::vector<Record>& rows, const char* what, const std::fun
   return ok;
 }
 
-void usage() {
-  std::cout << "06_tradeoff [--out DIR] [--quick] [--threads N] [--only PROBLEM] [--no-plot] [--tank-time S]\n"
-               "  PROBLEM: dam_break, tank, cantilever, vibration, plate (full grid only). Writes DIR/tradeoff.csv\n"
-               "  and PNG plots.\n"
-               "  --quick: tiny grid (< 1 min); exits 1 unless every error falls as resolution rises.\n";
-}
-
-Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument("06_tradeoff: " + s + " needs a value");
-      return argv[++i];
-    };
-    if (s == "--out") o.out = next();
-    else if (s == "--quick") o.quick = true;
-    else if (s == "--threads") o.threads = std::stoi(next());
-    else if (s == "--only") o.only = next();
-    else if (s == "--no-plot") o.plot = false;
-    else if (s == "--tank-time") o.tank_time = std::stod(next());
-    else if (s == "--help" || s == "-h") usage(), std::exit(0);
-    else throw std::invalid_argument("06_tradeoff: unknown option " + s);
-  }
-  require(o.threads >= 1, "06_tradeoff", "--threads", "be >= 1", o.threads);
-  require_positive(o.tank_time, "06_tradeoff", "--tank-time");
-  for (const char* p : {"", "dam_break", "tank", "cantilever", "vibration", "plate"})
-    if (o.only == p) return o;
-  invalid("06_tradeoff", "--only", "be dam_break, tank, cantilever, vibration or plate", o.only);
+/// Reads the command line (CLI11: --help, types, ranges). Returns the exit status
+/// when the program should stop here (0 after --help, non-zero after a bad option).
+std::optional<int> parse(int argc, char** argv, Options& o) {
+  CLI::App app{"Speed against accuracy: a grid of resolutions, kernels, integrators, CFL numbers, elements and\n"
+               "meshes on problems with a known answer; writes OUT/tradeoff.csv and PNG plots."};
+  app.option_defaults()->always_capture_default();
+  app.add_flag("--quick", o.quick, "tiny grid (< 1 min); exits 1 unless every error falls as resolution rises");
+  app.add_option("--out", o.out, "output folder");
+  app.add_option("--threads", o.threads, "OpenMP threads")->check(CLI::Range(1, 4096));
+  app.add_option("--only", o.only, "run one problem only (plate: full grid only)")
+      ->check(CLI::IsMember({"dam_break", "tank", "cantilever", "vibration", "plate"}));
+  bool no_plot = false;
+  app.add_flag("--no-plot", no_plot, "do not call plot_tradeoff.py");
+  app.add_option("--tank-time", o.tank_time, "length of each tank run, s")->check(examples::above(0, 1e4));
+  CLI11_PARSE(app, argc, argv);
+  o.plot = !no_plot;
+  return std::nullopt;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) try {
-  const Options o = parse(argc, argv);
+  Options o;
+  if (const auto status = parse(argc, argv, o)) return *status;
   set_num_threads(o.threads);
   fs::create_directories(o.out);
   std::printf("06_tradeoff: %s grid, %d thread(s); cost = CPU seconds of the process\n", o.quick ? "quick" : "full",

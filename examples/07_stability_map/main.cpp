@@ -20,10 +20,13 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include <sphfem/contact.hpp>
 #include <sphfem/contact/stability.hpp>
@@ -32,6 +35,8 @@
 #include <sphfem/io/atomic_file.hpp>
 #include <sphfem/sph.hpp>
 #include <sphfem/sph/stability.hpp>
+
+#include "common/cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphfem;
@@ -55,36 +60,30 @@ struct Options {
   bool fluid_reduced = false;        // fluid sweep over α ∈ {0.02, 1}, c0 × 1 only
 };
 
-void usage() {
-  std::cout << "07_stability_map [--quick] [--long] [--part fluid|structure|coupled|all] [--out DIR] [--threads N]\n"
-               "  --quick: the checks ctest runs (< 60 s): central-difference edge vs 2/omega_max, Wilson-theta\n"
-               "           edge vs theory, fluid edge above the default Courant number; exits 1 on a miss.\n"
-               "  default: the full sweep (CSV in DIR, PNG maps through plot_stability.py).\n"
-               "  --long:  the long runs instead: 10 s hydrostatic tank, 5 s coarse paper scene.\n";
-}
-
-Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument("07_stability_map: " + s + " needs a value");
-      return argv[++i];
-    };
-    if (s == "--out") o.out = next();
-    else if (s == "--quick") o.quick = true;
-    else if (s == "--long") o.long_runs = true;
-    else if (s == "--part") o.part = next();
-    else if (s == "--threads") o.threads = std::stoi(next());
-    else if (s == "--paper-dx") o.paper_dx = std::stod(next());
-    else if (s == "--tank-dx") o.tank_dx = std::stod(next());
-    else if (s == "--tank-end") o.tank_end = std::stod(next());
-    else if (s == "--tank-variant") o.tank_variant = next();
-    else if (s == "--fluid-reduced") o.fluid_reduced = true;
-    else if (s == "--help" || s == "-h") usage(), std::exit(0);
-    else throw std::invalid_argument("07_stability_map: unknown option " + s);
-  }
-  return o;
+/// Reads the command line (CLI11: --help, types, ranges). Returns the exit status
+/// when the program should stop here (0 after --help, non-zero after a bad option).
+std::optional<int> parse(int argc, char** argv, Options& o) {
+  CLI::App app{"The stability map: where each configuration stops being stable, against theory. By default the\n"
+               "full sweep (CSV in OUT, PNG maps through plot_stability.py)."};
+  app.option_defaults()->always_capture_default();
+  app.add_flag("--quick", o.quick,
+               "the checks ctest runs (< 60 s): central-difference edge vs 2/omega_max, Wilson-theta edge vs "
+               "theory, fluid edge above the default Courant number; exits 1 on a miss");
+  app.add_flag("--long", o.long_runs, "the long runs instead: 10 s hydrostatic tank, 5 s coarse paper scene");
+  app.add_option("--part", o.part, "one part of the sweep (fluid, structure, coupled), or of --long (tank, paper)")
+      ->check(CLI::IsMember({"all", "fluid", "structure", "coupled", "tank", "paper"}));
+  app.add_option("--out", o.out, "output folder");
+  app.add_option("--threads", o.threads, "OpenMP threads (0: OpenMP's default)")->check(CLI::Range(0, 4096));
+  app.add_option("--paper-dx", o.paper_dx, "particle spacing of the 5 s paper scene (--long), m")
+      ->check(examples::above(0, 0.05));
+  app.add_option("--tank-dx", o.tank_dx, "particle spacing of the long tank run (--long), m")
+      ->check(examples::above(0, 0.05));
+  app.add_option("--tank-end", o.tank_end, "length of the tank run (--long), s")->check(examples::above(0, 1e4));
+  app.add_option("--tank-variant", o.tank_variant, "fluid scheme(s) of the long tank run (--long)")
+      ->check(CLI::IsMember({"all", "leapfrog", "verlet", "delta"}));
+  app.add_flag("--fluid-reduced", o.fluid_reduced, "fluid sweep over alpha in {0.02, 1}, c0 x 1 only");
+  CLI11_PARSE(app, argc, argv);
+  return std::nullopt;
 }
 
 // A CSV table with text and number cells, written atomically (complete or absent).
@@ -742,7 +741,8 @@ int long_runs(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-  const Options o = parse(argc, argv);
+  Options o;
+  if (const auto status = parse(argc, argv, o)) return *status;
   if (o.threads > 0) set_num_threads(o.threads);
   fs::create_directories(o.out);
   const auto t0 = std::chrono::steady_clock::now();
