@@ -18,6 +18,7 @@
 
 #include <sphfem/contact.hpp>
 #include <sphfem/fem.hpp>
+#include <sphfem/scenes/paper.hpp>
 #include <sphfem/sph.hpp>
 
 #include "paired.hpp"
@@ -32,7 +33,7 @@ namespace ct = sphfem::contact;
 using Fluid = sph::Fluid<S>;
 using Plate = fem::Solver<S, fem::Q4Eas<S>, fem::WilsonTheta, fem::RayleighModal>;
 
-constexpr double kDx = 0.0025, kDt = 2e-5, kG = 9.81, kW = 0.25, kH = 0.5;
+constexpr double kDx = 0.0025, kDt = sphfem::scenes::paper_dt, kG = 9.81, kW = 0.25, kH = 0.5;
 
 std::unique_ptr<Fluid> make_fluid() {
   const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(kG, kH), .gamma = 7};
@@ -42,12 +43,15 @@ std::unique_ptr<Fluid> make_fluid() {
                                  sph::Monaghan{.alpha = 1, .beta = 0.2}, sph::XSPH{.eps = 0.05});
 }
 
+// The paper's plate against the column's right face.
 std::unique_ptr<Plate> make_plate() {
-  fem::Rectangle<S> r{.origin = V(kW, 0), .width = 0.01, .height = 0.1, .nx = 4, .ny = 30};
+  sphfem::scenes::Plate spec = sphfem::scenes::paper_plate();
+  spec.shape.x0 = kW;
+  const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> c;
   c.clamp(r.edge_nodes(fem::Edge::bottom));
-  fem::Structure<S, fem::Q4Eas<S>> st(fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, c);
-  return std::make_unique<Plate>(std::move(st), fem::WilsonTheta{}, fem::RayleighModal{.zeta = 0.12});
+  fem::Structure<S, fem::Q4Eas<S>> st(fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c);
+  return std::make_unique<Plate>(std::move(st), fem::WilsonTheta{}, sphfem::scenes::plate_damping(spec));
 }
 
 constexpr int kWarmup = 20;

@@ -8,6 +8,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <sphfem/fem.hpp>
+#include <sphfem/scenes/paper.hpp>
 
 using S = sphfem::Space2d;
 using sphfem::Index;
@@ -17,14 +18,17 @@ using Eas = fem::Q4Eas<S>;
 
 namespace {
 
-constexpr double dt = 2e-5;
+constexpr double dt = sphfem::scenes::paper_dt;
 
+// The paper's plate with its base at the origin, clamped at the bottom.
 template <class E = Eas>
 fem::Structure<S, E> plate() {
-  fem::Rectangle<S> r{.width = 0.01, .height = 0.1, .nx = 4, .ny = 30};
+  sphfem::scenes::Plate spec = sphfem::scenes::paper_plate();
+  spec.shape.x0 = 0;
+  const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> c;
   c.clamp(r.edge_nodes(fem::Edge::bottom));
-  return {fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, c};
+  return {fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c};
 }
 
 VectorX tip_load(const fem::Structure<S, Eas>& s) {
@@ -38,7 +42,7 @@ void element_stiffness(benchmark::State& state) {
   Eigen::Matrix<double, 2, 4> X, u;
   X << 0, 0.0025, 0.0025, 0, 0, 0, 0.0033, 0.0033;
   u << 0, 1e-4, 2e-4, 1e-4, 0, 1e-5, 3e-5, 2e-5;
-  const Eigen::Matrix3d C = fem::StVenantKirchhoff<S>{.E = 5e6, .nu = 0.45, .rho = 1300}.voigt();
+  const Eigen::Matrix3d C = sphfem::scenes::plate_material<S>(sphfem::scenes::paper_plate()).voigt();
   const auto cache = E::prepare(X, C, 1.0);
   typename E::Result r;
   for (auto _ : state) {

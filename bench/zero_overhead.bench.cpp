@@ -47,6 +47,7 @@
 #include <vector>
 
 #include <sphfem/fem.hpp>
+#include <sphfem/scenes/paper.hpp>
 #include <sphfem/sph.hpp>
 
 #if defined(__SSE2__)
@@ -696,10 +697,14 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 // The paper's 10 mm plate, refined (8 x 60 Q4Eas, linear), clamped at the bottom,
 // under a uniform side pressure. Wilson-θ = 1.42, dt = 2e-5 s (the fluid's step).
 fem::Structure<S, Eas> plate() {
-  fem::Rectangle<S> r{.width = 0.01, .height = 0.1, .nx = 8, .ny = 60};
+  sphfem::scenes::Plate spec = sphfem::scenes::paper_plate();
+  spec.shape.x0 = 0;
+  spec.nx = 8;
+  spec.ny = 60;
+  const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> c;
   c.clamp(r.edge_nodes(fem::Edge::bottom));
-  return {fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, c, {.nonlinear = false}};
+  return {fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c, {.nonlinear = false}};
 }
 VectorX side_load(const fem::Structure<S, Eas>& s) {
   VectorX f = VectorX::Zero(s.num_dofs());

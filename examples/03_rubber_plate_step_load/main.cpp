@@ -20,6 +20,7 @@
 
 #include <sphfem/fem.hpp>
 #include <sphfem/io/csv.hpp>
+#include <sphfem/scenes/paper.hpp>
 
 #include "common/cli.hpp"
 
@@ -35,9 +36,9 @@ struct Options {
   std::filesystem::path out = "out/03_rubber_plate_step_load";
   bool quick = false;
   double end_time = 0.5;  // s, about 5.6 periods of the first mode
-  double dt = 2e-5;       // s, the paper's step
-  double height = 0.1;    // m, the plate's height (the FSI scene's default)
-  double nu = 0.45;       // rubber; the paper does not give it
+  double dt = sphfem::scenes::paper_dt;                          // s
+  double height = sphfem::scenes::paper_plate().shape.height;    // m
+  double nu = sphfem::scenes::paper_plate().material.nu;         // the paper does not give it
 };
 
 /// Reads the command line (CLI11: --help, types, ranges). Returns the exit status
@@ -114,11 +115,16 @@ int main(int argc, char** argv) {
   try {
     Options o;
     if (const auto status = parse(argc, argv, o)) return *status;
-    const double thickness = 0.01, force = 50;  // m, N (per metre of depth, plane strain)
-    fem::Rectangle<S> r{.origin = {0, 0}, .width = thickness, .height = o.height, .nx = 4, .ny = 30};
+    // The paper's plate on its own, its base at the origin.
+    sphfem::scenes::Plate spec = sphfem::scenes::paper_plate();
+    spec.shape.x0 = 0;
+    spec.shape.height = o.height;
+    spec.material.nu = o.nu;
+    const double thickness = spec.shape.width, force = 50;  // m, N (per metre of depth, plane strain)
+    const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
     fem::Constraints<S> c;
     c.clamp(r.edge_nodes(fem::Edge::bottom));
-    const fem::Structure<S, Eas> st(fem::make_rectangle(r), {.E = 5e6, .nu = o.nu, .rho = 1300}, c);
+    const fem::Structure<S, Eas> st(fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c);
     const Index tip = st.mesh().nearest_node({thickness / 2, o.height});
     // 50 N horizontal, spread uniformly over the tip edge (a point load on one
     // node of a continuum would dent it locally).
@@ -127,7 +133,8 @@ int main(int argc, char** argv) {
                          [&](const S::Vector&) { return S::Vector(force / thickness, 0); });
 
     const VectorX w = st.natural_frequencies(3);
-    std::cout << "plate " << thickness * 1e3 << " mm x " << o.height << " m, 4 x 30 Q4Eas, plane strain, nu = " << o.nu
+    std::cout << "plate " << thickness * 1e3 << " mm x " << o.height << " m, " << spec.nx << " x " << spec.ny
+              << " Q4Eas, plane strain, nu = " << o.nu
               << "\nnatural frequencies: " << w[0] / (2 * std::numbers::pi) << ", " << w[1] / (2 * std::numbers::pi)
               << ", " << w[2] / (2 * std::numbers::pi) << " Hz\n";
     const VectorX u_static = st.solve_static(f, 5);
@@ -137,7 +144,7 @@ int main(int argc, char** argv) {
               << " mm)\n";
 
     fem::RayleighCoefficients coef;
-    const Record damped = run(st, fem::RayleighModal{.zeta = 0.12}, f, o, tip, &coef);
+    const Record damped = run(st, sphfem::scenes::plate_damping(spec), f, o, tip, &coef);
     const Record undamped = run(st, fem::NoDamping{}, f, o, tip);
     std::cout << "Rayleigh alpha0 = " << coef.alpha0 << " 1/s, alpha1 = " << coef.alpha1 << " s\n";
 

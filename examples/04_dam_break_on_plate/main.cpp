@@ -19,6 +19,7 @@
 #include <sphfem/fem.hpp>
 #include <sphfem/fem/stability.hpp>
 #include <sphfem/io/csv.hpp>
+#include <sphfem/scenes/paper.hpp>
 #include <sphfem/sph.hpp>
 
 #include "common/cli.hpp"
@@ -63,12 +64,14 @@ int main(int argc, char** argv) try {
   // strains: no locking in bending), St Venant-Kirchhoff rubber in plane strain,
   // clamped along its base. Rayleigh damping of 12 % on the first two dry modes;
   // Wilson-theta 1.42, the paper's integrator, unconditionally stable.
-  const fem::Rectangle<S> r{.origin = V(0.395, 0), .width = 0.01, .height = 0.1, .nx = 4, .ny = 30};
+  // The numbers are the library's one definition of the paper's plate (scenes/paper.hpp).
+  const scenes::Plate spec = scenes::paper_plate();
+  const fem::Rectangle<S> r = scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> clamp;
   clamp.clamp(r.edge_nodes(fem::Edge::bottom));
-  fem::Structure<S, fem::Q4Eas<S>> rubber(fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, clamp);
+  fem::Structure<S, fem::Q4Eas<S>> rubber(fem::make_rectangle(r), scenes::plate_material<S>(spec), clamp);
   using Plate = fem::Solver<S, fem::Q4Eas<S>, fem::WilsonTheta, fem::RayleighModal>;
-  Plate plate(std::move(rubber), fem::WilsonTheta{.theta = 1.42}, fem::RayleighModal{.zeta = 0.12});
+  Plate plate(std::move(rubber), fem::WilsonTheta{.theta = 1.42}, scenes::plate_damping(spec));
   const Index tip = plate.nearest_node(V(0.4, 0.1));  // middle of the free edge
 
   // --- 4. The coupling. Contact mechanics: each step a Schur-complement solve for
@@ -84,7 +87,7 @@ int main(int argc, char** argv) try {
 
   // --- 5. The run. The paper's fixed step, 2e-5 s, checked against the fluid's
   // CFL and force limits and the plate's (Wilson-theta has none) before it starts.
-  const double dt = 2e-5;
+  const double dt = scenes::paper_dt;
   (void)sph::check_fixed_dt(fluid, dt);
   (void)fem::check_fixed_dt(plate, dt);
   io::CsvSeries tip_csv({"t_s", "ux_m", "uy_m"});

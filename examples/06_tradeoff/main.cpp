@@ -33,6 +33,7 @@
 #include <sphfem/fem.hpp>
 #include <sphfem/io/atomic_file.hpp>
 #include <sphfem/scenes/build.hpp>
+#include <sphfem/scenes/paper.hpp>
 #include <sphfem/scenes/scene.hpp>
 #include <sphfem/sph.hpp>
 
@@ -319,9 +320,7 @@ Record plate(double dx, double dt, const char* integrator, const char* element) 
   timed(rec, [&](Record& r) {
     sc::Scene s;
     s.dx = dx;
-    sc::Plate pl;
-    pl.damping = {.type = sc::DampingType::zeta, .zeta = 0.12, .mode_i = 1, .mode_j = 2};
-    s.plates = {pl};
+    s.plates = {sc::paper_plate()};
     s.numerics.dt = dt;
     s.numerics.end_time = 0.3;
     sc::validate(s);

@@ -33,6 +33,7 @@
 #include <sphfem/fem.hpp>
 #include <sphfem/fem/stability.hpp>
 #include <sphfem/io/atomic_file.hpp>
+#include <sphfem/scenes/paper.hpp>
 #include <sphfem/sph.hpp>
 #include <sphfem/sph/stability.hpp>
 
@@ -311,11 +312,18 @@ int fluid_sweep(const Options& o, bool quick) {
 
 // ========================================================= structure =====
 
+// The paper's plate on its own (base at the origin) with the swept E, density and mesh.
 fem::Structure<S, Eas> rubber_plate(double E, double rho, Index nx, Index ny, bool nonlinear) {
-  fem::Rectangle<S> r{.width = 0.01, .height = 0.1, .nx = nx, .ny = ny};
+  scenes::Plate spec = scenes::paper_plate();
+  spec.shape.x0 = 0;
+  spec.material.E = E;
+  spec.material.rho = rho;
+  spec.nx = nx;
+  spec.ny = ny;
+  const fem::Rectangle<S> r = scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> c;
   c.clamp(r.edge_nodes(fem::Edge::bottom));
-  return {fem::make_rectangle(r), {.E = E, .nu = 0.45, .rho = rho}, c, {.nonlinear = nonlinear, .lumped_mass = true}};
+  return {fem::make_rectangle(r), scenes::plate_material<S>(spec), c, {.nonlinear = nonlinear, .lumped_mass = true}};
 }
 
 fem::Structure<S, Eas> cantilever(double E) {
@@ -692,11 +700,12 @@ int long_runs(const Options& o) {
     const Box<S> box{V(0, 0), V(0.8, 0.6)};
     sph::FluidParams<S> fp{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g), .tank = {.box = box}};
     CFluid fluid(sph::water_block(Box<S>{V(0, 0), V(0.2, 0.4)}, dx, eos, g), fp, eos);
-    fem::Rectangle<S> r{.origin = V(0.395, 0), .width = 0.01, .height = 0.1, .nx = 4, .ny = 30};
+    const scenes::Plate spec = scenes::paper_plate();
+    const fem::Rectangle<S> r = scenes::plate_rectangle<S>(spec);
     fem::Constraints<S> cons;
     cons.clamp(r.edge_nodes(fem::Edge::bottom));
-    fem::Structure<S, Eas> st(fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, cons);
-    CPlate plate(std::move(st), fem::WilsonTheta{}, fem::RayleighModal{.zeta = 0.12});
+    fem::Structure<S, Eas> st(fem::make_rectangle(r), scenes::plate_material<S>(spec), cons);
+    CPlate plate(std::move(st), fem::WilsonTheta{}, scenes::plate_damping(spec));
     Coupled sys(fluid, plate);
     sys.set_structure_load(plate.structure().body_force(V(0, -g)));
     const double m0 = fluid.total_mass();

@@ -61,10 +61,7 @@ void check_common(const DamBreakSpec& s, const DamBreakResult& r, double residua
 }  // namespace
 
 TEST_CASE("A dam break on a rubber plate keeps every particle out of the plate and balances forces every step") {
-  DamBreakSpec s;
-  s.plate.E = 5e6;
-  s.plate.rho = 1300;
-  s.plate.zeta = 0.12;
+  DamBreakSpec s;  // the plate keeps the paper's material and damping
   s.end_time = 0.3;
   const auto r = run_dam_break(s);
   report("paper plate 2 (E = 5 MPa, zeta = 0.12)", s, r);

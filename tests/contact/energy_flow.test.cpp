@@ -104,13 +104,18 @@ Flow dam_break(P plate, ct::ContactKick kick) {
   return r;
 }
 
+// The coupled tests' plate without damping: what the flow gives it, the plate keeps.
+PlateSpec undamped_plate() {
+  PlateSpec p = coarse_plate();
+  p.zeta = 0.0;
+  return p;
+}
+
 Flow newmark_run(ct::ContactKick kick) {
   static Flow kick_run;  // shared by two test cases (the suite's longest run)
   static bool kick_done = false;
   if (kick == ct::ContactKick::before_drift && kick_done) return kick_run;
-  const Flow f = dam_break(make_plate<NewmarkPlate>({.origin = V(2 * 0.146, 0), .width = 0.01, .height = 0.08, .nx = 4,
-                                             .ny = 16, .zeta = 0.0}),
-                             kick);
+  const Flow f = dam_break(make_plate<NewmarkPlate>(undamped_plate()), kick);
   if (kick == ct::ContactKick::before_drift) {
     kick_run = f;
     kick_done = true;
@@ -118,9 +123,7 @@ Flow newmark_run(ct::ContactKick kick) {
   return f;
 }
 Flow wilson_run(ct::ContactKick kick) {
-  return dam_break(make_plate<Plate>({.origin = V(2 * 0.146, 0), .width = 0.01, .height = 0.08, .nx = 4, .ny = 16,
-                                      .zeta = 0.0}),
-                   kick);
+  return dam_break(make_plate<Plate>(undamped_plate()), kick);
 }
 
 void report(const std::string& name, const Flow& f) {

@@ -8,6 +8,7 @@
 
 #include <sphfem/contact.hpp>
 #include <sphfem/fem.hpp>
+#include <sphfem/scenes/paper.hpp>
 #include <sphfem/sph.hpp>
 
 namespace scenes {
@@ -54,16 +55,34 @@ double structure_energy(const P& p, const V& g) {
   return e.kinetic + e.strain + pe;
 }
 
-/// Clamped plate meshed as a rectangle.
+/// The paper's plate (sphfem/scenes/paper.hpp), built once for the defaults below.
+inline const sphfem::scenes::Plate& paper() {
+  static const sphfem::scenes::Plate p = sphfem::scenes::paper_plate();
+  return p;
+}
+
+/// Clamped plate meshed as a rectangle. The defaults are the paper's plate with its
+/// base at the origin; a test states what it changes as overrides.
 struct PlateSpec {
   V origin{0, 0};
-  double width = 0.01, height = 0.1;
-  Index nx = 4, ny = 30;
-  double E = 5e6, nu = 0.45, rho = 1300, zeta = 0.12;
+  double width = paper().shape.width, height = paper().shape.height;
+  Index nx = paper().nx, ny = paper().ny;
+  double E = paper().material.E, nu = paper().material.nu, rho = paper().material.rho, zeta = paper().damping.zeta;
   bool clamp_bottom = true;  // else clamp left and right ends
   // The tank (floor and side walls, fem::RigidWalls) keeps the plate's nodes inside.
   std::optional<sphfem::Box<S>> tank_walls = std::nullopt;
 };
+
+/// The coupled tests' plate: the paper's plate cut to 80 mm and meshed 4 × 16,
+/// clamped at x = 2L = 0.292 m in the smaller Koshizuka-type tank of `DamBreakSpec`
+/// (docs/validation.md).
+inline PlateSpec coarse_plate() {
+  PlateSpec p;
+  p.origin = V(2 * 0.146, 0);
+  p.height = 0.08;
+  p.ny = 16;
+  return p;
+}
 
 template <class P = Plate>
 P make_plate(const PlateSpec& s) {
@@ -97,7 +116,7 @@ struct DamBreakSpec {
   double c0 = 0;              // 0: 10 √(2 g H)
   bool with_plate = true;
   bool plate_gravity = false;
-  PlateSpec plate{.origin = V(2 * 0.146, 0), .width = 0.01, .height = 0.08, .nx = 4, .ny = 16};
+  PlateSpec plate = coarse_plate();
   double end_time = 0.25;
   double cfl = 0.2;           // fixed dt = cfl h / (c0 + |v0|)
   int structure_substeps = 1;

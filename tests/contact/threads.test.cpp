@@ -35,7 +35,7 @@ State run(int threads) {
   auto water = sph::water_block(sphfem::Box<S>{V(0.12, 0), V(0.266, 0.292)}, dx, eos, g);
   for (Index i = 0; i < water.size(); ++i) water.v().col(i) = V(2.0, 0);
   Fluid fluid(std::move(water), fp, eos);
-  Plate plate = make_plate({.origin = V(2 * 0.146, 0), .width = 0.01, .height = 0.08, .nx = 4, .ny = 16});
+  Plate plate = make_plate(coarse_plate());
   Coupled sys(fluid, plate);
   sys.set_structure_load(plate.structure().body_force(V(0, -g)));
   const double dt = 0.2 * fp.h / (eos.c0 + 2.0);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <sphfem/fem.hpp>
+#include <sphfem/scenes/paper.hpp>
 
 using S = sphfem::Space2d;
 using sphfem::Index;
@@ -14,17 +15,21 @@ namespace fem = sphfem::fem;
 using VectorX = Eigen::VectorXd;
 
 namespace {
-// The paper's 10 mm plate, clamped at the bottom: 4 x 30 Q4Eas.
+// The paper's 10 mm plate, clamped at the bottom, with its base at the origin.
 fem::Structure<S, fem::Q4Eas<S>> plate(bool nonlinear = true) {
-  fem::Rectangle<S> r{.origin = {0, 0}, .width = 0.01, .height = 0.1, .nx = 4, .ny = 30};
+  sphfem::scenes::Plate spec = sphfem::scenes::paper_plate();
+  spec.shape.x0 = 0;
+  const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> c;
   c.clamp(r.edge_nodes(fem::Edge::bottom));
-  return {fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, c, {.nonlinear = nonlinear}};
+  return {fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c, {.nonlinear = nonlinear}};
 }
+// Its damping: 12 % on modes 1 and 2.
+const fem::RayleighModal damping = sphfem::scenes::plate_damping(sphfem::scenes::paper_plate());
 }  // namespace
 
 TEST_CASE_TEMPLATE("compliance equals the finite difference of solve_step", I, fem::WilsonTheta, fem::Newmark) {
-  fem::Solver<S, fem::Q4Eas<S>, I, fem::RayleighModal> solver(plate(), I{}, fem::RayleighModal{.zeta = 0.12},
+  fem::Solver<S, fem::Q4Eas<S>, I, fem::RayleighModal> solver(plate(), I{}, damping,
                                                                {.newton = {.force_tol = 1e-12, .displacement_tol = 1e-12}});
   const Index tip = solver.nearest_node({0.01, 0.1});
   VectorX f = VectorX::Zero(solver.num_dofs());
@@ -57,7 +62,7 @@ TEST_CASE_TEMPLATE("compliance_columns equals compliance of each unit load", I, 
   // A loaded, deformed plate (nonlinear: the factor is the current tangent's), the
   // dofs of its left face in an arbitrary order, a clamped dof among them, and both
   // the serial (< 16 columns) and the parallel blocked solve.
-  fem::Solver<S, fem::Q4Eas<S>, I, fem::RayleighModal> solver(plate(), I{}, fem::RayleighModal{.zeta = 0.12});
+  fem::Solver<S, fem::Q4Eas<S>, I, fem::RayleighModal> solver(plate(), I{}, damping);
   VectorX f = VectorX::Zero(solver.num_dofs());
   f[2 * solver.nearest_node({0.01, 0.1})] = -20;
   for (int n = 0; n < 5; ++n) solver.step(1e-3, f);

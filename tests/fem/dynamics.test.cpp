@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <sphfem/fem.hpp>
+#include <sphfem/scenes/paper.hpp>
 
 using S = sphfem::Space2d;
 using sphfem::Index;
@@ -21,12 +22,24 @@ using Eas = fem::Q4Eas<S>;
 
 namespace {
 
-// The paper's 10 mm plate (height 0.1 m, 4 x 30 Q4Eas), clamped at the bottom.
-fem::Structure<S, Eas> plate(bool nonlinear, bool lumped = false, Index nx = 4, Index ny = 30) {
-  fem::Rectangle<S> r{.width = 0.01, .height = 0.1, .nx = nx, .ny = ny};
+// The paper's 10 mm plate with its base at the origin.
+sphfem::scenes::Plate paper_at_origin(Index nx = sphfem::scenes::paper_plate().nx,
+                                      Index ny = sphfem::scenes::paper_plate().ny) {
+  sphfem::scenes::Plate p = sphfem::scenes::paper_plate();
+  p.shape.x0 = 0;
+  p.nx = nx;
+  p.ny = ny;
+  return p;
+}
+
+// That plate clamped at the bottom (4 x 30 Q4Eas unless a coarser mesh is asked for).
+fem::Structure<S, Eas> plate(bool nonlinear, bool lumped = false, Index nx = sphfem::scenes::paper_plate().nx,
+                             Index ny = sphfem::scenes::paper_plate().ny) {
+  const sphfem::scenes::Plate spec = paper_at_origin(nx, ny);
+  const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> c;
   c.clamp(r.edge_nodes(fem::Edge::bottom));
-  return {fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, c, {.nonlinear = nonlinear, .lumped_mass = lumped}};
+  return {fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c, {.nonlinear = nonlinear, .lumped_mass = lumped}};
 }
 
 // Successive positive peaks (parabolic interpolation) of a sampled signal.
@@ -206,11 +219,12 @@ TEST_CASE("the nonlinear Rayleigh stiffness term does not damp a rigid rotation 
   // At u = R X - X (60 degrees) the velocity of a further rigid spin, v = W x,
   // has zero Green–Lagrange strain rate: the material tangent used for damping
   // gives no force, while the small-strain K0 would.
-  fem::Rectangle<S> r{.width = 0.01, .height = 0.1, .nx = 4, .ny = 30};
+  const sphfem::scenes::Plate spec = paper_at_origin();
+  const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> c;
   c.fix(0, 0);  // keeps the model valid; this dof is left out of the check
   c.fix(0, 1).fix(1, 1);
-  const fem::Structure<S, Eas> st(fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, c);
+  const fem::Structure<S, Eas> st(fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c);
   const double phi = std::numbers::pi / 3;
   Eigen::Matrix2d R, W;
   R << std::cos(phi), -std::sin(phi), std::sin(phi), std::cos(phi);

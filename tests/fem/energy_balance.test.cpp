@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include <sphfem/fem.hpp>
+#include <sphfem/scenes/paper.hpp>
 
 using S = sphfem::Space2d;
 using sphfem::Index;
@@ -17,11 +18,16 @@ using Eas = fem::Q4Eas<S>;
 
 namespace {
 
+// The paper's 10 mm plate with its base at the origin, coarsened to 2 x 12, clamped at the bottom.
 fem::Structure<S, Eas> plate(bool nonlinear) {
-  fem::Rectangle<S> r{.width = 0.01, .height = 0.1, .nx = 2, .ny = 12};
+  sphfem::scenes::Plate spec = sphfem::scenes::paper_plate();
+  spec.shape.x0 = 0;
+  spec.nx = 2;
+  spec.ny = 12;
+  const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> c;
   c.clamp(r.edge_nodes(fem::Edge::bottom));
-  return {fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, c, {.nonlinear = nonlinear}};
+  return {fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c, {.nonlinear = nonlinear}};
 }
 
 struct Balance {

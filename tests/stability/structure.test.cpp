@@ -12,6 +12,7 @@
 
 #include <sphfem/fem.hpp>
 #include <sphfem/fem/stability.hpp>
+#include <sphfem/scenes/paper.hpp>
 
 using sphfem::Index;
 namespace fem = sphfem::fem;
@@ -21,16 +22,23 @@ using VectorX = Eigen::VectorXd;
 
 namespace {
 
-// The paper's 10 mm rubber plate (height 0.1 m), clamped at the bottom, linear.
+// The paper's 10 mm rubber plate (sphfem/scenes/paper.hpp) with its base at the
+// origin, clamped at the bottom, linear, meshed 2 x 10 unless asked; E, density
+// and mesh are what the checks vary.
 template <class Sp = S>
-fem::Structure<Sp, fem::Q4Eas<Sp>> plate(double E = 5e6, double rho = 1300, Index nx = 2, Index ny = 10,
-                                        bool lumped = true, bool nonlinear = false) {
-  fem::Rectangle<Sp> r{.width = 0.01, .height = 0.1, .nx = nx, .ny = ny};
+fem::Structure<Sp, fem::Q4Eas<Sp>> plate(double E = sphfem::scenes::paper_plate().material.E,
+                                        double rho = sphfem::scenes::paper_plate().material.rho, Index nx = 2,
+                                        Index ny = 10, bool lumped = true, bool nonlinear = false) {
+  sphfem::scenes::Plate spec = sphfem::scenes::paper_plate();
+  spec.shape.x0 = 0;
+  spec.material.E = E;
+  spec.material.rho = rho;
+  spec.nx = nx;
+  spec.ny = ny;
+  const fem::Rectangle<Sp> r = sphfem::scenes::plate_rectangle<Sp>(spec);
   fem::Constraints<Sp> c;
   c.clamp(r.edge_nodes(fem::Edge::bottom));
-  return {fem::make_rectangle(r),
-          {.E = typename Sp::Scalar(E), .nu = typename Sp::Scalar(0.45), .rho = typename Sp::Scalar(rho)},
-          c,
+  return {fem::make_rectangle(r), sphfem::scenes::plate_material<Sp>(spec), c,
           {.nonlinear = nonlinear, .lumped_mass = lumped}};
 }
 
