@@ -9,7 +9,6 @@ foreach(_src IN LISTS _sphfem_examples)
   get_filename_component(_dir "${_src}" DIRECTORY)
   add_executable(${_dir} "${_src}")
   target_link_libraries(${_dir} PRIVATE sphfem_dev CLI11::CLI11)
-  target_include_directories(${_dir} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   if(SPHFEM_BUILD_TESTS)
     add_test(NAME "example.${_dir}.quick"
              COMMAND ${_dir} --quick --out "${CMAKE_CURRENT_BINARY_DIR}/quick/${_dir}")

@@ -18,7 +18,7 @@
 #include <sphfem/io/csv.hpp>
 #include <sphfem/sph.hpp>
 
-#include "common/cli.hpp"
+#include "../common/cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphfem;

@@ -22,7 +22,7 @@
 #include <sphfem/io/csv.hpp>
 #include <sphfem/scenes/paper.hpp>
 
-#include "common/cli.hpp"
+#include "../common/cli.hpp"
 
 using S = sphfem::Space2d;
 using sphfem::Index;

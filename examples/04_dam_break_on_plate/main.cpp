@@ -22,7 +22,7 @@
 #include <sphfem/scenes/paper.hpp>
 #include <sphfem/sph.hpp>
 
-#include "common/cli.hpp"
+#include "../common/cli.hpp"
 
 using namespace sphfem;
 using S = Space2d;  // 2-D, double precision: everything is per metre of depth

@@ -37,7 +37,7 @@
 #include <sphfem/scenes/scene.hpp>
 #include <sphfem/sph.hpp>
 
-#include "common/cli.hpp"
+#include "../common/cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphfem;

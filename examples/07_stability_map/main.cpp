@@ -37,7 +37,7 @@
 #include <sphfem/sph.hpp>
 #include <sphfem/sph/stability.hpp>
 
-#include "common/cli.hpp"
+#include "../common/cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphfem;
