@@ -6,18 +6,23 @@
 // /usr/bin/python3 with matplotlib is there), and measures the damping ratio
 // back from the damped record with the paper's eq. 23.
 //
-// Usage: 03_rubber_plate_step_load [--out DIR] [--quick] [--end-time T] [--dt DT]
-//                                  [--height H] [--nu NU]
+// Run `03_rubber_plate_step_load --help` for the options.
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include <sphfem/fem.hpp>
 #include <sphfem/io/csv.hpp>
+#include <sphfem/scenes/paper.hpp>
+
+#include "../common/cli.hpp"
 
 using S = sphfem::Space2d;
 using sphfem::Index;
@@ -31,36 +36,29 @@ struct Options {
   std::filesystem::path out = "out/03_rubber_plate_step_load";
   bool quick = false;
   double end_time = 0.5;  // s, about 5.6 periods of the first mode
-  double dt = 2e-5;       // s, the paper's step
-  double height = 0.1;    // m, the plate's height (the FSI scene's default)
-  double nu = 0.45;       // rubber; the paper does not give it
+  double dt = sphfem::scenes::paper_dt;                          // s
+  double height = sphfem::scenes::paper_plate().shape.height;    // m
+  double nu = sphfem::scenes::paper_plate().material.nu;         // the paper does not give it
 };
 
-Options parse(int argc, char** argv) {
-  Options o;
-  bool end_given = false, dt_given = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      sphfem::require(i + 1 < argc, "examples::03", a, "be followed by a value", "end of arguments");
-      return argv[++i];
-    };
-    if (a == "--out") o.out = value();
-    else if (a == "--quick") o.quick = true;
-    else if (a == "--end-time") { o.end_time = std::stod(value()); end_given = true; }
-    else if (a == "--dt") { o.dt = std::stod(value()); dt_given = true; }
-    else if (a == "--height") o.height = std::stod(value());
-    else if (a == "--nu") o.nu = std::stod(value());
-    else sphfem::invalid("examples::03", "option", "be one of --out --quick --end-time --dt --height --nu", a);
-  }
+/// Reads the command line (CLI11: --help, types, ranges). Returns the exit status
+/// when the program should stop here (0 after --help, non-zero after a bad option).
+std::optional<int> parse(int argc, char** argv, Options& o) {
+  CLI::App app{"The paper's 50 N step load on the tip of the 10 mm rubber plate, damped (Rayleigh, zeta = 12 %) and\n"
+               "undamped, Wilson-theta 1.42; writes tip_displacement.csv and energy.csv and measures zeta back."};
+  app.option_defaults()->always_capture_default();
+  app.add_flag("--quick", o.quick, "dt = 2e-4 s (unless --dt) to 0.3 s (unless --end-time), and check the result");
+  app.add_option("--out", o.out, "output folder");
+  app.add_option("--end-time", o.end_time, "simulated time, s")->check(examples::above(0, 100));
+  app.add_option("--dt", o.dt, "time step, s (the paper's)")->check(examples::above(0, 0.1));
+  app.add_option("--height", o.height, "the plate's height, m (the paper's)")->check(examples::above(0, 10));
+  app.add_option("--nu", o.nu, "Poisson's ratio (the paper gives none)")->check(examples::strictly_between(-1, 0.5));
+  CLI11_PARSE(app, argc, argv);
   if (o.quick) {
-    if (!end_given) o.end_time = 0.3;
-    if (!dt_given) o.dt = 2e-4;
+    if (app.count("--end-time") == 0) o.end_time = 0.3;
+    if (app.count("--dt") == 0) o.dt = 2e-4;
   }
-  sphfem::require_positive(o.end_time, "examples::03", "--end-time");
-  sphfem::require_positive(o.dt, "examples::03", "--dt");
-  sphfem::require_positive(o.height, "examples::03", "--height");
-  return o;
+  return std::nullopt;
 }
 
 struct Record {
@@ -115,12 +113,18 @@ std::vector<double> peaks(const std::vector<double>& t, const std::vector<double
 
 int main(int argc, char** argv) {
   try {
-    const Options o = parse(argc, argv);
-    const double thickness = 0.01, force = 50;  // m, N (per metre of depth, plane strain)
-    fem::Rectangle<S> r{.origin = {0, 0}, .width = thickness, .height = o.height, .nx = 4, .ny = 30};
+    Options o;
+    if (const auto status = parse(argc, argv, o)) return *status;
+    // The paper's plate on its own, its base at the origin.
+    sphfem::scenes::Plate spec = sphfem::scenes::paper_plate();
+    spec.shape.x0 = 0;
+    spec.shape.height = o.height;
+    spec.material.nu = o.nu;
+    const double thickness = spec.shape.width, force = 50;  // m, N (per metre of depth, plane strain)
+    const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
     fem::Constraints<S> c;
     c.clamp(r.edge_nodes(fem::Edge::bottom));
-    const fem::Structure<S, Eas> st(fem::make_rectangle(r), {.E = 5e6, .nu = o.nu, .rho = 1300}, c);
+    const fem::Structure<S, Eas> st(fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c);
     const Index tip = st.mesh().nearest_node({thickness / 2, o.height});
     // 50 N horizontal, spread uniformly over the tip edge (a point load on one
     // node of a continuum would dent it locally).
@@ -129,7 +133,8 @@ int main(int argc, char** argv) {
                          [&](const S::Vector&) { return S::Vector(force / thickness, 0); });
 
     const VectorX w = st.natural_frequencies(3);
-    std::cout << "plate " << thickness * 1e3 << " mm x " << o.height << " m, 4 x 30 Q4Eas, plane strain, nu = " << o.nu
+    std::cout << "plate " << thickness * 1e3 << " mm x " << o.height << " m, " << spec.nx << " x " << spec.ny
+              << " Q4Eas, plane strain, nu = " << o.nu
               << "\nnatural frequencies: " << w[0] / (2 * std::numbers::pi) << ", " << w[1] / (2 * std::numbers::pi)
               << ", " << w[2] / (2 * std::numbers::pi) << " Hz\n";
     const VectorX u_static = st.solve_static(f, 5);
@@ -139,7 +144,7 @@ int main(int argc, char** argv) {
               << " mm)\n";
 
     fem::RayleighCoefficients coef;
-    const Record damped = run(st, fem::RayleighModal{.zeta = 0.12}, f, o, tip, &coef);
+    const Record damped = run(st, sphfem::scenes::plate_damping(spec), f, o, tip, &coef);
     const Record undamped = run(st, fem::NoDamping{}, f, o, tip);
     std::cout << "Rayleigh alpha0 = " << coef.alpha0 << " 1/s, alpha1 = " << coef.alpha1 << " s\n";
 

@@ -19,7 +19,10 @@
 #include <sphfem/fem.hpp>
 #include <sphfem/fem/stability.hpp>
 #include <sphfem/io/csv.hpp>
+#include <sphfem/scenes/paper.hpp>
 #include <sphfem/sph.hpp>
+
+#include "../common/cli.hpp"
 
 using namespace sphfem;
 using S = Space2d;  // 2-D, double precision: everything is per metre of depth
@@ -32,10 +35,11 @@ int main(int argc, char** argv) try {
   std::filesystem::path out = "out/04_dam_break_on_plate";
   double dx = 0.002, end_time = 1.0;
   int threads = 0;
+  app.option_defaults()->always_capture_default();
   app.add_flag("--quick", quick, "dx = 10 mm to 0.32 s (the peak deflection), and check the result");
   app.add_option("--out", out, "output folder");
-  app.add_option("--dx", dx, "particle spacing, m (the paper: 0.002)")->check(CLI::Range(0.001, 0.02));
-  app.add_option("--end-time", end_time, "simulated time, s")->check(CLI::Range(1e-3, 10.0));
+  app.add_option("--dx", dx, "particle spacing, m (the paper: 0.002)")->check(examples::in_range(0.001, 0.02));
+  app.add_option("--end-time", end_time, "simulated time, s")->check(examples::in_range(1e-3, 10.0));
   app.add_option("--threads", threads, "OpenMP threads (0: OpenMP's default)")->check(CLI::Range(0, 4096));
   CLI11_PARSE(app, argc, argv);
   if (quick) {
@@ -60,12 +64,14 @@ int main(int argc, char** argv) try {
   // strains: no locking in bending), St Venant-Kirchhoff rubber in plane strain,
   // clamped along its base. Rayleigh damping of 12 % on the first two dry modes;
   // Wilson-theta 1.42, the paper's integrator, unconditionally stable.
-  const fem::Rectangle<S> r{.origin = V(0.395, 0), .width = 0.01, .height = 0.1, .nx = 4, .ny = 30};
+  // The numbers are the library's one definition of the paper's plate (scenes/paper.hpp).
+  const scenes::Plate spec = scenes::paper_plate();
+  const fem::Rectangle<S> r = scenes::plate_rectangle<S>(spec);
   fem::Constraints<S> clamp;
   clamp.clamp(r.edge_nodes(fem::Edge::bottom));
-  fem::Structure<S, fem::Q4Eas<S>> rubber(fem::make_rectangle(r), {.E = 5e6, .nu = 0.45, .rho = 1300}, clamp);
+  fem::Structure<S, fem::Q4Eas<S>> rubber(fem::make_rectangle(r), scenes::plate_material<S>(spec), clamp);
   using Plate = fem::Solver<S, fem::Q4Eas<S>, fem::WilsonTheta, fem::RayleighModal>;
-  Plate plate(std::move(rubber), fem::WilsonTheta{.theta = 1.42}, fem::RayleighModal{.zeta = 0.12});
+  Plate plate(std::move(rubber), fem::WilsonTheta{.theta = 1.42}, scenes::plate_damping(spec));
   const Index tip = plate.nearest_node(V(0.4, 0.1));  // middle of the free edge
 
   // --- 4. The coupling. Contact mechanics: each step a Schur-complement solve for
@@ -81,7 +87,7 @@ int main(int argc, char** argv) try {
 
   // --- 5. The run. The paper's fixed step, 2e-5 s, checked against the fluid's
   // CFL and force limits and the plate's (Wilson-theta has none) before it starts.
-  const double dt = 2e-5;
+  const double dt = scenes::paper_dt;
   (void)sph::check_fixed_dt(fluid, dt);
   (void)fem::check_fixed_dt(plate, dt);
   io::CsvSeries tip_csv({"t_s", "ux_m", "uy_m"});
