@@ -68,8 +68,8 @@ class MirrorGhosts {
     const auto x = particles.x();
     const Vector lo = tank.box.lo, hi = tank.box.hi;
     const Index n = particles.size();
-    std::array<bool, 2 * dim> on;
-    for (int k = 0; k < 2 * dim; ++k) on[static_cast<std::size_t>(k)] = tank.wall(k / 2, k % 2);
+    std::array<std::uint32_t, 2 * dim> on;  // 0 or 1: the test below is bitwise arithmetic
+    for (int k = 0; k < 2 * dim; ++k) on[static_cast<std::size_t>(k)] = tank.wall(k / 2, k % 2) ? 1u : 0u;
     const Index block = 2048;
     const Index blocks = (n + block - 1) / block;
     offset_.assign(static_cast<std::size_t>(blocks) + 1, 0);
@@ -84,12 +84,12 @@ class MirrorGhosts {
         // step and most are near no wall: one branch-free test first (`&`, not `&&`,
         // the axes unrolled at compile time), the bits and the count only for the rest
         // (particles come in cell order, so the branch is well predicted).
-        std::array<bool, 2 * dim> near;
-        bool any = false;
+        std::array<std::uint32_t, 2 * dim> near;  // 0 or 1
+        std::uint32_t any = 0;
         unroll<dim>([&](auto k) {
           const Scalar xk = xs[static_cast<std::size_t>(i) * dim + k];
-          near[2 * k] = on[2 * k] & (xk - lo[k] < radius);
-          near[2 * k + 1] = on[2 * k + 1] & (hi[k] - xk < radius);
+          near[2 * k] = on[2 * k] & static_cast<std::uint32_t>(xk - lo[k] < radius);
+          near[2 * k + 1] = on[2 * k + 1] & static_cast<std::uint32_t>(hi[k] - xk < radius);
           any |= near[2 * k] | near[2 * k + 1];
         });
         if (!any) {

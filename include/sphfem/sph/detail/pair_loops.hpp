@@ -278,6 +278,8 @@ class PairLoops {
       const auto pair = [kernel = kernel_shared.bind(h_shared), viscosity = viscosity_shared, xsph_term = xsph_shared](
                             const ArrT& x_ij, const ArrT& v_ij, T f, [[maybe_unused]] T r, T rho_i, T pr2_i, T c_i,
                             T rho_j, T pr2_j, T c_j, T& pf, T& xw) {
+        (void)viscosity;  // unused where the policy is disabled
+        (void)xsph_term;
         T pij = pr2_i + pr2_j;
         if constexpr (V::enabled) {
           const ViscousTerm<T> vt = viscosity.term(PairState<T, dim>{x_ij, v_ij, rho_i, rho_j, c_i, c_j});
