@@ -8,6 +8,8 @@
 #include <sphfem/io/checkpoint.hpp>
 #include <sphfem/io/csv.hpp>
 
+#include "files.hpp"
+
 namespace fs = std::filesystem;
 
 TEST_CASE("CsvSeries writes a complete file and leaves no temporary") {
@@ -44,12 +46,7 @@ TEST_CASE("a failed write leaves the old file intact") {
 }
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream is(p, std::ios::binary);
-  std::stringstream ss;
-  ss << is.rdbuf();
-  return ss.str();
-}
+using sphfem_test::slurp;
 int entries(const fs::path& dir) {
   int n = 0;
   for (auto& e : fs::directory_iterator(dir)) { (void)e; ++n; }

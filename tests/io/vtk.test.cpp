@@ -9,18 +9,15 @@
 
 #include <sphfem/io/vtk.hpp>
 
+#include "files.hpp"
+
 namespace fs = std::filesystem;
 using sphfem::Index;
 using sphfem::io::Field;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream is(p, std::ios::binary);
-  std::stringstream ss;
-  ss << is.rdbuf();
-  return ss.str();
-}
+using sphfem_test::slurp;
 
 fs::path fresh_dir(const char* name) {
   const fs::path d = fs::temp_directory_path() / name;
