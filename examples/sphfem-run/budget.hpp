@@ -35,7 +35,7 @@ struct Budget {
   double structure_bytes = 0;   ///< sparse matrices and factorisation of the plate
   double modal_bytes = 0;       ///< the dense generalised eigen-analysis of the dry plate (natural frequencies)
   double series_bytes = 0;      ///< the CSV rows held in memory between flushes
-  double checkpoint_bytes = 0;  ///< a checkpoint held in memory (a run that writes or resumes one), else 0
+  double checkpoint_bytes = 0;  ///< one checkpoint, in memory and on disk (a run that writes or resumes one), else 0
   double memory_bytes = 0;      ///< peak resident memory, all of the above plus the program's own
   double frames = 0;            ///< VTU frames (fluid and structure each)
   double sample_rows = 0;       ///< rows of each CSV series
@@ -107,16 +107,17 @@ inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a
   if (!s.plates.empty()) columns += 3 + 9 + 5;  // tip, energy, contact
   b.series_bytes = std::min(b.sample_rows, static_cast<double>(csv_flush_rows)) * columns * csv_value_bytes;
   // A checkpoint: the particles' state, the structure's matrices and vectors, and
-  // the CSVs' text, in an archive string that grows by doubling (up to twice that).
+  // the CSVs' text. It is built in one archive string (its capacity beyond the size
+  // is never touched, so not resident) and written as one file.
   if (checkpoints)
-    b.checkpoint_bytes = 2 * (b.particles * checkpoint_particle_bytes + b.structure_bytes +
-                              b.sample_rows * columns * csv_text_bytes);
+    b.checkpoint_bytes =
+        b.particles * checkpoint_particle_bytes + b.structure_bytes + b.sample_rows * columns * csv_text_bytes;
   b.memory_bytes =
       program_bytes + b.fluid_bytes + b.structure_bytes + b.modal_bytes + b.series_bytes + b.checkpoint_bytes;
   // One frame per 1/fps from t = 0, and the last step's (a run ends with a frame).
   b.frames = s.output.frames_per_second > 0 ? std::floor(t_end * s.output.frames_per_second) + 2 : 0;
   b.output_bytes = b.frames * (b.particles * vtu_particle_bytes + 2 * 1024 + b.plate_dofs * 40) +
-                   b.sample_rows * columns * csv_text_bytes;
+                   b.sample_rows * columns * csv_text_bytes + b.checkpoint_bytes;
   return b;
 }
 

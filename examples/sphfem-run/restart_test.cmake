@@ -3,7 +3,7 @@
 # The scene is quick_plate.json --quick to t = 0.25 s (the surge reaches the plate at
 # 0.16 s, so the checkpoints hold a plate in contact). "Identical" below means: every
 # CSV byte for byte, and summary.json line for line except the fields of the machine
-# and the wall clock (wall time, speed, flushes, memory and its estimate, output size, checkpoints).
+# and the wall clock (wall time, speed, flushes, memory, output size and their estimates, checkpoints).
 # exact_1thread, exact_2threads: a run without checkpoint options (the reference); a
 #   run with --checkpoint-at 0.2 (1 thread) or --checkpoint-every 0.5 (2 threads) is
 #   identical to it (a checkpoint does not change the run); the run resumed from the
@@ -44,7 +44,7 @@ function(same_as_reference ref dir what)
       message(FATAL_ERROR "restart_test ${CASE}: ${what}: ${f} differs from the reference (${ref}/${f} vs ${dir}/${f})")
     endif()
   endforeach()
-  set(machine "wall_time_s|particle_steps_per_second|csv_flushes|csv_flush_wall_s|peak_resident_bytes|estimated_memory_bytes|output_bytes|checkpoints_written|resumed_at_s")
+  set(machine "wall_time_s|particle_steps_per_second|csv_flushes|csv_flush_wall_s|peak_resident_bytes|estimated_memory_bytes|estimated_output_bytes|output_bytes|checkpoints_written|resumed_at_s")
   file(STRINGS "${ref}/summary.json" a)
   file(STRINGS "${dir}/summary.json" b)
   list(FILTER a EXCLUDE REGEX "^  \"(${machine})\":")
