@@ -26,6 +26,7 @@
 #include <sphfem/fem/damping/rayleigh.hpp>
 #include <sphfem/fem/material.hpp>
 #include <sphfem/fem/mesh.hpp>
+#include <sphfem/scenes/paper.hpp>
 #include <sphfem/scenes/scene.hpp>
 #include <sphfem/sph/fluid.hpp>
 #include <sphfem/sph/setup.hpp>
@@ -165,9 +166,7 @@ template <SpaceLike S>
       if (p.clamped.right) c.clamp(n.node(n.nx, j));
     }
   }
-  fem::StVenantKirchhoff<S> m{.E = p0.material.E, .nu = p0.material.nu, .rho = p0.material.rho, .thickness = 1,
-                              .plane = p0.plane == PlaneModel::strain ? fem::Plane::strain : fem::Plane::stress};
-  return {fem::Mesh<S>(std::move(x), std::move(quads)), std::move(c), std::move(nodes), m};
+  return {fem::Mesh<S>(std::move(x), std::move(quads)), std::move(c), std::move(nodes), plate_material<S>(p0)};
 }
 
 /// Rayleigh coefficients of a plate's damping: given directly, or from ζ on modes
