@@ -61,11 +61,18 @@ void BM_search_grid(benchmark::State& state) {
   const Positions x = candidates(state.range(0));
   ct::SegmentSearch<S> search(kParams);
   std::size_t found = 0;
+  std::vector<ct::Contact<S>> kept;
   for (auto _ : state) {
     search.build(p.nodes, p.segments);  // rebuilt each step as the plate moves
-    auto c = search.find(x);
-    found = c.size();
-    benchmark::DoNotOptimize(c.data());
+    if (state.range(1)) {  // into a vector kept between steps, as ContactMechanics does
+      search.find_into(x, kept);
+      found = kept.size();
+      benchmark::DoNotOptimize(kept.data());
+    } else {
+      auto c = search.find(x);
+      found = c.size();
+      benchmark::DoNotOptimize(c.data());
+    }
   }
   state.counters["contacts"] = double(found);
   state.SetItemsProcessed(state.iterations() * state.range(0));
@@ -101,13 +108,27 @@ void BM_solve(benchmark::State& state) {
   ct::SolveParams<double> sp{.dt = 2e-5};
   Index active = 0, calls = 0;
   int iterations = 0;
+  // range(1) = 1: the cache, scratch and solution kept between steps, as ContactMechanics keeps them.
+  ct::ComplianceColumns<double, DenseCompliance> kept_cols(DenseCompliance{&C}, n_dofs);
+  ct::SolveScratch<double> scratch;
+  ct::ContactSolution<S> kept;
   for (auto _ : state) {
-    ct::ComplianceColumns<double, DenseCompliance> cols(DenseCompliance{&C}, n_dofs);  // fresh each step
-    auto sol = ct::solve_contacts<S>(contacts, mass, cols, sp);
-    active = sol.n_active;
-    iterations = sol.iterations;
-    calls = cols.calls();
-    benchmark::DoNotOptimize(sol.lambda.data());
+    if (state.range(1)) {
+      const Index before = kept_cols.calls();
+      kept_cols.clear();
+      ct::solve_contacts_into<S>(contacts, mass, kept_cols, sp, scratch, kept);
+      active = kept.n_active;
+      iterations = kept.iterations;
+      calls = kept_cols.calls() - before;
+      benchmark::DoNotOptimize(kept.lambda.data());
+    } else {
+      ct::ComplianceColumns<double, DenseCompliance> cols(DenseCompliance{&C}, n_dofs);  // fresh each step
+      auto sol = ct::solve_contacts<S>(contacts, mass, cols, sp);
+      active = sol.n_active;
+      iterations = sol.iterations;
+      calls = cols.calls();
+      benchmark::DoNotOptimize(sol.lambda.data());
+    }
   }
   state.SetItemsProcessed(state.iterations() * static_cast<long>(contacts.size()));  // candidate contacts
   state.counters["candidates"] = double(contacts.size());
@@ -117,7 +138,8 @@ void BM_solve(benchmark::State& state) {
 }
 }  // namespace
 
-BENCHMARK(BM_search_grid)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+// Second argument: 0 fresh storage per step, 1 storage kept between steps.
+BENCHMARK(BM_search_grid)->ArgsProduct({{100, 1000, 10000}, {0, 1}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_search_brute_force)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_solve)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_solve)->ArgsProduct({{100, 1000, 10000}, {0, 1}})->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -341,3 +341,43 @@ TEST_CASE("Bad contact input is rejected before any work") {
   CHECK_THROWS_AS((void)ct::solve_contacts<S>(far, mass, cols, {.dt = 1}), std::invalid_argument);
   CHECK(cols.calls() == 0);
 }
+
+TEST_CASE("A solve with kept scratch and solution gives the bits of a fresh solve, whatever the sizes before") {
+  // Problems of shrinking and growing contact sets, in both forms and through the
+  // fallback, solved one after another into one scratch, one solution and one
+  // (cleared) compliance cache: stale entries from a larger or smaller problem must not leak in.
+  ct::SolveScratch<double> scratch;
+  ct::ContactSolution<S> kept;
+  const RandomProblem big = random_problem(7);
+  ct::ComplianceColumns<double, MatrixCompliance> kept_cols(big.mock, big.n_dofs);
+  struct Case {
+    std::size_t contacts;
+    ct::SolveForm form;
+    int max_iterations;
+  };
+  const Case cases[] = {{150, ct::SolveForm::automatic, 50}, {12, ct::SolveForm::force, 50},
+                        {150, ct::SolveForm::displacement, 50}, {3, ct::SolveForm::automatic, 50},
+                        {80, ct::SolveForm::automatic, 1}, {150, ct::SolveForm::force, 50}, {40, ct::SolveForm::displacement, 50}};
+  int compared = 0;
+  for (const Case& c : cases) {
+    const std::vector<ct::Contact<S>> cs(big.contacts.begin(), big.contacts.begin() + static_cast<std::ptrdiff_t>(c.contacts));
+    const ct::SolveParams<double> params{.dt = 2e-4, .max_iterations = c.max_iterations, .gap_tolerance = 1e-14, .form = c.form};
+    ct::ComplianceColumns<double, MatrixCompliance> fresh_cols(big.mock, big.n_dofs);
+    const auto fresh = ct::solve_contacts<S>(cs, big.mass, fresh_cols, params);
+    kept_cols.clear();
+    ct::solve_contacts_into<S>(cs, big.mass, kept_cols, params, scratch, kept);
+    REQUIRE(fresh.lambda.size() == cs.size());
+    CHECK(kept.lambda == fresh.lambda);
+    CHECK(kept.gap == fresh.gap);
+    CHECK(kept.acceleration == fresh.acceleration);
+    CHECK(kept.nodal_force == fresh.nodal_force);
+    CHECK(kept.n_active == fresh.n_active);
+    CHECK(kept.iterations == fresh.iterations);
+    CHECK(kept.converged == fresh.converged);
+    CHECK(kept.fallback == fresh.fallback);
+    CHECK(kept.force_on_fluid == fresh.force_on_fluid);
+    CHECK(kept.force_on_structure == fresh.force_on_structure);
+    compared += fresh.n_active > 0;
+  }
+  CHECK(compared == 7);
+}

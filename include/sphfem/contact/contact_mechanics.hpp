@@ -18,6 +18,7 @@
 ///    while a predicted gap is below −tolerance (at most `max_passes` solves).
 
 #include <algorithm>
+#include <any>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -104,6 +105,20 @@ struct StructureCompliance {
   {
     return structure->compliance_block(df);
   }
+  /// `columns(dofs)` written into `out` (full dofs × dofs.size()).
+  template <class Out>
+  void columns_into(const std::vector<Index>& dofs, Out&& out) const
+    requires requires(const Structure& s) { s.compliance_columns_into(dofs, out); }
+  {
+    structure->compliance_columns_into(dofs, out);
+  }
+  /// `block(df)` written into `out` (full dofs × df.cols()).
+  template <class MatrixX, class Out>
+  void block_into(const MatrixX& df, Out&& out) const
+    requires requires(const Structure& s) { s.compliance_block_into(df, out); }
+  {
+    structure->compliance_block_into(df, out);
+  }
 };
 
 /// The paper's coupling policy (a model of `Coupling`). Keeps the last step's
@@ -136,6 +151,27 @@ class ContactMechanics {
                 detail::cat("be held_over_step with the fluid integrator ", Fluid::IntegratorType::name,
                             " (its velocity sequence drops a velocity change made in the step hook)"),
                 "before_drift");
+  }
+
+  /// Makes room now for the largest contact problem `structure` can pose (every dof
+  /// of its boundary nodes involved), so that the exchanges allocate nothing as the
+  /// contact set grows and a long run's memory is set at its start: about
+  /// 8·(4·n·b + 4·b²) bytes for n structure dofs and b boundary dofs (1.9 MB for the
+  /// paper's 4 × 30 plate). Returns the bytes reserved. Optional: without it the
+  /// storage grows to the largest set met.
+  template <CoupledStructure Structure>
+  std::size_t reserve(const Structure& structure) {
+    const Index n_dofs = structure.num_dofs();
+    std::vector<char> on_boundary(static_cast<std::size_t>(structure.num_nodes()), 0);
+    for (const auto& e : structure.boundary_segments())
+      on_boundary[static_cast<std::size_t>(e.a)] = on_boundary[static_cast<std::size_t>(e.b)] = 1;
+    const Index b = S::dim * static_cast<Index>(std::count(on_boundary.begin(), on_boundary.end(), char(1)));
+    auto& columns = columns_for(structure, n_dofs);
+    columns.reserve(b);
+    std::size_t bytes = static_cast<std::size_t>(n_dofs * b) * sizeof(Scalar);
+    if constexpr (requires { structure.reserve_compliance_block(b); }) bytes += structure.reserve_compliance_block(b);
+    bytes += solve_scratch_.reserve(n_dofs, b);
+    return bytes;
   }
 
   /// One exchange (see the file comment). `load` is every other end-of-step load
@@ -187,16 +223,17 @@ class ContactMechanics {
     segments_.resize(segments.size());
     for (std::size_t s = 0; s < segments.size(); ++s) segments_[s] = Segment{segments[s].a, segments[s].b};
     nodes_.resize(S::dim, n_nodes);
-    auto search_now = [&] {
+    auto search_now_into = [&](std::vector<Contact<S>>& found) {
       for (Index k = 0; k < n_nodes; ++k) nodes_.col(k) = structure.node_position(k);
       search_->build(nodes_, segments_);
-      return search_->find(xp_);
+      search_->find_into(xp_, found);
     };
 
-    ComplianceColumns<Scalar, StructureCompliance<Structure, VectorX>> columns(
-        StructureCompliance<Structure, VectorX>{&structure}, n_dofs);
-    std::vector<Contact<S>> contacts = search_now();
-    ContactSolution<S> sol;
+    auto& columns = columns_for(structure, n_dofs);
+    std::vector<Contact<S>>& contacts = contacts_;
+    search_now_into(contacts);
+    ContactSolution<S>& sol = solution_;
+    sol.lambda.clear();
     bool solves_ok = true;
     for (;;) {
       Scalar min_gap = 0;
@@ -223,14 +260,15 @@ class ContactMechanics {
         }
         c.gap -= shift;
       }
-      sol = solve_contacts<S>(contacts, mass, columns, solve_params);
+      solve_contacts_into<S>(contacts, mass, columns, solve_params, solve_scratch_, sol);
       contacts_solved_ = contacts;
       solves_ok = solves_ok && sol.converged;
       rec.solver_iterations += sol.iterations;
       ++rec.passes;
       // Apply: a_ext on the new contact set only (old ones are reset), then the structure.
       for (Index i : touched_) a_ext.col(i).setZero();
-      std::vector<Index> previous = std::move(touched_);
+      std::vector<Index>& previous = previous_;
+      previous.swap(touched_);
       touched_.clear();
       for (std::size_t k = 0; k < contacts.size(); ++k)
         if (sol.lambda[k] > Scalar(0)) {
@@ -241,7 +279,7 @@ class ContactMechanics {
       for (Index i : touched_) xp_.col(i) = predict(i);
       f_used = sol.nodal_force;
       rec.displacement = structure.solve_step(load + f_used);
-      contacts = search_now();
+      search_now_into(contacts);
     }
     rec.nodal_force = f_used;
     rec.contacts = static_cast<Index>(touched_.size());
@@ -305,6 +343,21 @@ class ContactMechanics {
   }
 
  private:
+  // The compliance cache, kept between exchanges with its storage (a step reuses
+  // what the last one grew), pointed at `structure` and emptied.
+  template <class Structure>
+  auto& columns_for(const Structure& structure, Index n_dofs) {
+    using Columns = ComplianceColumns<Scalar, StructureCompliance<Structure, VectorX>>;
+    using Cache = std::optional<Columns>;
+    auto* cache = std::any_cast<Cache>(&columns_cache_);
+    if (!cache) cache = &columns_cache_.emplace<Cache>();
+    if (!*cache || (*cache)->size() != n_dofs)
+      cache->emplace(StructureCompliance<Structure, VectorX>{&structure}, n_dofs);
+    else
+      (*cache)->reset(StructureCompliance<Structure, VectorX>{&structure});
+    return **cache;
+  }
+
   struct Touch {
     Index id, node_a, node_b;
     Scalar xi;
@@ -316,7 +369,14 @@ class ContactMechanics {
   std::vector<Index> index_of_;
   std::optional<SegmentSearch<S>> search_;
   std::vector<Segment> segments_;
-  std::vector<Index> touched_;
+  std::vector<Index> touched_, previous_;
+  // Kept between exchanges so that a step reuses their storage: the contact set,
+  // the solution, the solve's scratch and the compliance columns (a
+  // std::optional<ComplianceColumns<…>> of the structure type `exchange` was called with).
+  std::vector<Contact<S>> contacts_;
+  ContactSolution<S> solution_;
+  SolveScratch<Scalar> solve_scratch_;
+  std::any columns_cache_;
   Positions xp_, nodes_;
   VectorX f_last_;
 };

@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <span>
 #include <utility>
 #include <vector>
@@ -49,12 +50,16 @@ struct InterleavedDofs {
 /// Lazily computed, cached columns of the structure's end-of-step compliance
 /// C = ∂u(t+Δt)/∂f(t+Δt). `compliance(df)` maps a full-dof force vector (N) to
 /// the full-dof displacement response (m). Clear the cache whenever the
-/// structure's effective stiffness changes (each step).
+/// structure's effective stiffness changes (each step); the storage is kept, so a
+/// cache that lives as long as the run allocates nothing once it has held its
+/// largest set of columns.
 template <class Scalar, class Compliance>
 class ComplianceColumns {
  public:
   using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
   using MatrixX = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  /// A cached column (m/N), valid until the cache next adds or forgets columns.
+  using Column = Eigen::Map<const VectorX>;
 
   /// `n_dofs` > 0: length of the structure's full dof vector.
   ComplianceColumns(Compliance compliance, Index n_dofs) : compliance_(std::move(compliance)), n_dofs_(n_dofs) {
@@ -66,15 +71,26 @@ class ComplianceColumns {
   [[nodiscard]] Index size() const { return n_dofs_; }
   /// Compliance calls made since construction (for tests and benchmarks).
   [[nodiscard]] Index calls() const { return calls_; }
-  /// Forgets every cached column (call after the structure's K̂ changed).
+  /// Makes room for `columns` cached columns now (num_dofs() × columns values,
+  /// written, so resident), so that filling them later allocates nothing.
+  void reserve(Index columns) {
+    grow(columns);
+  }
+  /// Forgets every cached column (call after the structure's K̂ changed); keeps the storage.
   void clear() {
     for (Index d : cached_) slot_[static_cast<std::size_t>(d)] = -1;
     cached_.clear();
-    columns_.clear();
+    count_ = 0;
+  }
+  /// Forgets every cached column and answers from `compliance` from now on (a
+  /// structure of the same number of dofs, after its K̂ changed); keeps the storage.
+  void reset(Compliance compliance) {
+    compliance_ = std::move(compliance);
+    clear();
   }
 
   /// Column `dof` of C: the response to a unit force at `dof`.
-  [[nodiscard]] const VectorX& column(Index dof) {
+  [[nodiscard]] Column column(Index dof) {
     SPHFEM_ASSERT(dof >= 0 && dof < n_dofs_);
     Index& s = slot_[static_cast<std::size_t>(dof)];
     if (s < 0) {
@@ -84,53 +100,54 @@ class ComplianceColumns {
       ++calls_;
       if (c.size() != n_dofs_)
         invalid("contact::ComplianceColumns", "compliance(df).size()", detail::cat("equal n_dofs = ", n_dofs_), c.size());
-      s = static_cast<Index>(columns_.size());
-      columns_.push_back(std::move(c));
+      grow(count_ + 1);
+      slot(count_) = c;
+      s = count_++;
       cached_.push_back(dof);
     }
-    return columns_[static_cast<std::size_t>(s)];
+    return Column(store_.data() + static_cast<std::size_t>(s) * static_cast<std::size_t>(n_dofs_), n_dofs_);
   }
 
   /// Computes the missing columns among `dofs`: with one blocked call
-  /// `compliance.columns(dofs)` (a matrix, one column per dof) where the compliance
-  /// has it, else one call per column, in parallel when there are many (the
-  /// compliance must then be safe to call concurrently, as a const solve with a
-  /// stored factorisation is). Results do not depend on the thread count.
+  /// `compliance.columns_into(dofs, block)` or `compliance.columns(dofs)` (a matrix,
+  /// one column per dof) where the compliance has it, else one call per column, in
+  /// parallel when there are many (the compliance must then be safe to call
+  /// concurrently, as a const solve with a stored factorisation is). Results do not
+  /// depend on the thread count.
   void prefetch(const std::vector<Index>& dofs) {
-    std::vector<Index> missing;
+    missing_.clear();
     for (Index d : dofs)
-      if (slot_[static_cast<std::size_t>(d)] < 0) missing.push_back(d);
-    const auto m = static_cast<Index>(missing.size());
-    if constexpr (requires { compliance_.columns(missing); }) {
-      if (m == 0) return;
-      const auto block = compliance_.columns(missing);
-      if (block.rows() != n_dofs_ || block.cols() != m)
+      if (slot_[static_cast<std::size_t>(d)] < 0) missing_.push_back(d);
+    const auto m = static_cast<Index>(missing_.size());
+    if (m == 0) return;
+    grow(count_ + m);
+    Eigen::Map<MatrixX> block(store_.data() + static_cast<std::size_t>(count_) * static_cast<std::size_t>(n_dofs_), n_dofs_, m);
+    if constexpr (requires { compliance_.columns_into(missing_, block); }) {
+      compliance_.columns_into(missing_, block);
+    } else if constexpr (requires { compliance_.columns(missing_); }) {
+      const auto computed = compliance_.columns(missing_);
+      if (computed.rows() != n_dofs_ || computed.cols() != m)
         invalid("contact::ComplianceColumns", "compliance.columns(dofs) size",
-                detail::cat("be n_dofs × dofs.size() = ", n_dofs_, " × ", m), detail::cat(block.rows(), " × ", block.cols()));
+                detail::cat("be n_dofs × dofs.size() = ", n_dofs_, " × ", m), detail::cat(computed.rows(), " × ", computed.cols()));
+      block = computed;
+    } else {
+      bool sizes_ok = true;
+      SPHFEM_PRAGMA(omp parallel for schedule(static) if (m >= 8) reduction(&& : sizes_ok))
       for (Index k = 0; k < m; ++k) {
-        ++calls_;
-        slot_[static_cast<std::size_t>(missing[static_cast<std::size_t>(k)])] = static_cast<Index>(columns_.size());
-        columns_.push_back(block.col(k));
-        cached_.push_back(missing[static_cast<std::size_t>(k)]);
+        VectorX e = VectorX::Zero(n_dofs_);
+        e[missing_[static_cast<std::size_t>(k)]] = Scalar(1);
+        const VectorX c = compliance_(e);
+        if (c.size() == n_dofs_) block.col(k) = c;
+        else sizes_ok = false;
       }
-      return;
-    }
-    std::vector<VectorX> cols(static_cast<std::size_t>(m));
-    SPHFEM_PRAGMA(omp parallel for schedule(static) if (m >= 8))
-    for (Index k = 0; k < m; ++k) {
-      VectorX e = VectorX::Zero(n_dofs_);
-      e[missing[static_cast<std::size_t>(k)]] = Scalar(1);
-      cols[static_cast<std::size_t>(k)] = compliance_(e);
+      if (!sizes_ok) invalid("contact::ComplianceColumns", "compliance(df).size()", detail::cat("equal n_dofs = ", n_dofs_), "another size");
     }
     for (Index k = 0; k < m; ++k) {
-      VectorX& c = cols[static_cast<std::size_t>(k)];
-      if (c.size() != n_dofs_)
-        invalid("contact::ComplianceColumns", "compliance(df).size()", detail::cat("equal n_dofs = ", n_dofs_), c.size());
       ++calls_;
-      slot_[static_cast<std::size_t>(missing[static_cast<std::size_t>(k)])] = static_cast<Index>(columns_.size());
-      columns_.push_back(std::move(c));
-      cached_.push_back(missing[static_cast<std::size_t>(k)]);
+      slot_[static_cast<std::size_t>(missing_[static_cast<std::size_t>(k)])] = count_ + k;
+      cached_.push_back(missing_[static_cast<std::size_t>(k)]);
     }
+    count_ += m;
   }
 
   /// C·f for a full-dof force (one direct compliance call, not cached).
@@ -139,20 +156,26 @@ class ComplianceColumns {
     return compliance_(f);
   }
 
-  /// C·F for the columns of F (full dofs × m, not cached): one blocked call
-  /// `compliance.block(F)` where the compliance has it, else one call per column
-  /// (in parallel when there are many, as in `prefetch`).
-  [[nodiscard]] MatrixX apply_block(const MatrixX& F) {
+  /// C·F for the columns of F (full dofs × m, not cached) into `out` (full dofs × m):
+  /// one blocked call `compliance.block_into(F, out)` or `compliance.block(F)` where
+  /// the compliance has it, else one call per column (in parallel when there are
+  /// many, as in `prefetch`).
+  template <class Out>
+  void apply_block(const Eigen::Ref<const MatrixX>& F, Out&& out) {
     const Index m = F.cols();
     calls_ += m;
-    if constexpr (requires { compliance_.block(F); }) {
-      MatrixX out = compliance_.block(F);
-      if (out.rows() != n_dofs_ || out.cols() != m)
+    if (out.rows() != n_dofs_ || out.cols() != m)
+      invalid("contact::ComplianceColumns", "apply_block out size", detail::cat("be n_dofs × F.cols() = ", n_dofs_, " × ", m),
+              detail::cat(out.rows(), " × ", out.cols()));
+    if constexpr (requires { compliance_.block_into(F, out); }) {
+      compliance_.block_into(F, out);
+    } else if constexpr (requires { compliance_.block(F); }) {
+      const auto computed = compliance_.block(F);
+      if (computed.rows() != n_dofs_ || computed.cols() != m)
         invalid("contact::ComplianceColumns", "compliance.block(F) size", detail::cat("be n_dofs × F.cols() = ", n_dofs_, " × ", m),
-                detail::cat(out.rows(), " × ", out.cols()));
-      return out;
+                detail::cat(computed.rows(), " × ", computed.cols()));
+      out = computed;
     } else {
-      MatrixX out(n_dofs_, m);
       bool sizes_ok = true;
       SPHFEM_PRAGMA(omp parallel for schedule(static) if (m >= 8) reduction(&& : sizes_ok))
       for (Index k = 0; k < m; ++k) {
@@ -161,17 +184,33 @@ class ComplianceColumns {
         else sizes_ok = false;
       }
       if (!sizes_ok) invalid("contact::ComplianceColumns", "compliance(df).size()", detail::cat("equal n_dofs = ", n_dofs_), "another size");
-      return out;
     }
+  }
+  /// C·F as a new matrix (see the overload that writes into `out`).
+  [[nodiscard]] MatrixX apply_block(const Eigen::Ref<const MatrixX>& F) {
+    MatrixX out(n_dofs_, F.cols());
+    apply_block(F, out);
+    return out;
   }
 
  private:
+  // Room for `columns` columns; grows by doubling and never shrinks.
+  void grow(Index columns) {
+    const std::size_t need = static_cast<std::size_t>(columns) * static_cast<std::size_t>(n_dofs_);
+    if (store_.size() < need) store_.resize(std::max(need, 2 * store_.size()));
+  }
+  Eigen::Map<VectorX> slot(Index s) {
+    return Eigen::Map<VectorX>(store_.data() + static_cast<std::size_t>(s) * static_cast<std::size_t>(n_dofs_), n_dofs_);
+  }
+
   Compliance compliance_;
   Index n_dofs_;
   Index calls_ = 0;
-  std::vector<Index> slot_;
-  std::vector<Index> cached_;
-  std::vector<VectorX> columns_;
+  Index count_ = 0;             // cached columns, stored side by side in store_
+  std::vector<Index> slot_;     // per dof: its column in store_, or −1
+  std::vector<Index> cached_;   // the dofs cached, in order
+  std::vector<Index> missing_;  // prefetch's scratch
+  std::vector<Scalar> store_;   // n_dofs × capacity, column-major
 };
 
 /// Which system the active-set solve factorises (the results agree to round-off).
@@ -219,19 +258,58 @@ struct ContactSolution {
   Vector force_on_structure = Vector::Zero();  ///< Σ over nodes of the nodal force, N
 };
 
+/// Working storage of `solve_contacts`, kept between calls so that a solve every
+/// step reuses it (its vectors keep their capacity). One per concurrent solve.
+template <class Scalar>
+struct SolveScratch {
+  std::vector<Index> local, involved, r_slot, miss, act;
+  std::vector<Index> w_idx;
+  std::vector<Scalar> w_val, dk, g, lambda, y, c, r, f, saa, gm, mm, yf;
+  std::vector<char> active;
+
+  /// Makes room now for problems of up to `involved` involved structure dofs on a
+  /// structure of `n_dofs` dofs (the force form's responses are at most as many, as
+  /// it is only chosen with no more contacts than involved dofs): 2·n_dofs·involved
+  /// + 4·involved² values, written, so resident. Returns the bytes reserved.
+  std::size_t reserve(Index n_dofs, Index involved) {
+    const auto nb = static_cast<std::size_t>(n_dofs * involved), bb = static_cast<std::size_t>(involved * involved);
+    for (auto* v : {&r, &f})
+      if (v->size() < nb) v->resize(nb);
+    for (auto* v : {&c, &saa, &gm, &mm})
+      if (v->size() < bb) v->resize(bb);
+    return (2 * nb + 4 * bb) * sizeof(Scalar);
+  }
+};
+
 /// Solves the contact problem for `contacts` (at most one per particle, in
 /// strictly ascending particle order, as `SegmentSearch::find` returns them; the
 /// gaps are taken as given — shift them first to account for loads already on
 /// the particles or the structure). `mass` holds every particle's mass (kg; 2-D:
 /// kg/m), `columns` the structure's compliance, `dofs(node, k)` its numbering.
-/// Throws `std::invalid_argument` on bad input, before any work.
+/// The solution goes to `out`, working storage to `scratch`: with both kept
+/// between calls, a solve allocates no memory once they have grown to the largest
+/// contact set. Throws `std::invalid_argument` on bad input, before any work.
 template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
-[[nodiscard]] ContactSolution<S> solve_contacts(
-    std::span<const Contact<S>> contacts, const Eigen::Ref<const Eigen::Matrix<typename S::Scalar, Eigen::Dynamic, 1>>& mass,
-    Columns& columns, const SolveParams<typename S::Scalar>& params, DofMap dofs = {}) {
+void solve_contacts_into(std::span<const Contact<S>> contacts,
+                         const Eigen::Ref<const Eigen::Matrix<typename S::Scalar, Eigen::Dynamic, 1>>& mass, Columns& columns,
+                         const SolveParams<typename S::Scalar>& params, SolveScratch<typename S::Scalar>& scratch,
+                         ContactSolution<S>& out, DofMap dofs = {}) {
   using Scalar = typename S::Scalar;
   using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
   using MatrixX = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  using VectorMap = Eigen::Map<VectorX>;
+  using MatrixMap = Eigen::Map<MatrixX>;
+  SolveScratch<Scalar>& ws = scratch;
+  // A view of `buf` as rows × cols, growing it (never shrinking) to fit.
+  auto view = [](std::vector<Scalar>& buf, Index rows, Index cols) {
+    const auto need = static_cast<std::size_t>(rows * cols);
+    if (buf.size() < need) buf.resize(need);
+    return MatrixMap(buf.data(), rows, cols);
+  };
+  auto vec = [](std::vector<Scalar>& buf, Index n) {
+    if (buf.size() < static_cast<std::size_t>(n)) buf.resize(static_cast<std::size_t>(n));
+    return VectorMap(buf.data(), n);
+  };
   constexpr int D = S::dim;
   constexpr int kEntries = 2 * D;
   params.validate();
@@ -254,7 +332,12 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
       }
   }
 
-  ContactSolution<S> out;
+  out.n_active = 0;
+  out.iterations = 0;
+  out.converged = false;
+  out.fallback = false;
+  out.force_on_fluid.setZero();
+  out.force_on_structure.setZero();
   out.lambda.assign(static_cast<std::size_t>(nc), Scalar(0));
   out.gap.resize(static_cast<std::size_t>(nc));
   out.acceleration.setZero(D, nc);
@@ -264,15 +347,19 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
   if (!any_active) {  // λ = 0 already satisfies complementarity: no compliance needed
     for (Index k = 0; k < nc; ++k) out.gap[static_cast<std::size_t>(k)] = contacts[static_cast<std::size_t>(k)].gap;
     out.converged = true;
-    return out;
+    return;
   }
 
   // W in compressed form: per contact 2D (local dof, weight) pairs; local dofs = involved dofs.
-  std::vector<Index> local(static_cast<std::size_t>(n_dofs), -1);
-  std::vector<Index> involved;
-  std::vector<Index> w_idx(static_cast<std::size_t>(nc * kEntries), 0);
-  std::vector<Scalar> w_val(static_cast<std::size_t>(nc * kEntries), Scalar(0));
-  VectorX Dk(nc), g(nc);
+  std::vector<Index>& local = ws.local;
+  std::vector<Index>& involved = ws.involved;
+  std::vector<Index>& w_idx = ws.w_idx;
+  std::vector<Scalar>& w_val = ws.w_val;
+  local.assign(static_cast<std::size_t>(n_dofs), -1);
+  involved.clear();
+  w_idx.assign(static_cast<std::size_t>(nc * kEntries), 0);
+  w_val.assign(static_cast<std::size_t>(nc * kEntries), Scalar(0));
+  VectorMap Dk = vec(ws.dk, nc), g = vec(ws.g, nc);
   for (Index k = 0; k < nc; ++k) {
     const Contact<S>& c = contacts[static_cast<std::size_t>(k)];
     Dk[k] = params.particle_response * params.dt * params.dt / mass[c.particle];
@@ -298,16 +385,23 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
   // (one compliance column per contact that becomes active, at most nc); the
   // displacement form needs C_II (one per involved dof, ni).
   const bool force_form = params.form == SolveForm::force || (params.form == SolveForm::automatic && nc <= ni);
-  MatrixX C;  // C_II, for the displacement form and the Gauss-Seidel fallback
+  MatrixMap C(nullptr, 0, 0);  // C_II, for the displacement form and the Gauss-Seidel fallback (built on demand)
+  bool have_C = false;
+  // K̂ is symmetric; remove round-off asymmetry (each pair gets ½(a + b), as ½(C + Cᵀ) gives).
+  auto symmetrise = [](MatrixMap& A) {
+    for (Index j = 0; j < A.cols(); ++j)
+      for (Index i = 0; i <= j; ++i) A(i, j) = A(j, i) = Scalar(0.5) * (A(i, j) + A(j, i));
+  };
   auto build_C = [&] {
-    if (C.size() == ni * ni && ni > 0) return;
+    if (have_C && ni > 0) return;
+    have_C = true;
+    new (&C) MatrixMap(view(ws.c, ni, ni).data(), ni, ni);  // re-seat the map (Eigen's documented idiom)
     columns.prefetch(involved);
-    C.resize(ni, ni);
     for (Index j = 0; j < ni; ++j) {
-      const VectorX& col = columns.column(involved[static_cast<std::size_t>(j)]);
+      const auto col = columns.column(involved[static_cast<std::size_t>(j)]);
       for (Index i = 0; i < ni; ++i) C(i, j) = col[involved[static_cast<std::size_t>(i)]];
     }
-    C = Scalar(0.5) * (C + C.transpose()).eval();  // K̂ is symmetric; remove round-off asymmetry
+    symmetrise(C);
   };
   if (!force_form) build_C();
 
@@ -319,29 +413,41 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
     }
     return s;
   };
-  VectorX lambda = VectorX::Zero(nc), y = VectorX::Zero(ni);
-  std::vector<char> active(static_cast<std::size_t>(nc));
+  VectorMap lambda = vec(ws.lambda, nc), y = vec(ws.y, ni);
+  lambda.setZero();
+  y.setZero();
+  std::vector<char>& active = ws.active;
+  active.assign(static_cast<std::size_t>(nc), 0);
   for (Index k = 0; k < nc; ++k) active[static_cast<std::size_t>(k)] = g[k] < Scalar(0);
 
   // Force form: R.col(r_slot[k]) = C w_k (full dofs), computed in blocks as contacts become active.
-  MatrixX R;
-  std::vector<Index> r_slot(static_cast<std::size_t>(nc), -1);
+  // One column per contact that became active, side by side in ws.r (grown as needed).
+  Index r_used = 0;
+  std::vector<Index>& r_slot = ws.r_slot;
+  r_slot.assign(static_cast<std::size_t>(nc), -1);
   auto ensure_responses = [&](const std::vector<Index>& ks) {
-    std::vector<Index> miss;
+    std::vector<Index>& miss = ws.miss;
+    miss.clear();
     for (Index k : ks)
       if (r_slot[static_cast<std::size_t>(k)] < 0) miss.push_back(k);
     if (miss.empty()) return;
     const auto m = static_cast<Index>(miss.size());
-    MatrixX F = MatrixX::Zero(n_dofs, m);
+    MatrixMap F = view(ws.f, n_dofs, m);
+    F.setZero();
     for (Index j = 0; j < m; ++j)
       for (int e = 0; e < kEntries; ++e) {
         const auto se = static_cast<std::size_t>(miss[static_cast<std::size_t>(j)] * kEntries + e);
         if (w_val[se] != Scalar(0)) F(involved[static_cast<std::size_t>(w_idx[se])], j) += w_val[se];
       }
-    const Index used = R.cols();
-    R.conservativeResize(n_dofs, used + m);
-    R.middleCols(used, m) = columns.apply_block(F);
+    const Index used = r_used;
+    const auto need = static_cast<std::size_t>((used + m) * n_dofs);
+    if (ws.r.size() < need) ws.r.resize(need);  // keeps the columns already computed
+    columns.apply_block(F, MatrixMap(ws.r.data() + static_cast<std::size_t>(used * n_dofs), n_dofs, m));
+    r_used += m;
     for (Index j = 0; j < m; ++j) r_slot[static_cast<std::size_t>(miss[static_cast<std::size_t>(j)])] = used + j;
+  };
+  const auto R = [&](Index slot) {
+    return Eigen::Map<const VectorX>(ws.r.data() + static_cast<std::size_t>(slot * n_dofs), n_dofs);
   };
 
   // Solve the equality-constrained problem on the active set A; y = C W λ (at the
@@ -350,9 +456,8 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
   // involved dofs, as along a plate's face. Displacement form: (I + C G) y =
   // C W D⁻¹(−g) (n_I unknowns, a dense LU after the product C G), when many
   // contacts share few dofs.
-  std::vector<Index> act;
-  MatrixX Saa;
-  VectorX la, yf;
+  std::vector<Index>& act = ws.act;
+  VectorMap yf = vec(ws.yf, n_dofs);
   auto solve_active = [&]() {
     act.clear();
     for (Index k = 0; k < nc; ++k)
@@ -365,9 +470,9 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
     }
     if (force_form) {
       ensure_responses(act);
-      Saa.resize(na, na);
+      MatrixMap Saa = view(ws.saa, na, na);
       for (Index b = 0; b < na; ++b) {
-        const auto rb = R.col(r_slot[static_cast<std::size_t>(act[static_cast<std::size_t>(b)])]);
+        const auto rb = R(r_slot[static_cast<std::size_t>(act[static_cast<std::size_t>(b)])]);
         for (Index a = 0; a < na; ++a) {
           const Index k = act[static_cast<std::size_t>(a)];
           Scalar s = 0;
@@ -378,22 +483,26 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
           Saa(a, b) = s;
         }
       }
-      Saa = Scalar(0.5) * (Saa + Saa.transpose()).eval();
-      la.resize(na);
+      symmetrise(Saa);
+      VectorX la(na);
       for (Index a = 0; a < na; ++a) {
         const Index k = act[static_cast<std::size_t>(a)];
         Saa(a, a) += Dk[k];
         la[a] = -g[k];
       }
-      la = Saa.ldlt().solve(la);
-      yf.setZero(n_dofs);
-      for (Index a = 0; a < na; ++a) yf += la[a] * R.col(r_slot[static_cast<std::size_t>(act[static_cast<std::size_t>(a)])]);
+      {
+        Eigen::LDLT<Eigen::Ref<MatrixX>> ldlt(Saa);  // in place: the factor overwrites Saa
+        la = ldlt.solve(la);
+      }
+      yf.setZero();
+      for (Index a = 0; a < na; ++a) yf += la[a] * R(r_slot[static_cast<std::size_t>(act[static_cast<std::size_t>(a)])]);
       for (Index i = 0; i < ni; ++i) y[i] = yf[involved[static_cast<std::size_t>(i)]];
       lambda.setZero();
       for (Index a = 0; a < na; ++a) lambda[act[static_cast<std::size_t>(a)]] = la[a];
       return;
     }
-    MatrixX G = MatrixX::Zero(ni, ni);
+    MatrixMap G = view(ws.gm, ni, ni);
+    G.setZero();
     VectorX b = VectorX::Zero(ni);
     for (Index k : act) {
       const Scalar inv = Scalar(1) / Dk[k];
@@ -406,8 +515,13 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
         }
       }
     }
-    const MatrixX M = MatrixX::Identity(ni, ni) + C * G;
-    y = M.partialPivLu().solve(C * b);
+    MatrixMap M = view(ws.mm, ni, ni);
+    M.noalias() = C * G;
+    M.diagonal().array() += Scalar(1);
+    {
+      Eigen::PartialPivLU<Eigen::Ref<MatrixX>> lu(M);  // in place: the factor overwrites M
+      y = lu.solve(C * b);
+    }
     for (Index k = 0; k < nc; ++k)
       lambda[k] = active[static_cast<std::size_t>(k)] ? (-g[k] - w_dot(k, y)) / Dk[k] : Scalar(0);
   };
@@ -494,6 +608,16 @@ template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
     }
   }
   out.converged = ok;
+}
+
+/// `solve_contacts_into` with storage of its own: the solution, returned.
+template <SpaceLike S, class Columns, class DofMap = InterleavedDofs<S::dim>>
+[[nodiscard]] ContactSolution<S> solve_contacts(
+    std::span<const Contact<S>> contacts, const Eigen::Ref<const Eigen::Matrix<typename S::Scalar, Eigen::Dynamic, 1>>& mass,
+    Columns& columns, const SolveParams<typename S::Scalar>& params, DofMap dofs = {}) {
+  SolveScratch<typename S::Scalar> scratch;
+  ContactSolution<S> out;
+  solve_contacts_into<S>(contacts, mass, columns, params, scratch, out, dofs);
   return out;
 }
 

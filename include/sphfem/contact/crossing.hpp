@@ -79,7 +79,10 @@ class CrossingDetector {
     const Index n = x.cols();
     require(static_cast<Index>(ids.size()) == n, "contact::CrossingDetector::observe", "ids.size()",
             detail::cat("equal the number of particles ", n), ids.size());
-    std::vector<Index> a(segments.size()), b(segments.size());
+    std::vector<Index>& a = a_now_;  // kept with their capacity: a call every step
+    std::vector<Index>& b = b_now_;
+    a.resize(segments.size());
+    b.resize(segments.size());
     for (std::size_t s = 0; s < segments.size(); ++s) {
       a[s] = static_cast<Index>(segments[s].a);
       b[s] = static_cast<Index>(segments[s].b);
@@ -98,7 +101,8 @@ class CrossingDetector {
       max_id = std::max(max_id, id);
     }
     // Previous positions by id; `seen` marks ids that had one.
-    std::vector<char> now(static_cast<std::size_t>(max_id + 1), 0);
+    std::vector<char>& now = now_;
+    now.assign(static_cast<std::size_t>(max_id + 1), 0);
     CrossingReport<Scalar> report;
     if (!first) {
       const Box swept = box_of(nodes_).merged(box_of(nodes));
@@ -139,8 +143,8 @@ class CrossingDetector {
       seen_[static_cast<std::size_t>(id)] = 1;
     }
     nodes_ = nodes;
-    a_ = std::move(a);
-    b_ = std::move(b);
+    a_.swap(a_now_);
+    b_.swap(b_now_);
     started_ = true;
     if (!first) ++steps_;
     crossings_ += static_cast<long long>(report.crossings.size());
@@ -276,6 +280,8 @@ class CrossingDetector {
   bool started_ = false;
   Positions nodes_;
   std::vector<Index> a_, b_;
+  std::vector<Index> a_now_, b_now_;  // observe's scratch: this call's boundary
+  std::vector<char> now_;             // observe's scratch: ids seen in this call
   Positions x_prev_;
   std::vector<char> seen_;
   long long steps_ = 0, crossings_ = 0, inside_ = 0;

@@ -103,7 +103,8 @@ class SegmentGeometry {
     t_.resize(S::dim, m);
     len_.resize(m);
     prev_.assign(static_cast<std::size_t>(m), -1);
-    std::vector<Index> incoming(static_cast<std::size_t>(nodes.cols()), -1);
+    std::vector<Index>& incoming = incoming_;
+    incoming.assign(static_cast<std::size_t>(nodes.cols()), -1);
     for (Index s = 0; s < m; ++s) {
       const Segment& e = segments_[static_cast<std::size_t>(s)];
       if (!(e.a >= 0 && e.a < nodes.cols() && e.b >= 0 && e.b < nodes.cols()))
@@ -195,7 +196,8 @@ class SegmentGeometry {
   std::vector<Segment> segments_;
   Positions xa_, t_;
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> len_;
-  std::vector<Index> prev_;  // incoming segment at node a, or -1
+  std::vector<Index> prev_;      // incoming segment at node a, or -1
+  std::vector<Index> incoming_;  // build's scratch: per node, the segment ending there
 };
 
 /// Grid search of particles against segments. Build once per structure
@@ -241,7 +243,8 @@ class SegmentSearch {
     origin_ = lo;
     for (int k = 0; k < S::dim; ++k) n_cells_[k] = static_cast<Index>(std::floor((hi[k] - lo[k]) / cell_)) + 1;
     const Index n_total = n_cells_.prod();
-    std::vector<Index> count(static_cast<std::size_t>(n_total) + 1, 0);
+    std::vector<Index>& count = count_;  // scratch kept with its capacity: a build every step
+    count.assign(static_cast<std::size_t>(n_total) + 1, 0);
     auto for_cells = [&](Index s, auto&& fn) {
       const Vector a = geometry_.start(s), b = geometry_.end(s);
       const IVec c0 = cell_of((a.cwiseMin(b).array() - inflate).matrix());
@@ -251,9 +254,10 @@ class SegmentSearch {
     };
     for (Index s = 0; s < m; ++s) for_cells(s, [&](Index c) { ++count[static_cast<std::size_t>(c) + 1]; });
     for (Index c = 0; c < n_total; ++c) count[static_cast<std::size_t>(c) + 1] += count[static_cast<std::size_t>(c)];
-    cell_start_ = count;
+    cell_start_.assign(count.begin(), count.end());
     cell_segments_.resize(static_cast<std::size_t>(count.back()));
-    std::vector<Index> fill(count.begin(), count.end() - 1);
+    std::vector<Index>& fill = fill_;
+    fill.assign(count.begin(), count.end() - 1);
     for (Index s = 0; s < m; ++s)  // ascending s: each cell lists its segments in order
       for_cells(s, [&](Index c) { cell_segments_[static_cast<std::size_t>(fill[static_cast<std::size_t>(c)]++)] = s; });
   }
@@ -276,6 +280,12 @@ class SegmentSearch {
   /// in ascending particle order. Deterministic for any thread count. Reuses
   /// scratch buffers, so one object must not run `find` from two threads at once.
   [[nodiscard]] std::vector<Contact<S>> find(const Eigen::Ref<const Positions>& x) const {
+    std::vector<Contact<S>> out;
+    find_into(x, out);
+    return out;
+  }
+  /// `find(x)` written into `out` (its contents replaced, its capacity kept).
+  void find_into(const Eigen::Ref<const Positions>& x, std::vector<Contact<S>>& out) const {
     const Index n = x.cols();
     // Each thread keeps the hits of its contiguous, ascending share of the
     // particles; the shares are joined in order. (A shared hit flag per particle,
@@ -293,11 +303,10 @@ class SegmentSearch {
     }
     std::size_t total = 0;
     for (int t = 0; t < parts; ++t) total += parts_[static_cast<std::size_t>(t)].size();
-    std::vector<Contact<S>> out;
+    out.clear();
     out.reserve(total);
     for (int t = 0; t < parts; ++t)
       out.insert(out.end(), parts_[static_cast<std::size_t>(t)].begin(), parts_[static_cast<std::size_t>(t)].end());
-    return out;
   }
 
  private:
@@ -316,6 +325,7 @@ class SegmentSearch {
   IVec n_cells_ = IVec::Zero();
   std::vector<Index> cell_start_{0};
   std::vector<Index> cell_segments_;
+  std::vector<Index> count_, fill_;                       // build's scratch
   mutable std::vector<std::vector<Contact<S>>> parts_;  // per-thread hits of `find`
 };
 

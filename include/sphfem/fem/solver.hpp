@@ -6,6 +6,7 @@
 /// the contact coupling with updated loads) -> `commit()`.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <type_traits>
 #include <utility>
@@ -52,9 +53,9 @@ struct NoDampingData {};
 /// `SimplicialLDLT::solve` (L solve, D⁻¹, Lᵀ solve), but each factor entry is
 /// loaded once for all m columns and the inner loop runs along a row of X
 /// (vectorised); the L solve of row i only touches the columns started by row i.
-template <class Scalar, class Factor>
-void ldlt_solve_block(const Factor& ldlt, const std::vector<Index>& start,
-                      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& X) {
+/// `X` is a row-major dense matrix or a `Map` of one.
+template <class Scalar, class Factor, class Block>
+void ldlt_solve_block(const Factor& ldlt, const std::vector<Index>& start, Block& X) {
   const auto& L = ldlt.matrixL().nestedExpression();
   const auto& d = ldlt.vectorD();
   const Index n = L.rows();
@@ -268,9 +269,9 @@ class Solver {
     u1_full_ = u_full_;
     if constexpr (I::explicit_scheme) {
       u1_ = u_ + dt * v_ + (dt * dt / 2) * a_;
-      u1_full_ = structure_.expand(u1_, structure_.prescribed());
+      structure_.expand_into(u1_, structure_.prescribed(), u1_full_);
       const bool rebuild = D::active && structure_.options().nonlinear;  // C follows the configuration
-      fi_ = internal_force_at(u1_full_, u1_, rebuild, rebuild);
+      internal_force_into(u1_full_, u1_, rebuild, rebuild, nullptr, fi_);
       if (dt != factor_dt_ || rebuild) {
         Khat_ = structure_.mass();
         if constexpr (D::active) {
@@ -283,12 +284,12 @@ class Solver {
     } else {
       coef_ = integrator_.coefficients(dt);
       if (structure_.options().nonlinear) {
-        fi_ = internal_force_at(u_full_, u_, true, true);
+        internal_force_into(u_full_, u_, true, true, nullptr, fi_);
         build_khat();
         factorize();
         factor_dt_ = -1;
       } else {
-        fi_ = structure_.initial_stiffness() * u_;
+        fi_.noalias() = structure_.initial_stiffness() * u_;
         if (dt != factor_dt_) {
           KT_ = structure_.initial_stiffness();
           build_khat();
@@ -322,7 +323,7 @@ class Solver {
     }
     if (!u1_.allFinite() || !v1_.allFinite() || !a1_.allFinite())
       fail("the state is not finite (unstable step?)");
-    u1_full_ = structure_.expand(u1_, structure_.prescribed());
+    structure_.expand_into(u1_, structure_.prescribed(), u1_full_);
     solved_ = true;
     return u1_full_;
   }
@@ -351,22 +352,52 @@ class Solver {
   /// factor once for all of them, and runs on two threads (if allowed) for 16 or more columns.
   /// Throws `std::invalid_argument` on a dof out of range.
   [[nodiscard]] MatrixX compliance_columns(const std::vector<Index>& dofs) const {
+    MatrixX out(num_dofs(), static_cast<Index>(dofs.size()));
+    compliance_columns_into(dofs, out);
+    return out;
+  }
+  /// `compliance_columns(dofs)` written into `out` (num_dofs() × dofs.size(), m/N),
+  /// with no heap allocation once the solver's scratch has grown to the largest
+  /// block asked for: what a contact solve calls every step. Not to be called
+  /// concurrently on one solver (the scratch is shared). Throws
+  /// `std::invalid_argument` on a dof out of range or a wrong size of `out`.
+  void compliance_columns_into(const std::vector<Index>& dofs, Eigen::Ref<MatrixX> out) const {
     for (Index d : dofs)
       if (d < 0 || d >= num_dofs())
         invalid("fem::Solver::compliance_columns", "dof", sphfem::detail::cat("lie in [0, ", num_dofs(), ")"), d);
-    return blocked_compliance("compliance_columns", static_cast<Index>(dofs.size()),
-                              [&](Index j, auto&& put) { put(dofs[static_cast<std::size_t>(j)], Scalar(1)); });
+    check_block(out, static_cast<Index>(dofs.size()));
+    blocked_compliance("compliance_columns", static_cast<Index>(dofs.size()),
+                       [&](Index j, auto&& put) { put(dofs[static_cast<std::size_t>(j)], Scalar(1)); }, out);
+  }
+  /// Makes room now for blocked compliance solves of up to `m` loads (num_free() × m
+  /// values, and half that for the second thread's share, written, so resident), so
+  /// that later ones allocate nothing. Returns the bytes reserved.
+  std::size_t reserve_compliance_block(Index m) const {
+    const auto n = static_cast<std::size_t>(structure_.num_free());
+    const std::size_t sizes[2] = {n * static_cast<std::size_t>(m), n * static_cast<std::size_t>((m + 1) / 2)};
+    for (int part = 0; part < 2; ++part)
+      if (block_.parts[part].x.size() < sizes[part]) block_.parts[part].x.resize(sizes[part]);
+    return (sizes[0] + sizes[1]) * sizeof(Scalar);
   }
   /// `compliance` of each column of `df` (num_dofs() × m, N), all at once (see
   /// `compliance_columns`): the response to a few loads with few nonzeros each, as
   /// a contact's two nodes carry. Throws `std::invalid_argument` on a wrong row count.
   [[nodiscard]] MatrixX compliance_block(const MatrixX& df) const {
+    MatrixX out(num_dofs(), df.cols());
+    compliance_block_into(df, out);
+    return out;
+  }
+  /// `compliance_block(df)` written into `out` (num_dofs() × df.cols()), allocation-free
+  /// as `compliance_columns_into` is, and like it not to be called concurrently.
+  /// Throws `std::invalid_argument` on a wrong row count of `df` or a wrong size of `out`.
+  void compliance_block_into(const Eigen::Ref<const MatrixX>& df, Eigen::Ref<MatrixX> out) const {
     if (df.rows() != num_dofs())
       invalid("fem::Solver::compliance_block", "df.rows()", sphfem::detail::cat("equal num_dofs() = ", num_dofs()), df.rows());
-    return blocked_compliance("compliance_block", df.cols(), [&](Index j, auto&& put) {
+    check_block(out, df.cols());
+    blocked_compliance("compliance_block", df.cols(), [&](Index j, auto&& put) {
       for (Index d = 0; d < df.rows(); ++d)
         if (df(d, j) != Scalar(0)) put(d, df(d, j));
-    });
+    }, out);
   }
 
   /// Accepts the trial state: advances time and the energy bookkeeping (external
@@ -381,20 +412,29 @@ class Solver {
     energy_.step_external_work = 0.5 * double((u1_full_ - u_full_).dot(f_n_ + f_end_));
     energy_.external_work += energy_.step_external_work;
     energy_.step_dissipated = 0;
-    const VectorX du = u1_ - u_;
+    VectorX& du = work_.du;
+    du = u1_ - u_;
     if constexpr (D::active) {
-      energy_.step_dissipated = 0.5 * double(du.dot(damping_.C * (v_ + v1_)));
+      work_.sum = v_ + v1_;
+      work_.product.noalias() = damping_.C * work_.sum;
+      energy_.step_dissipated = 0.5 * double(du.dot(work_.product));
       energy_.dissipated += energy_.step_dissipated;
     }
     {
       const auto& M = structure_.mass();
-      VectorX r1 = out_of_balance(u1_full_, u1_, a1_, f_end_);
-      const double dke = 0.5 * double(v1_.dot(M * v1_) - v_.dot(M * v_));
+      VectorX& r1 = work_.r1;
+      out_of_balance_into(u1_full_, u1_, a1_, f_end_, r1);
+      work_.product.noalias() = M * v1_;
+      const Scalar ke1 = v1_.dot(work_.product);
+      work_.product.noalias() = M * v_;
+      const double dke = 0.5 * double(ke1 - v_.dot(work_.product));
+      work_.sum = a_ + a1_;
+      work_.product.noalias() = M * work_.sum;
       // Δu·(r_n + r_{n+1})/2 with both damping forces from this step's C: Δu·(q_n + q_{n+1})/2 − dD.
-      energy_.step_algorithmic = 0.5 * double(du.dot(M * (a_ + a1_))) + 0.5 * double(du.dot(r_commit_ + r1)) -
+      energy_.step_algorithmic = 0.5 * double(du.dot(work_.product)) + 0.5 * double(du.dot(r_commit_ + r1)) -
                                  energy_.step_dissipated - dke;
       energy_.algorithmic += energy_.step_algorithmic;
-      r_commit_ = std::move(r1);
+      r_commit_.swap(r1);
     }
     u_ = u1_;
     v_ = v1_;
@@ -438,8 +478,18 @@ class Solver {
   // `inverted` (optional) receives an inverted element instead of failing on it.
   VectorX internal_force_at(const VectorX& full, const VectorX& reduced, bool tangent, bool damping = false,
                             Inversion* inverted = nullptr) {
-    if (!structure_.options().nonlinear) return structure_.initial_stiffness() * reduced;
-    VectorX f;
+    VectorX out;
+    internal_force_into(full, reduced, tangent, damping, inverted, out);
+    return out;
+  }
+  // The same into `out` (reduced; left as it is when `inverted` receives an element).
+  void internal_force_into(const VectorX& full, const VectorX& reduced, bool tangent, bool damping, Inversion* inverted,
+                           VectorX& out) {
+    if (!structure_.options().nonlinear) {
+      out.noalias() = structure_.initial_stiffness() * reduced;
+      return;
+    }
+    VectorX& f = work_.f_full;
     Scalar w;
     SparseMatrix* Kmat = nullptr;
     if constexpr (D::active) Kmat = damping ? &damping_.Kmat : nullptr;
@@ -448,19 +498,29 @@ class Solver {
                                   : structure_.template assemble<false>(full, f, w, nullptr);
     if (bad && inverted) {
       *inverted = bad;
-      return VectorX();
+      return;
     }
     if (bad) fail(sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F, ")"));
     if constexpr (D::active)
       if (tangent && damping) build_damping();
-    return structure_.restrict(f);
+    structure_.restrict_into(f, out);
   }
   // q = f − M a − f_int(u) of a state (reduced), for the energy balance: the
   // out-of-balance force r = q − C v without its damping part, which commit takes
   // from the step's own C at both ends (a configuration-dependent C changes at
   // every begin_step).
   VectorX out_of_balance(const VectorX& full, const VectorX& u, const VectorX& a, const VectorX& f) {
-    return structure_.restrict(f) - structure_.mass() * a - internal_force_at(full, u, false);
+    VectorX out;
+    out_of_balance_into(full, u, a, f, out);
+    return out;
+  }
+  // The same into `out`, with the same operations: (f − M a) − f_int entry by entry.
+  void out_of_balance_into(const VectorX& full, const VectorX& u, const VectorX& a, const VectorX& f, VectorX& out) {
+    structure_.restrict_into(f, out);
+    work_.product.noalias() = structure_.mass() * a;
+    out -= work_.product;
+    internal_force_into(full, u, false, false, nullptr, work_.fi);
+    out -= work_.fi;
   }
   // C = alpha0 M + alpha1 Kmat on the shared pattern.
   void build_damping() {
@@ -488,55 +548,77 @@ class Solver {
   }
   // The blocked solve behind compliance_columns / compliance_block: `fill(j, put)`
   // calls put(full dof, value) for the nonzeros of load j.
+  void check_block(const Eigen::Ref<MatrixX>& out, Index m) const {
+    if (out.rows() != num_dofs() || out.cols() != m)
+      invalid("fem::Solver::compliance_*_into", "out size", sphfem::detail::cat("be num_dofs() × loads = ", num_dofs(), " × ", m),
+              sphfem::detail::cat(out.rows(), " × ", out.cols()));
+  }
+  // The blocked solve behind compliance_columns / compliance_block: `fill(j, put)`
+  // calls put(full dof, value) for the nonzeros of load j; the responses go to
+  // `out` (num_dofs() × m). Its vectors live in `block_`, which keeps its capacity,
+  // so that a contact solve called every step does not churn the heap.
   template <class Fill>
-  MatrixX blocked_compliance(const char* fn, Index m, Fill&& fill) const {
-    MatrixX out = MatrixX::Zero(num_dofs(), m);
-    if constexpr (I::explicit_scheme) return out;
-    else {
-      require(factorized_, sphfem::detail::cat("fem::Solver::", fn), "begin_step", "be called first", "no factorisation yet");
+  void blocked_compliance(const char* fn, Index m, Fill&& fill, Eigen::Ref<MatrixX> out) const {
+    out.setZero();
+    if constexpr (!I::explicit_scheme) {
+      if (!factorized_)
+        require(false, sphfem::detail::cat("fem::Solver::", fn), "begin_step", "be called first", "no factorisation yet");
       const auto& perm = ldlt_.permutationP().indices();
       auto row_of = [&](Index q) { return perm.size() ? Index(perm[q]) : q; };
       // Loads with a free entry, ordered by where their first entry lands in the factor's ordering.
-      std::vector<std::vector<std::pair<Index, Scalar>>> entries(static_cast<std::size_t>(m));
-      std::vector<std::pair<Index, Index>> order;  // (first permuted row, load)
+      BlockScratch& w = block_;
+      w.entries.clear();
+      w.entry_begin.assign(1, 0);
+      w.order.clear();  // (first permuted row, load)
       for (Index j = 0; j < m; ++j) {
-        auto& e = entries[static_cast<std::size_t>(j)];
+        const std::size_t begin = w.entries.size();
         fill(j, [&](Index dof, Scalar v) {
           const Index q = structure_.free_index(dof);
-          if (q >= 0) e.emplace_back(row_of(q), v);
+          if (q >= 0) w.entries.emplace_back(row_of(q), v);
         });
-        if (e.empty()) continue;
-        Index first = e.front().first;
-        for (const auto& [row, v] : e) first = std::min(first, row);
-        order.emplace_back(first, j);
+        w.entry_begin.push_back(w.entries.size());
+        if (w.entries.size() == begin) continue;
+        Index first = w.entries[begin].first;
+        for (std::size_t e = begin; e < w.entries.size(); ++e) first = std::min(first, w.entries[e].first);
+        w.order.emplace_back(first, j);
       }
-      std::sort(order.begin(), order.end());
-      const auto mf = static_cast<Index>(order.size());
+      std::sort(w.order.begin(), w.order.end());
+      const auto mf = static_cast<Index>(w.order.size());
       const Scalar scale = Scalar(coef_.theta * coef_.end_per_point);
       const Index n = structure_.num_free();
       // Interleaved halves (both start as early), never more threads than the caller allows.
       const int parts = mf >= 16 ? std::min(2, num_threads()) : 1;
+      for (int part = 0; part < parts; ++part) {  // sized here, on one thread: the parts only fill them
+        PartScratch& ps = w.parts[static_cast<std::size_t>(part)];
+        ps.start.clear();
+        ps.column.clear();
+        for (Index c = part; c < mf; c += parts) {
+          ps.start.push_back(w.order[static_cast<std::size_t>(c)].first);
+          ps.column.push_back(w.order[static_cast<std::size_t>(c)].second);
+        }
+        const std::size_t need = static_cast<std::size_t>(n) * ps.column.size();
+        if (ps.x.size() < need) ps.x.resize(need);
+      }
       SPHFEM_PRAGMA(omp parallel for schedule(static, 1) num_threads(parts) if (parts > 1))
       for (int part = 0; part < parts; ++part) {
-        std::vector<Index> start, column;
-        for (Index c = part; c < mf; c += parts) {
-          start.push_back(order[static_cast<std::size_t>(c)].first);
-          column.push_back(order[static_cast<std::size_t>(c)].second);
+        PartScratch& ps = w.parts[static_cast<std::size_t>(part)];
+        const auto mc = static_cast<Index>(ps.column.size());
+        Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> X(ps.x.data(), n, mc);
+        X.setZero();
+        for (Index c = 0; c < mc; ++c) {
+          const auto j = static_cast<std::size_t>(ps.column[static_cast<std::size_t>(c)]);
+          for (std::size_t e = w.entry_begin[j]; e < w.entry_begin[j + 1]; ++e) X(w.entries[e].first, c) += w.entries[e].second;
         }
-        const auto mc = static_cast<Index>(column.size());
-        Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> X =
-            Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(n, mc);
-        for (Index c = 0; c < mc; ++c)
-          for (const auto& [row, v] : entries[static_cast<std::size_t>(column[static_cast<std::size_t>(c)])]) X(row, c) += v;
-        detail::ldlt_solve_block<Scalar>(ldlt_, start, X);
+        detail::ldlt_solve_block<Scalar>(ldlt_, ps.start, X);
         for (Index dof = 0; dof < num_dofs(); ++dof) {
           const Index q = structure_.free_index(dof);
           if (q < 0) continue;
           const Index row = row_of(q);
-          for (Index c = 0; c < mc; ++c) out(dof, column[static_cast<std::size_t>(c)]) = X(row, c) * scale;
+          for (Index c = 0; c < mc; ++c) out(dof, ps.column[static_cast<std::size_t>(c)]) = X(row, c) * scale;
         }
       }
-      return out;
+    } else {
+      (void)fn, (void)m, (void)fill;
     }
   }
   void factorize() {
@@ -547,15 +629,20 @@ class Solver {
   void solve_implicit() {
     const Newton& nw = options_.newton;
     const bool nonlinear = structure_.options().nonlinear;
-    const VectorX fs = structure_.restrict(f_n_ + Scalar(coef_.theta) * (f_end_ - f_n_));
+    work_.full = f_n_ + Scalar(coef_.theta) * (f_end_ - f_n_);
+    VectorX& fs = work_.fs;
+    structure_.restrict_into(work_.full, fs);
     // The force scale and the correction size only steer Newton: a linear structure's
     // single correction needs neither (nor the per-iteration finiteness check, which
     // the end-of-step state check covers).
     const Scalar fs_max = nonlinear && fs.size() ? fs.cwiseAbs().maxCoeff() : Scalar(0);
     const auto& M = structure_.mass();
-    VectorX as, vs;
+    VectorX& as = work_.as;
+    VectorX& vs = work_.vs;
+    VectorX& d = work_.d;
+    VectorX& du = work_.du;
+    VectorX& Ma = work_.product;
     Scalar last = 0;
-    VectorX d;
     iterations_ = 0;
     for (int it = 0;; ++it) {
       const bool tangent = nonlinear && (nw.full || it >= nw.modified_iterations);
@@ -566,7 +653,8 @@ class Solver {
           // strongly compressed plate) is halved, up to 10 times, before the step fails.
           for (int cut = 0;; ++cut) {
             Inversion bad;
-            fi_ = internal_force_at(structure_.expand(us_, structure_.prescribed()), us_, tangent, false, &bad);
+            structure_.expand_into(us_, structure_.prescribed(), work_.full);
+            internal_force_into(work_.full, us_, tangent, false, &bad, fi_);
             if (!bad) break;
             if (cut == 10)
               fail(sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F,
@@ -575,16 +663,17 @@ class Solver {
             us_ -= d;
           }
         } else {
-          fi_ = structure_.initial_stiffness() * us_;
+          fi_.noalias() = structure_.initial_stiffness() * us_;
         }
       }
-      const VectorX du = us_ - u_;
+      du = us_ - u_;
       as = Scalar(coef_.a_u) * du + Scalar(coef_.a_v) * v_ + Scalar(coef_.a_a) * a_;
-      const VectorX Ma = M * as;
+      Ma.noalias() = M * as;
       r_ = fs - Ma - fi_;
       if constexpr (D::active) {  // the velocity at the solution point only matters with damping
         vs = Scalar(coef_.v_u) * du + Scalar(coef_.v_v) * v_ + Scalar(coef_.v_a) * a_;
-        r_ -= damping_.C * vs;
+        work_.cv.noalias() = damping_.C * vs;
+        r_ -= work_.cv;
       }
       if (!nonlinear && it == 1) break;  // linear: one correction is exact
       Scalar scale = 0, dtol = 0;
@@ -633,6 +722,25 @@ class Solver {
   VectorX f_n_, f_end_;         // committed and trial end loads, full
   VectorX u_full_, u1_full_;    // committed and trial displacement, full
   mutable VectorX omega_;
+  // Vectors of the step's arithmetic, kept so that a step does not allocate them anew.
+  struct StepWork {
+    VectorX full, f_full;               // full-dof scratch, the assembled internal force (full)
+    VectorX fs, as, vs, d, du, cv, fi;  // reduced
+    VectorX product, sum, r1;           // reduced
+  };
+  StepWork work_;
+  // Scratch of blocked_compliance; per part of its two-thread split.
+  struct PartScratch {
+    std::vector<Index> start, column;
+    std::vector<Scalar> x;
+  };
+  struct BlockScratch {
+    std::vector<std::pair<Index, Scalar>> entries;  // (permuted row, value), load by load
+    std::vector<std::size_t> entry_begin;           // load j's entries: [entry_begin[j], entry_begin[j + 1])
+    std::vector<std::pair<Index, Index>> order;     // (first permuted row, load)
+    std::array<PartScratch, 2> parts;
+  };
+  mutable BlockScratch block_;
   Energy energy_;
   mutable double strain_ = 0;
   mutable long long strain_step_ = -1;

@@ -166,12 +166,24 @@ class Structure {
       if (free_[static_cast<std::size_t>(d)] >= 0) r[free_[static_cast<std::size_t>(d)]] = full[d];
     return r;
   }
+  /// `restrict(full)` into `out` (resized to num_free(); no allocation once it has that size).
+  void restrict_into(const VectorX& full, VectorX& out) const {
+    out.resize(num_free_);
+    for (Index d = 0; d < num_dofs(); ++d)
+      if (free_[static_cast<std::size_t>(d)] >= 0) out[free_[static_cast<std::size_t>(d)]] = full[d];
+  }
   /// Full vector with `reduced` on the free dofs and `fill` on the constrained ones.
   [[nodiscard]] VectorX expand(const VectorX& reduced, const VectorX& fill) const {
     VectorX f = fill;
     for (Index d = 0; d < num_dofs(); ++d)
       if (free_[static_cast<std::size_t>(d)] >= 0) f[d] = reduced[free_[static_cast<std::size_t>(d)]];
     return f;
+  }
+  /// `expand(reduced, fill)` into `out` (no allocation once it has num_dofs() entries).
+  void expand_into(const VectorX& reduced, const VectorX& fill, VectorX& out) const {
+    out = fill;
+    for (Index d = 0; d < num_dofs(); ++d)
+      if (free_[static_cast<std::size_t>(d)] >= 0) out[d] = reduced[free_[static_cast<std::size_t>(d)]];
   }
 
   /// An empty matrix with the reduced sparse pattern (values zero).
