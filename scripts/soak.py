@@ -24,14 +24,18 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def rss_bytes(pid):
+    """(VmRSS, RssAnon, RssFile) in bytes, or None when the process is gone."""
+    keys = {"VmRSS:": 0, "RssAnon:": 1, "RssFile:": 2}
+    out = [None, None, None]
     try:
         with open(f"/proc/{pid}/status") as f:
             for line in f:
-                if line.startswith("VmRSS:"):
-                    return 1024 * int(line.split()[1])
+                k = line.split(":")[0] + ":"
+                if k in keys:
+                    out[keys[k]] = 1024 * int(line.split()[1])
     except OSError:
         return None
-    return None
+    return None if None in out else tuple(out)
 
 
 def main():
@@ -56,7 +60,7 @@ def main():
     cmd = [a.prog, scene_file, "--threads", str(a.threads), "--no-plots", "--out", run_dir]
     print("soak:", " ".join(cmd), flush=True)
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, bufsize=1)
-    samples = []  # (simulated t, rss)
+    samples = []  # (simulated t, (rss, anonymous, file-backed))
     state = {"t": 0.0}
 
     def follow():  # the progress lines carry the simulated time
@@ -78,7 +82,7 @@ def main():
     wall = time.time() - t0
     with open(os.path.join(run_dir, "summary.json")) as f:
         s = json.load(f)
-    later = [r for t, r in samples if t >= 1.0]
+    later = [r[0] for t, r in samples if t >= 1.0]
     ok = True
     lines = [f"soak: exit {rc}, {s['steps']} steps to t = {s['simulated_time_s']:.3f} s in {wall:.0f} s wall, "
              f"{s['particles']} particles, {a.threads} threads"]
@@ -88,6 +92,10 @@ def main():
         lines.append(f"  resident memory after t = 1 s: {len(later)} samples, first {base / 1e6:.2f} MB, "
                      f"min {min(later) / 1e6:.2f}, max {max(later) / 1e6:.2f} MB: spread {100 * spread:.3f} % (bound 1 %)")
         ok &= spread <= 0.01
+        for i, what in ((1, "anonymous (heap, stacks)"), (2, "file-backed (code, libraries)")):
+            part = [r[i] for t, r in samples if t >= 1.0]
+            lines.append(f"    of which {what}: first {part[0] / 1e6:.2f} MB, min {min(part) / 1e6:.2f}, "
+                         f"max {max(part) / 1e6:.2f} MB")
     else:
         lines.append("  resident memory: no sample after t = 1 s")
         ok = False
@@ -122,7 +130,8 @@ def main():
     with open(os.path.join(a.out, "soak_report.txt"), "w") as f:
         f.write("\n".join(lines) + "\n")
     with open(os.path.join(a.out, "rss.csv"), "w") as f:
-        f.write("t_s,rss_bytes\n" + "".join(f"{t},{r}\n" for t, r in samples))
+        f.write("t_s,rss_bytes,rss_anon_bytes,rss_file_bytes\n" +
+                "".join(f"{t},{r[0]},{r[1]},{r[2]}\n" for t, r in samples))
     return 0 if ok and rc == 0 else 1
 
 

@@ -93,6 +93,10 @@ inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a
     // and index), the LDLT factor with the fill of the band (2 (nx + 2) per row).
     const double band = 2.0 * static_cast<double>(std::min(p.nx, p.ny) + 2);
     b.structure_bytes += 2 * nodes * (3 * 18 * 12 + band * 12);
+    // The contact solve's storage, reserved for every boundary dof
+    // (ContactMechanics::reserve): 8 (4 n b + 4 b²) bytes, n dofs, b boundary dofs.
+    const double n = 2 * nodes, bd = 4.0 * static_cast<double>(p.nx + p.ny);
+    b.structure_bytes += 8 * (4 * n * bd + 4 * bd * bd);
   }
   // GeneralizedSelfAdjointEigenSolver: K and M dense, the Cholesky factor of M, the
   // reduced matrix, the eigenvectors and the tridiagonalisation's work: six n².

@@ -583,6 +583,9 @@ RunResult run(const sc::Scene& s, const RunOptions& o) {
   typename T::Coupled sys(fluid, plate, ct::ContactMechanics<S>(cp),
                           ct::CoupledParams{.structure_substeps = s.numerics.structure.substeps});
   sys.set_structure_load(plate.structure().body_force(V(s.gravity[0], s.gravity[1])));
+  // The contact solve's storage for the plate's whole boundary, set now, so that a
+  // long run's memory does not grow with the contact set (budget.hpp counts it).
+  (void)sys.coupling().reserve(sys.structure());
   std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());
   fs::create_directories(o.out);
   detail::march(s, o, fluid, &sys, std::move(tip), r);
