@@ -156,8 +156,8 @@ class ContactMechanics {
   /// Makes room now for the largest contact problem `structure` can pose (every dof
   /// of its boundary nodes involved), so that the exchanges allocate nothing as the
   /// contact set grows and a long run's memory is set at its start: about
-  /// 8·(4·n·b + 4·b²) bytes for n structure dofs and b boundary dofs (1.9 MB for the
-  /// paper's 4 × 30 plate). Returns the bytes reserved. Optional: without it the
+  /// 8·(3·n·b + 1.5·f·b + 4·b²) bytes for n structure dofs, f free dofs and b boundary
+  /// dofs (2.1 MB for the paper's 4 × 30 plate). Returns the bytes reserved. Optional: without it the
   /// storage grows to the largest set met.
   template <CoupledStructure Structure>
   std::size_t reserve(const Structure& structure) {
