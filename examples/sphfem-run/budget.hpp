@@ -17,6 +17,7 @@
 #include <string>
 #include <system_error>
 
+#include <sphfem/contact/reservation.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/scenes/scene.hpp>
 
@@ -86,6 +87,7 @@ inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a
                              (walls.left ? s.tank.height : 0) + (walls.right ? s.tank.height : 0);
   b.ghosts = std::min(b.particles * 4, wall_length / s.dx * std::ceil(radius));
   b.fluid_bytes = b.particles * (particle_bytes + pairs * pair_bytes) + b.ghosts * (ghost_bytes + 2 * pairs * 4);
+  double free_dofs = 0, boundary_dofs = 0;
   for (const sc::Plate& p : s.plates) {
     const double nodes = static_cast<double>(p.nx + 1) * static_cast<double>(p.ny + 1);
     b.plate_dofs += 2 * nodes;
@@ -93,11 +95,16 @@ inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a
     // and index), the LDLT factor with the fill of the band (2 (nx + 2) per row).
     const double band = 2.0 * static_cast<double>(std::min(p.nx, p.ny) + 2);
     b.structure_bytes += 2 * nodes * (3 * 18 * 12 + band * 12);
-    // The contact solve's storage, reserved for every boundary dof
-    // (ContactMechanics::reserve): 8 (4 n b + 4 b²) bytes, n dofs, b boundary dofs.
-    const double n = 2 * nodes, bd = 4.0 * static_cast<double>(p.nx + p.ny);
-    b.structure_bytes += 8 * (4 * n * bd + 4 * bd * bd);
+    const double nx = static_cast<double>(p.nx), ny = static_cast<double>(p.ny);
+    const sc::Edges& c = p.clamped;
+    const double rows = double(c.bottom) + double(c.top), columns = double(c.left) + double(c.right);
+    const double clamped_nodes = rows * (nx + 1) + columns * (ny + 1) - rows * columns;  // corners once
+    free_dofs += 2 * (nodes - clamped_nodes);
+    boundary_dofs += 4 * (nx + ny);
   }
+  // The contact solve's storage, reserved for every boundary dof of the one mesh
+  // that holds every plate (ContactMechanics::reserve).
+  b.structure_bytes += sphfem::contact::reservation_bytes(b.plate_dofs, free_dofs, boundary_dofs, 8.0);
   // GeneralizedSelfAdjointEigenSolver: K and M dense, the Cholesky factor of M, the
   // reduced matrix, the eigenvectors and the tridiagonalisation's work: six n².
   b.modal_bytes = s.plates.empty() ? 0 : 6 * 8 * b.plate_dofs * b.plate_dofs;

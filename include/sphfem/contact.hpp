@@ -7,6 +7,7 @@
 #include <sphfem/contact/segment_search.hpp>
 #include <sphfem/contact/contact_solve.hpp>
 #include <sphfem/contact/coupling.hpp>
+#include <sphfem/contact/reservation.hpp>
 #include <sphfem/contact/contact_mechanics.hpp>
 #include <sphfem/contact/coupled.hpp>
 #include <sphfem/contact/crossing.hpp>

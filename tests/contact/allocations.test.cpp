@@ -10,6 +10,7 @@
 #endif
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -131,4 +132,21 @@ TEST_CASE("The compliance cache and the structure's blocked solve allocate nothi
   cols.reset(Compliance{&s});
   cols.prefetch(all);
   CHECK(Eigen::VectorXd(cols.column(all[7])) == reference);
+}
+
+TEST_CASE("reserve keeps the bytes reservation_bytes states, for the paper's plate") {
+  const Solver s(paper_plate(), fem::WilsonTheta{});
+  // Boundary nodes counted from the segments, independently of reserve().
+  std::vector<char> on(static_cast<std::size_t>(s.num_nodes()), 0);
+  for (const auto& e : s.boundary_segments()) on[static_cast<std::size_t>(e.a)] = on[static_cast<std::size_t>(e.b)] = 1;
+  const auto b = static_cast<std::size_t>(2 * std::count(on.begin(), on.end(), char(1)));
+  const auto n = static_cast<std::size_t>(s.num_dofs());
+  const auto f = n - 2 * 5;  // the 5 bottom nodes of the 4 × 30 plate are clamped
+  CHECK(b == 4 * (4 + 30));
+  ct::ContactMechanics<S> cm;
+  const std::size_t kept = cm.reserve(s);
+  CHECK(kept == ct::reservation_bytes<std::size_t>(n, f, b, sizeof(double)));
+  // The estimate in floating point (for a memory budget) is the same number.
+  CHECK(ct::reservation_bytes<double>(double(n), double(f), double(b), 8.0) == double(kept));
+  MESSAGE("reserved ", kept, " bytes for n = ", n, ", f = ", f, ", b = ", b);
 }

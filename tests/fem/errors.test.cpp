@@ -77,6 +77,19 @@ TEST_CASE("bad integrator and damping parameters are rejected") {
           s.begin_step(1e-3);
           s.solve_step(VectorX::Zero(3));
         }).find("f_end must have num_dofs() = 8 entries (got 3)") != std::string::npos);
+  // The output block of the blocked compliance solves must be num_dofs() × loads.
+  CHECK(message_of([&] {
+          fem::Solver<S, fem::Q4<S>> s(St(square(), m, base()));
+          s.begin_step(1e-3);
+          Eigen::MatrixXd out(8, 1);
+          s.compliance_columns_into({4, 5}, out);
+        }) == "sphfem::fem::Solver::compliance_columns_into: out size must be num_dofs() × loads = 8 × 2 (got 8 × 1)");
+  CHECK(message_of([&] {
+          fem::Solver<S, fem::Q4<S>> s(St(square(), m, base()));
+          s.begin_step(1e-3);
+          Eigen::MatrixXd out(7, 1);
+          s.compliance_block_into(Eigen::MatrixXd::Zero(8, 1), out);
+        }) == "sphfem::fem::Solver::compliance_block_into: out size must be num_dofs() × loads = 8 × 1 (got 7 × 1)");
 }
 
 TEST_CASE("bad meshes and missing constraints are rejected") {

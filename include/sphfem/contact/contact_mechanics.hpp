@@ -29,6 +29,7 @@
 
 #include <sphfem/contact/contact_solve.hpp>
 #include <sphfem/contact/coupling.hpp>
+#include <sphfem/contact/reservation.hpp>
 #include <sphfem/contact/segment_search.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/parallel.hpp>
@@ -155,9 +156,10 @@ class ContactMechanics {
 
   /// Makes room now for the largest contact problem `structure` can pose (every dof
   /// of its boundary nodes involved), so that the exchanges allocate nothing as the
-  /// contact set grows and a long run's memory is set at its start: about
-  /// 8·(3·n·b + 1.5·f·b + 4·b²) bytes for n structure dofs, f free dofs and b boundary
-  /// dofs (2.1 MB for the paper's 4 × 30 plate). Returns the bytes reserved. Optional: without it the
+  /// contact set grows and a long run's memory is set at its start:
+  /// `reservation_bytes` (contact/reservation.hpp), about 8·(3·n·b + 1.5·f·b + 4·b²)
+  /// bytes for n structure dofs, f free dofs and b boundary dofs (2.1 MB for the
+  /// paper's 4 × 30 plate). Returns the bytes reserved. Optional: without it the
   /// storage grows to the largest set met.
   template <CoupledStructure Structure>
   std::size_t reserve(const Structure& structure) {

@@ -365,7 +365,7 @@ class Solver {
     for (Index d : dofs)
       if (d < 0 || d >= num_dofs())
         invalid("fem::Solver::compliance_columns", "dof", sphfem::detail::cat("lie in [0, ", num_dofs(), ")"), d);
-    check_block(out, static_cast<Index>(dofs.size()));
+    check_block("fem::Solver::compliance_columns_into", out, static_cast<Index>(dofs.size()));
     blocked_compliance("compliance_columns", static_cast<Index>(dofs.size()),
                        [&](Index j, auto&& put) { put(dofs[static_cast<std::size_t>(j)], Scalar(1)); }, out);
   }
@@ -393,7 +393,7 @@ class Solver {
   void compliance_block_into(const Eigen::Ref<const MatrixX>& df, Eigen::Ref<MatrixX> out) const {
     if (df.rows() != num_dofs())
       invalid("fem::Solver::compliance_block", "df.rows()", sphfem::detail::cat("equal num_dofs() = ", num_dofs()), df.rows());
-    check_block(out, df.cols());
+    check_block("fem::Solver::compliance_block_into", out, df.cols());
     blocked_compliance("compliance_block", df.cols(), [&](Index j, auto&& put) {
       for (Index d = 0; d < df.rows(); ++d)
         if (df(d, j) != Scalar(0)) put(d, df(d, j));
@@ -548,9 +548,9 @@ class Solver {
   }
   // The blocked solve behind compliance_columns / compliance_block: `fill(j, put)`
   // calls put(full dof, value) for the nonzeros of load j.
-  void check_block(const Eigen::Ref<MatrixX>& out, Index m) const {
+  void check_block(const char* where, const Eigen::Ref<MatrixX>& out, Index m) const {
     if (out.rows() != num_dofs() || out.cols() != m)
-      invalid("fem::Solver::compliance_*_into", "out size", sphfem::detail::cat("be num_dofs() × loads = ", num_dofs(), " × ", m),
+      invalid(where, "out size", sphfem::detail::cat("be num_dofs() × loads = ", num_dofs(), " × ", m),
               sphfem::detail::cat(out.rows(), " × ", out.cols()));
   }
   // The blocked solve behind compliance_columns / compliance_block: `fill(j, put)`
