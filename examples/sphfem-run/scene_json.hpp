@@ -288,7 +288,7 @@ inline Plate plate(const json& v, const std::string& path) {
 inline Numerics numerics(const json& v, const std::string& path) {
   const ObjectReader o(v, path,
                        {"kernel", "h_over_dx", "eos", "viscosity", "xsph_eps", "delta", "fluid_integrator",
-                        "structure", "dt", "cfl", "end_time"});
+                        "wall_model", "structure", "dt", "cfl", "end_time"});
   Numerics n;
   n.kernel = o.enum_or<KernelType>("kernel", n.kernel);
   n.h_over_dx = o.num("h_over_dx", "in [1, 3]", n.h_over_dx);
@@ -315,6 +315,7 @@ inline Numerics numerics(const json& v, const std::string& path) {
   n.xsph_eps = o.num("xsph_eps", "in [0, 1]", n.xsph_eps);
   n.delta = o.num("delta", "in [0, 1]", n.delta);
   n.fluid_integrator = o.enum_or<FluidIntegrator>("fluid_integrator", n.fluid_integrator);
+  n.wall_model = o.enum_or<WallModelType>("wall_model", n.wall_model);
   if (const json* st = o.find("structure")) {
     const ObjectReader so(*st, o.at("structure"), {"type", "theta", "gamma", "beta", "substeps"});
     StructureScheme& s = n.structure;
@@ -576,6 +577,7 @@ class Tracker {
                    {"xsph_eps", n.xsph_eps},
                    {"delta", n.delta},
                    {"fluid_integrator", to_string(n.fluid_integrator)},
+                   {"wall_model", to_string(n.wall_model)},
                    {"structure", st},
                    {"dt", n.dt ? json(*n.dt) : json("adaptive")},
                    {"cfl", n.cfl},

@@ -20,4 +20,5 @@
 #include <sphfem/sph/setup.hpp>
 #include <sphfem/sph/viscosity.hpp>
 #include <sphfem/sph/walls.hpp>
+#include <sphfem/sph/wall_particles.hpp>
 #include <sphfem/sph/xsph.hpp>

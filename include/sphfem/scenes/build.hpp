@@ -44,13 +44,14 @@ template <SpaceLike S>
   return t;
 }
 
-/// Fluid parameters: h = h_over_dx · dx, gravity, tank, CFL number.
+/// Fluid parameters: h = h_over_dx · dx, gravity, tank, CFL number, wall model.
 template <SpaceLike S>
   requires(S::dim == 2)
 [[nodiscard]] sph::FluidParams<S> fluid_params(const Scene& s) {
   using V = typename S::Vector;
   return {.h = s.numerics.h_over_dx * s.dx, .dx = s.dx, .gravity = V(s.gravity[0], s.gravity[1]),
-          .tank = tank<S>(s), .cfl = s.numerics.cfl};
+          .tank = tank<S>(s), .cfl = s.numerics.cfl,
+          .wall_model = s.numerics.wall_model == WallModelType::mirror ? sph::WallModel::mirror : sph::WallModel::fixed_particles};
 }
 
 /// The water blocks on a lattice of spacing dx, at rest, in hydrostatic balance

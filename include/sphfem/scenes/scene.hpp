@@ -130,6 +130,9 @@ enum class KernelType { cubic_spline, wendland_c2, quintic };
 enum class EosType { tait, linear };
 /// Fluid time integrator: leap-frog kick-drift-kick (paper) or velocity Verlet.
 enum class FluidIntegrator { leapfrog, verlet };
+/// The tank's solid walls: mirror ghosts (paper) or fixed wall particles with the
+/// pressure extrapolated from the fluid (Adami et al. 2012; sph/wall_particles.hpp).
+enum class WallModelType { mirror, fixed_particles };
 /// Structure time integrator: Wilson-θ (paper), Newmark, explicit central difference.
 enum class StructureIntegrator { wilson, newmark, central_difference };
 /// Fluid–structure coupling: the paper's contact mechanics (the seam for others).
@@ -167,6 +170,7 @@ struct Numerics {
   double xsph_eps = 0.05;    ///< XSPH ε, [0, 1] (0: no XSPH)
   double delta = 0.0;        ///< δ-SPH density diffusion δ, [0, 1] (0: off)
   FluidIntegrator fluid_integrator = FluidIntegrator::leapfrog;  ///< fluid integrator
+  WallModelType wall_model = WallModelType::mirror;  ///< how the tank's solid walls act on the fluid
   StructureScheme structure{};  ///< structure integrator
   std::optional<double> dt = 2.0e-5;  ///< fixed time step, s (> 0); empty = adaptive (CFL)
   double cfl = 0.25;         ///< Courant number of the adaptive step, (0, 1]
@@ -302,6 +306,14 @@ struct Scene {
   switch (t) {
     case FluidIntegrator::leapfrog: return "leapfrog";
     case FluidIntegrator::verlet: return "verlet";
+  }
+  return "?";
+}
+/// See `to_string(Edge)`.
+[[nodiscard]] constexpr const char* to_string(WallModelType t) {
+  switch (t) {
+    case WallModelType::mirror: return "mirror";
+    case WallModelType::fixed_particles: return "fixed_particles";
   }
   return "?";
 }
@@ -494,6 +506,7 @@ inline void validate(const Scene& s) {
   check_in(n.xsph_eps, 0.0, 1.0, "/numerics/xsph_eps");
   check_in(n.delta, 0.0, 1.0, "/numerics/delta");
   check_enum(n.fluid_integrator, "/numerics/fluid_integrator");
+  check_enum(n.wall_model, "/numerics/wall_model");
   check_enum(n.structure.type, "/numerics/structure/type");
   check_in(n.structure.theta, 1.0, 2.0, "/numerics/structure/theta");
   check_in(n.structure.gamma, 0.5, 1.0, "/numerics/structure/gamma");

@@ -30,6 +30,7 @@
 #include <sphfem/sph/particles.hpp>
 #include <sphfem/sph/step_limit.hpp>
 #include <sphfem/sph/viscosity.hpp>
+#include <sphfem/sph/wall_particles.hpp>
 #include <sphfem/sph/walls.hpp>
 #include <sphfem/sph/xsph.hpp>
 
@@ -46,6 +47,7 @@ struct FluidParams {
   Tank<S> tank;                       ///< the tank; every particle must start inside it
   Scalar cfl = Scalar(0.25);          ///< Courant number C_CFL of `stable_dt` (0 < C <= 1)
   int reorder_every = 1;              ///< reorder particles by cell every this many steps (>= 1)
+  WallModel wall_model = WallModel::mirror;  ///< how the tank's solid walls act on the fluid (sph/wall_particles.hpp)
 };
 
 /// A step hook that does nothing (compiles away).
@@ -54,7 +56,8 @@ struct NoHook {
   void operator()(F&, T) const noexcept {}
 };
 
-/// A weakly compressible SPH fluid in a tank with free-slip mirror walls.
+/// A weakly compressible SPH fluid in a tank with free-slip walls: mirror ghosts
+/// (default) or fixed wall particles (`FluidParams::wall_model`).
 ///
 /// Policies (all checked by concepts; defaults are the paper's choice):
 /// `K` kernel, `E` equation of state, `V` artificial viscosity, `X` XSPH,
@@ -105,6 +108,9 @@ class Fluid {
         eos_(bind_eos(models_.eos)) {
     validate();
     setup_constants();
+    if (params_.wall_model == WallModel::fixed_particles)
+      walls_.build(params_.tank, params_.dx, static_cast<int>(std::ceil(radius_ / params_.dx)),
+                   static_cast<Scalar>(models_.eos.rho0));
     reorder();
     evaluate();
     finish();
@@ -192,8 +198,14 @@ class Fluid {
   [[nodiscard]] const K& kernel() const { return models_.kernel; }
   /// The equation of state.
   [[nodiscard]] const E& eos() const { return models_.eos; }
-  /// Mirror particles of the last force evaluation.
-  [[nodiscard]] Index ghost_count() const { return ghosts_.size(); }
+  /// Mirror particles of the last force evaluation (with fixed wall particles:
+  /// the wall particles).
+  [[nodiscard]] Index ghost_count() const {
+    return params_.wall_model == WallModel::mirror ? ghosts_.size() : walls_.size();
+  }
+  /// The fixed wall particles with their state of the last evaluation (none with
+  /// mirror walls).
+  [[nodiscard]] const WallParticles<S>& wall_particles() const { return walls_; }
   /// Largest speed |v| at the end of the last step, m/s.
   [[nodiscard]] Scalar max_speed() const { return std::sqrt(max_v2_); }
   /// Total fluid mass, kg.
@@ -243,6 +255,8 @@ class Fluid {
             "cfl", "lie in (0, 1]", params_.cfl);
     require(params_.gravity.allFinite(), where, "gravity", "be finite", params_.gravity.transpose());
     require(params_.reorder_every >= 1, where, "reorder_every", "be >= 1", params_.reorder_every);
+    require(params_.wall_model == WallModel::mirror || params_.wall_model == WallModel::fixed_particles, where,
+            "wall_model", "be mirror or fixed_particles", static_cast<int>(params_.wall_model));
     models_.eos.validate(), models_.viscosity.validate(), models_.xsph.validate();
     models_.diffusion.validate(), models_.integrator.validate();
     detail::validate_particles(particles_, params_.tank.box, where);
@@ -273,13 +287,22 @@ class Fluid {
   /// `ρ += density_dt · dρ/dt`; forces and XSPH.
   void evaluate(Scalar density_dt = 0) {
     const Index n = particles_.size();
-    ghosts_.generate(params_.tank, particles_, radius_);
+    const bool mirror = params_.wall_model == WallModel::mirror;
+    if (mirror) ghosts_.generate(params_.tank, particles_, radius_);
     // Right after a reorder the particles are in cell order and the list is current.
     if (!sorted_) cells_.build(particles_.x());
     sorted_ = false;
-    ghost_cells_.build(ghosts_.size(), [&](Index k) -> Vector { return ghosts_.position(k); });
-
-    detail::pack(fluid_, ghost_, particles_, cells_, ghosts_, ghost_cells_, eos_);
+    if (mirror) {
+      ghost_cells_.build(ghosts_.size(), [&](Index k) -> Vector { return ghosts_.position(k); });
+      detail::pack(fluid_, ghost_, particles_, cells_, ghosts_, ghost_cells_, eos_);
+    } else {
+      // The wall particles' state from the fluid's current positions and densities
+      // (kept through a density update within the evaluation).
+      walls_.extrapolate(cells_, particles_, models_.kernel.bind(params_.h), models_.eos, params_.gravity, radius_);
+      ghost_cells_.build(walls_.size(), [&](Index k) -> Vector { return walls_.position(k); });
+      detail::pack(fluid_, ghost_, particles_, cells_, no_ghosts_, ghost_cells_, eos_);
+      detail::pack_walls(ghost_, walls_, ghost_cells_, eos_);
+    }
     loops_.plan(cells_, n);
     loops_.density(cells_, ghost_cells_, fluid_, ghost_, particles_, models_.kernel, params_.h, radius2_, density_dt, eos_);
     loops_.forces(fluid_, ghost_, particles_, models_.kernel, params_.h, params_.gravity);
@@ -298,6 +321,8 @@ class Fluid {
   Models models_;
   CellList<S> cells_;
   MirrorGhosts<S> ghosts_;
+  MirrorGhosts<S> no_ghosts_;  // empty: the fluid's packing when the walls are fixed particles
+  WallParticles<S> walls_;
   CellList<S> ghost_cells_;
   decltype(bind_eos(std::declval<const E&>())) eos_;  // the EOS bound once, for the per-particle calls
   detail::Packed<S> fluid_, ghost_;  // particles and ghosts in cell order, for the pair loops

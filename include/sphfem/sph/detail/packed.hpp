@@ -14,6 +14,7 @@
 #include <sphfem/sph/eos.hpp>
 #include <sphfem/sph/pair_terms.hpp>
 #include <sphfem/sph/particles.hpp>
+#include <sphfem/sph/wall_particles.hpp>
 #include <sphfem/sph/walls.hpp>
 
 namespace sphfem::sph::detail {
@@ -34,6 +35,9 @@ struct Packed {
   std::array<std::vector<Scalar>, dim> xs, vs;
   std::vector<Scalar> rho, pr2, c, m;
   std::vector<Index> source;
+  /// Entries with a state of their own (fixed wall particles): `refresh_nowait`
+  /// leaves them as packed.
+  bool own_state = false;
 
   /// Room for `count` entries (contents unspecified).
   void resize(Index count) {
@@ -56,10 +60,11 @@ struct Packed {
     pr2[u] = eos.pressure(rho_s) / (rho_s * rho_s);
     c[u] = eos.sound_speed(rho_s);
   }
-  /// ρ, P/ρ², c again from the fluid particles behind the entries. Inside a parallel
-  /// region; no barrier at its end.
+  /// ρ, P/ρ², c again from the fluid particles behind the entries (none with
+  /// `own_state`). Inside a parallel region; no barrier at its end.
   template <class Rho, class Eq>
   void refresh_nowait(const Rho& rho_f, const Eq& eos) {
+    if (own_state) return;
     const Index count = static_cast<Index>(source.size());
     SPHFEM_PRAGMA(omp for schedule(static) nowait)
     for (Index s = 0; s < count; ++s) {
@@ -113,6 +118,7 @@ void pack(Packed<S>& fluid, Packed<S>& ghost, const Particles<S>& particles, con
   const auto m = particles.m();
   fluid.resize(n);
   ghost.resize(g);
+  ghost.own_state = false;
   const auto forder = cells.order();
   const auto gorder = ghost_cells.order();
   // The EOS in its cheapest form (visit_eos), chosen once for the loops.
@@ -130,6 +136,23 @@ void pack(Packed<S>& fluid, Packed<S>& ghost, const Particles<S>& particles, con
         const Index i = ghosts.source(k);
         ghost.set(s, i, ghosts.position(k), MirrorGhosts<S>::reflect_velocity(v.col(i), ghosts.mask(k)), rho[i], eos, m[i]);
       }
+    }
+  });
+}
+
+/// Packs the fixed wall particles of their last `extrapolate` in the order of
+/// `wall_cells`, with P/ρ² and c from the bound EOS `eos_b` (`source` is unused: 0).
+template <SpaceLike S, class Eb>
+void pack_walls(Packed<S>& wall, const WallParticles<S>& walls, const CellList<S>& wall_cells, const Eb& eos_b) {
+  const Index g = walls.size();
+  wall.resize(g);
+  wall.own_state = true;
+  const auto order = wall_cells.order();
+  visit_eos(eos_b, [&](const auto& eos) {
+    SPHFEM_OMP_FOR
+    for (Index s = 0; s < g; ++s) {
+      const Index k = order[static_cast<std::size_t>(s)];
+      wall.set(s, 0, walls.position(k), walls.velocity(k), walls.density(k), eos, walls.mass(k));
     }
   });
 }
