@@ -175,6 +175,9 @@ TEST_CASE("wrong types are rejected with the path and the offending value") {
         R"(sphfem::scene: /plates/0/plane must be "strain" for the element "q4_eas_neo_hookean" (its law is plane strain) (got stress))");
   CHECK(error_of(with(j, "/numerics/kernel", "gaussian")) ==
         R"(sphfem::scene: /numerics/kernel must be one of "cubic_spline", "wendland_c2", "quintic" (got "gaussian"))");
+  CHECK(error_of(with(j, "/numerics/wall_model", "dummy")) ==
+        R"(sphfem::scene: /numerics/wall_model must be one of "mirror", "fixed_particles" (got "dummy"))");
+  CHECK(error_of(with(j, "/numerics/wall_model", "fixed_particles")) == "no error");
   CHECK(error_of(with(j, "/plates/0/clamped", "bottom")).find("sphfem::scene: /plates/0/clamped must be a list") == 0);
   CHECK(error_of(with(j, "/plates/0/clamped/1", "middle")) ==
         R"(sphfem::scene: /plates/0/clamped/1 must be one of "bottom", "right", "top", "left" (got "middle"))");
@@ -369,6 +372,7 @@ TEST_CASE("a scene built in C++ round-trips, including the variants the paper fi
   s.numerics.kernel = sc::KernelType::wendland_c2;
   s.numerics.eos = {.type = sc::EosType::linear, .rho0 = 998.0, .c0 = 30.0};
   s.numerics.fluid_integrator = sc::FluidIntegrator::verlet;
+  s.numerics.wall_model = sc::WallModelType::fixed_particles;
   s.numerics.structure = {.type = sc::StructureIntegrator::newmark, .gamma = 0.6, .beta = 0.3025, .substeps = 4};
   s.numerics.dt.reset();
   s.numerics.cfl = 0.2;

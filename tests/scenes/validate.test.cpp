@@ -123,6 +123,8 @@ TEST_CASE("Fluid numerics: kernel, equation of state, viscosity, XSPH, delta-SPH
   CHECK(refusal([](sc::Scene& s) { s.numerics.delta = -0.1; }) == w + "/numerics/delta must be in [0, 1] (got -0.1)");
   CHECK(refusal([](sc::Scene& s) { s.numerics.fluid_integrator = static_cast<sc::FluidIntegrator>(9); }) ==
         w + "/numerics/fluid_integrator must be a known value (got 9)");
+  CHECK(refusal([](sc::Scene& s) { s.numerics.wall_model = static_cast<sc::WallModelType>(5); }) ==
+        w + "/numerics/wall_model must be a known value (got 5)");
 }
 
 TEST_CASE("Structure scheme, time step and end time: each rule refuses") {

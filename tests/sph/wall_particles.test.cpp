@@ -62,6 +62,10 @@ TEST_CASE("Wall particles fill the layers beyond every solid wall and its corner
                        std::invalid_argument);
   CHECK_THROWS_WITH_AS(w.build(tank, dx, 0, 1000.0), "sphfem::sph::WallParticles: layers must be >= 1 (got 0)",
                        std::invalid_argument);
+  const Tait eos{.rho0 = 1000, .c0 = 20};
+  const FluidParams<S> bad{.h = 1.33 * dx, .dx = dx, .tank = tank, .wall_model = static_cast<WallModel>(7)};
+  CHECK_THROWS_WITH_AS(Fluid<S>(water_block(Box<S>{V(0, 0), V(0.5, 0.2)}, dx, eos, g), bad, eos),
+                       "sphfem::sph::Fluid: wall_model must be mirror or fixed_particles (got 7)", std::invalid_argument);
 }
 
 TEST_CASE("Under a hydrostatic block the wall particles carry rho g depth within 0.2 % (floor) and 0.01 % (side wall)") {
