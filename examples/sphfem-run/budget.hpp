@@ -34,6 +34,7 @@ struct Budget {
   double plate_dofs = 0;        ///< structural degrees of freedom (2 per node, before clamping)
   double fluid_bytes = 0;       ///< particles, packed copies, neighbour lists, scatter, ghosts
   double structure_bytes = 0;   ///< sparse matrices and factorisation of the plate
+  double contact_bytes = 0;     ///< the contact solve's storage, reserved for the plate's whole boundary
   double modal_bytes = 0;       ///< the dense generalised eigen-analysis of the dry plate (natural frequencies)
   double series_bytes = 0;      ///< the CSV rows held in memory between flushes
   double checkpoint_bytes = 0;  ///< one checkpoint, in memory and on disk (a run that writes or resumes one), else 0
@@ -104,7 +105,7 @@ inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a
   }
   // The contact solve's storage, reserved for every boundary dof of the one mesh
   // that holds every plate (ContactMechanics::reserve).
-  b.structure_bytes += sphfem::contact::reservation_bytes(b.plate_dofs, free_dofs, boundary_dofs, 8.0);
+  b.contact_bytes = sphfem::contact::reservation_bytes(b.plate_dofs, free_dofs, boundary_dofs, 8.0);
   // GeneralizedSelfAdjointEigenSolver: K and M dense, the Cholesky factor of M, the
   // reduced matrix, the eigenvectors and the tridiagonalisation's work: six n².
   b.modal_bytes = s.plates.empty() ? 0 : 6 * 8 * b.plate_dofs * b.plate_dofs;
@@ -118,13 +119,15 @@ inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a
   if (!s.plates.empty()) columns += 3 + 9 + 5;  // tip, energy, contact
   b.series_bytes = std::min(b.sample_rows, static_cast<double>(csv_flush_rows)) * columns * csv_value_bytes;
   // A checkpoint: the particles' state, the structure's matrices and vectors, and
-  // the CSVs' text. It is built in one archive string (its capacity beyond the size
-  // is never touched, so not resident) and written as one file.
+  // the CSVs' text (not the contact storage: working space). It is built in one
+  // archive string (its capacity beyond the size is never touched, so not
+  // resident) and written as one file.
   if (checkpoints)
     b.checkpoint_bytes =
         b.particles * checkpoint_particle_bytes + b.structure_bytes + b.sample_rows * columns * csv_text_bytes;
   b.memory_bytes =
-      program_bytes + b.fluid_bytes + b.structure_bytes + b.modal_bytes + b.series_bytes + b.checkpoint_bytes;
+      program_bytes + b.fluid_bytes + b.structure_bytes + b.contact_bytes + b.modal_bytes + b.series_bytes +
+      b.checkpoint_bytes;
   // One frame per 1/fps from t = 0, and the last step's (a run ends with a frame).
   b.frames = s.output.frames_per_second > 0 ? std::floor(t_end * s.output.frames_per_second) + 2 : 0;
   b.output_bytes = b.frames * (b.particles * vtu_particle_bytes + 2 * 1024 + b.plate_dofs * 40) +
@@ -169,14 +172,15 @@ inline void check_budget(const Budget& b, const BudgetLimits& limits) {
   using sphfem::detail::cat;
   if (b.memory_bytes > limits.max_memory_bytes) {
     std::string part;
-    if (b.modal_bytes >= std::max({b.fluid_bytes, b.structure_bytes, b.series_bytes}))
+    const double plates = b.structure_bytes + b.contact_bytes;
+    if (b.modal_bytes >= std::max({b.fluid_bytes, plates, b.series_bytes}))
       part = cat("the plates' dense modal analysis: ", show_bytes(b.modal_bytes), " for ", b.plate_dofs,
                  " degrees of freedom; lower /plates/k/divisions");
-    else if (b.fluid_bytes >= std::max(b.structure_bytes, b.series_bytes))
+    else if (b.fluid_bytes >= std::max(plates, b.series_bytes))
       part = cat("the fluid: ", show_bytes(b.fluid_bytes), " for ", b.particles,
                  " particles; raise /dx or make /water smaller");
-    else if (b.structure_bytes >= b.series_bytes)
-      part = cat("the plates' matrices: ", show_bytes(b.structure_bytes), " for ", b.plate_dofs,
+    else if (plates >= b.series_bytes)
+      part = cat("the plates' matrices and contact storage: ", show_bytes(plates), " for ", b.plate_dofs,
                  " degrees of freedom; lower /plates/k/divisions");
     else
       part = cat("the CSV series: ", show_bytes(b.series_bytes), " for ", b.sample_rows,
