@@ -12,6 +12,9 @@ option(SPHFEM_BUILD_TESTS "Build the doctest suite" ${_sphfem_top})
 option(SPHFEM_BUILD_EXAMPLES "Build the example programs" ${_sphfem_top})
 option(SPHFEM_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 option(SPHFEM_BENCH_NATIVE "Compile the benchmark programs with -march=native (never the library's default)" OFF)
+# Sanitized builds run several times slower; scripts/sanitize.sh scales the limits
+# of the unit tests and of the examples' runs with it.
+set(SPHFEM_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every test's time limit (unit tests: 300 s; examples: their own)")
 set(SPHFEM_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder with the reference data (martin_moyce_1952_front.csv, ...)")
 

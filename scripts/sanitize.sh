@@ -1,30 +1,36 @@
 #!/usr/bin/env bash
 # The test suite under sanitizers (docs/reliability.md).
-#   scripts/sanitize.sh            AddressSanitizer + UndefinedBehaviorSanitizer (g++),
-#                                  every unit test, the scene-reader corpus; any report fails
+#   scripts/sanitize.sh            AddressSanitizer + UndefinedBehaviorSanitizer (g++):
+#                                  the whole suite (unit tests, the scene-reader corpus, the
+#                                  examples' --quick runs and sphfem-run's script tests);
+#                                  any report fails
+#   scripts/sanitize.sh --unit     the same without the examples (their build is the long part)
 #   scripts/sanitize.sh --thread   ThreadSanitizer (clang, libomp): the tests labelled
 #                                  with the OpenMP paths (threads, pair sums, fluid, contact)
 #   -R REGEX                       only the ctest names matching REGEX
 #   --targets "T..."               build only these targets (e.g. test_sph_fluid); default all
-# The examples' runs (sphfem-run configurations) are left out: under ASan their
-# build alone takes over an hour on 2 cores.
+# Time limits are scaled by 10 (SPHFEM_TEST_TIMEOUT_SCALE); SPHFEM_SANITIZE_BUILD_DIR
+# picks the build folder.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=address
 regex=""
 targets=""
+examples=ON
 while [ $# -gt 0 ]; do
   case "$1" in
     --thread) mode=thread ;;
+    --unit) examples=OFF ;;
     -R) shift; regex=${1:?"-R needs a regular expression"} ;;
     --targets) shift; targets=${1:?"--targets needs a list of targets"} ;;
-    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
     *) echo "scripts/sanitize.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
   shift
 done
 bash scripts/setup.sh
 if [ "$mode" = thread ]; then
+  examples=OFF
   for p in clang libomp-dev; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || {
       SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
@@ -51,7 +57,7 @@ else
 fi
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${compiler[@]}" \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="${flags%% -g*}" \
-  -DSPHFEM_BUILD_TESTS=ON -DSPHFEM_BUILD_EXAMPLES=OFF -DSPHFEM_BUILD_BENCHMARKS=OFF -DSPHFEM_TEST_TIMEOUT_SCALE=10 >/dev/null
+  -DSPHFEM_BUILD_TESTS=ON -DSPHFEM_BUILD_EXAMPLES=$examples -DSPHFEM_BUILD_BENCHMARKS=OFF -DSPHFEM_TEST_TIMEOUT_SCALE=10 >/dev/null
 if [ -n "$targets" ]; then
   # shellcheck disable=SC2086
   cmake --build "$build" -j "${SPHFEM_JOBS:-$(nproc)}" --target $targets

@@ -4,8 +4,6 @@ find_package(doctest REQUIRED)
 add_library(sphfem_test_main STATIC test_main.cpp)
 target_link_libraries(sphfem_test_main PUBLIC sphfem_dev doctest::doctest)
 
-# Sanitized builds run several times slower; scripts/sanitize.sh scales the limits.
-set(SPHFEM_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every unit test's time limit (300 s)")
 math(EXPR _sphfem_test_timeout "300 * ${SPHFEM_TEST_TIMEOUT_SCALE}")
 
 # One executable per tests/<module>/<name>.test.cpp, registered as <module>.<name>.
