@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string>
 
+#include <sphfem/scenes/build.hpp>
+
 #include "../../examples/sphfem-run/scene_json.hpp"
 
 namespace fs = std::filesystem;
@@ -404,4 +406,13 @@ TEST_CASE("the annotated example in docs/scenes.md is a valid scene equal to the
   doc.probes = ref.probes;
   doc.description = ref.description;
   CHECK(doc == ref);
+}
+
+TEST_CASE("numerics.wall_model reaches the fluid's parameters") {
+  namespace sph = sphfem::sph;
+  sc::Scene s = sc::parse_scene(json::parse(R"({"tank": {"width": 1.0, "height": 0.5}, "dx": 0.05,
+      "water": [{"x0": 0, "y0": 0, "width": 0.3, "height": 0.2}]})"));
+  CHECK(sc::fluid_params<sphfem::Space2d>(s).wall_model == sph::WallModel::mirror);
+  s.numerics.wall_model = sc::WallModelType::fixed_particles;
+  CHECK(sc::fluid_params<sphfem::Space2d>(s).wall_model == sph::WallModel::fixed_particles);
 }
