@@ -108,9 +108,12 @@ class Fluid {
         eos_(bind_eos(models_.eos)) {
     validate();
     setup_constants();
-    if (params_.wall_model == WallModel::fixed_particles)
+    if (params_.wall_model == WallModel::fixed_particles) {
       walls_.build(params_.tank, params_.dx, static_cast<int>(std::ceil(radius_ / params_.dx)),
                    static_cast<Scalar>(models_.eos.rho0));
+      // The wall particles never move: their cell list is built once.
+      ghost_cells_.build(walls_.size(), [&](Index k) -> Vector { return walls_.position(k); });
+    }
     reorder();
     evaluate();
     finish();
@@ -298,10 +301,11 @@ class Fluid {
     } else {
       // The wall particles' state from the fluid's current positions and densities
       // (kept through a density update within the evaluation).
-      walls_.extrapolate(cells_, particles_, models_.kernel.bind(params_.h), models_.eos, params_.gravity, radius_);
-      ghost_cells_.build(walls_.size(), [&](Index k) -> Vector { return walls_.position(k); });
-      detail::pack(fluid_, ghost_, particles_, cells_, no_ghosts_, ghost_cells_, eos_);
-      detail::pack_walls(ghost_, walls_, ghost_cells_, eos_);
+      visit_eos(eos_, [&](const auto& pressure_of) {
+        walls_.extrapolate(cells_, particles_, models_.kernel.bind(params_.h), pressure_of, models_.eos,
+                           params_.gravity, radius_);
+      });
+      detail::pack_with_walls(fluid_, ghost_, particles_, cells_, walls_, ghost_cells_, eos_);
     }
     loops_.plan(cells_, n);
     loops_.density(cells_, ghost_cells_, fluid_, ghost_, particles_, models_.kernel, params_.h, radius2_, density_dt, eos_);
@@ -321,7 +325,6 @@ class Fluid {
   Models models_;
   CellList<S> cells_;
   MirrorGhosts<S> ghosts_;
-  MirrorGhosts<S> no_ghosts_;  // empty: the fluid's packing when the walls are fixed particles
   WallParticles<S> walls_;
   CellList<S> ghost_cells_;
   decltype(bind_eos(std::declval<const E&>())) eos_;  // the EOS bound once, for the per-particle calls

@@ -132,11 +132,13 @@ class WallParticles {
 
   /// The state of every wall particle from `particles` binned in `cells` (built
   /// from their current positions, cell edge >= the support `radius`), with the
-  /// kernel bound to h (`bound.value(r)`), the EOS `eos` (pressure and its inverse)
-  /// and gravity `g` (m/s²). In parallel over wall particles; each is independent.
-  template <class Bound, class Eos>
-  void extrapolate(const CellList<S>& cells, const Particles<S>& particles, const Bound& bound, const Eos& eos,
-                   const Vector& g, Scalar radius) {
+  /// kernel bound to h (`bound.value(r)`), the EOS in the form the fluid's loops use
+  /// for each pair (`pressure_of.pressure(ρ)`: `visit_eos` of the bound EOS), the
+  /// EOS itself for the inverse (`eos.density(p)`, `eos.rho0`) and gravity `g`
+  /// (m/s²). In parallel over wall particles; each is independent.
+  template <class Bound, class Pressure, class Eos>
+  void extrapolate(const CellList<S>& cells, const Particles<S>& particles, const Bound& bound,
+                   const Pressure& pressure_of, const Eos& eos, const Vector& g, Scalar radius) {
     const auto x = particles.x();
     const auto v = particles.v();
     const auto rho = particles.rho();
@@ -154,7 +156,7 @@ class WallParticles {
         if (r2 >= r2max) return;
         const Scalar w = bound.value(std::sqrt(r2));
         sw += w;
-        sp += static_cast<Scalar>(eos.pressure(rho[j])) * w;
+        sp += static_cast<Scalar>(pressure_of.pressure(rho[j])) * w;
         sr += (rho[j] * w) * r;
         sv += w * v.col(j);
       });

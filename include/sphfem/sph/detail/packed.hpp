@@ -140,19 +140,35 @@ void pack(Packed<S>& fluid, Packed<S>& ghost, const Particles<S>& particles, con
   });
 }
 
-/// Packs the fixed wall particles of their last `extrapolate` in the order of
-/// `wall_cells`, with P/ρ² and c from the bound EOS `eos_b` (`source` is unused: 0).
+/// `pack` with fixed wall particles (their state of the last `extrapolate`, in
+/// the order of `wall_cells`) in place of mirror ghosts; `source` of a wall entry
+/// is unused (0), and `refresh_nowait` leaves the wall entries as packed.
 template <SpaceLike S, class Eb>
-void pack_walls(Packed<S>& wall, const WallParticles<S>& walls, const CellList<S>& wall_cells, const Eb& eos_b) {
-  const Index g = walls.size();
+void pack_with_walls(Packed<S>& fluid, Packed<S>& wall, const Particles<S>& particles, const CellList<S>& cells,
+                     const WallParticles<S>& walls, const CellList<S>& wall_cells, const Eb& eos_b) {
+  const Index n = particles.size(), g = walls.size();
+  const auto x = particles.x();
+  const auto v = particles.v();
+  const auto rho = particles.rho();
+  const auto m = particles.m();
+  fluid.resize(n);
   wall.resize(g);
   wall.own_state = true;
-  const auto order = wall_cells.order();
+  const auto forder = cells.order();
+  const auto worder = wall_cells.order();
   visit_eos(eos_b, [&](const auto& eos) {
-    SPHFEM_OMP_FOR
-    for (Index s = 0; s < g; ++s) {
-      const Index k = order[static_cast<std::size_t>(s)];
-      wall.set(s, 0, walls.position(k), walls.velocity(k), walls.density(k), eos, walls.mass(k));
+    SPHFEM_PRAGMA(omp parallel)
+    {
+      SPHFEM_PRAGMA(omp for schedule(static) nowait)
+      for (Index s = 0; s < n; ++s) {
+        const Index i = forder[static_cast<std::size_t>(s)];
+        fluid.set(s, i, x.col(i), v.col(i), rho[i], eos, m[i]);
+      }
+      SPHFEM_PRAGMA(omp for schedule(static))
+      for (Index s = 0; s < g; ++s) {
+        const Index k = worder[static_cast<std::size_t>(s)];
+        wall.set(s, 0, walls.position(k), walls.velocity(k), walls.density(k), eos, walls.mass(k));
+      }
     }
   });
 }
