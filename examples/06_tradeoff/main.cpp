@@ -327,14 +327,14 @@ Record plate(double dx, double dt, const char* integrator, const char* element) 
     const sph::Tait eos{.rho0 = s.numerics.eos.rho0, .c0 = sc::sound_speed(s), .gamma = s.numerics.eos.gamma};
     sph::Fluid<S> fluid(sc::water<S>(s, eos), sc::fluid_params<S>(s), eos);
     sc::PlateMesh<S> pm = sc::plate_mesh<S>(s);
-    fem::Structure<S, Element> st(std::move(pm.mesh), pm.material, std::move(pm.constraints));
+    const std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());
+    fem::Structure<S, Element> st = std::move(pm).template structure<Element>();
     const Eigen::VectorXd omega = st.natural_frequencies(4).template cast<double>();
     const fem::RayleighCoefficients rc = sc::rayleigh_coefficients(s.plates.front().damping, omega);
     using Solver = fem::Solver<S, Element, Integrator, fem::Rayleigh>;
     Solver solver(std::move(st), Integrator{}, fem::Rayleigh{.alpha0 = rc.alpha0, .alpha1 = rc.alpha1});
     contact::CoupledSystem<sph::Fluid<S>, Solver> sys(fluid, solver);
     sys.set_structure_load(solver.structure().body_force(V(0, -kG)));
-    const std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());
     double peak = 0;
     while (fluid.time() < 0.3 - 1e-9) {
       (void)sys.step(dt);

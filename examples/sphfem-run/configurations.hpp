@@ -95,7 +95,8 @@ struct RunResult {
   double sound_speed_m_s = 0, h_m = 0;
   double dt_min_s = 0, dt_max_s = 0;      ///< steps used (equal for a fixed dt)
   std::vector<double> natural_frequencies_hz;  ///< lowest natural frequencies of the dry clamped structure
-  double alpha0 = 0, alpha1 = 0;          ///< Rayleigh coefficients in use, 1/s and s
+  double alpha0 = 0, alpha1 = 0;          ///< Rayleigh coefficients of the first plate, 1/s and s
+  std::vector<double> plate_alpha0, plate_alpha1;  ///< those of every plate, 1/s and s (empty: undamped)
   double peak_tip_displacement_m = 0, peak_tip_time_s = 0, peak_tip_ux_m = 0, peak_tip_uy_m = 0;
   bool has_pressure = false;
   double peak_pressure_Pa = 0, peak_pressure_height_m = 0, peak_pressure_x_m = 0, peak_pressure_time_s = 0;
@@ -132,7 +133,7 @@ struct RunResult {
   void serialize(Ar& ar) {
     ar(configuration, completed, error, stopped_by_signal, particles, elements, nodes, steps, structure_walls,
        simulated_time_s, wall_time_s, particle_steps_per_second, threads, sound_speed_m_s, h_m, dt_min_s, dt_max_s,
-       natural_frequencies_hz, alpha0, alpha1, peak_tip_displacement_m, peak_tip_time_s, peak_tip_ux_m, peak_tip_uy_m,
+       natural_frequencies_hz, alpha0, alpha1, plate_alpha0, plate_alpha1, peak_tip_displacement_m, peak_tip_time_s, peak_tip_ux_m, peak_tip_uy_m,
        has_pressure, peak_pressure_Pa, peak_pressure_height_m, peak_pressure_x_m, peak_pressure_time_s,
        energy_transferred_J, final_kinetic_J, final_strain_J, final_dissipated_J, final_algorithmic_J, load_work_J,
        energy_balance_residual_J, peak_plate_energy_J, peak_high_mode_kinetic_J, max_penetration_m,
@@ -395,7 +396,10 @@ inline Choice scene_choice(const sc::Scene& s) {
   if (plates) {
     c[5] = static_cast<int>(s.plates.front().element);
     c[6] = static_cast<int>(n.structure.type);
-    c[7] = s.plates.front().damping.type != sc::DampingType::none ? 1 : 0;
+    c[7] = std::any_of(s.plates.begin(), s.plates.end(),
+                       [](const sc::Plate& p) { return p.damping.type != sc::DampingType::none; })
+               ? 1
+               : 0;
   }
   return c;
 }

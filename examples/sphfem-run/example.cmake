@@ -76,6 +76,16 @@ if(TARGET sphfem-run)
                      -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/step_and_plate.json
                      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/step_and_plate -P "${CMAKE_CURRENT_LIST_DIR}/solids_test.cmake")
     set_tests_properties(example.sphfem-run.step_and_plate.quick PROPERTIES LABELS example TIMEOUT 300)
+    # A flap hanging from a rigid wall (hanging_plate.json) and two plates of different
+    # materials (two_plates.json), --quick (plates_test.cmake).
+    foreach(_case hanging_plate two_plates)
+      string(REGEX REPLACE "_.*" "" _check "${_case}")
+      add_test(NAME example.sphfem-run.${_case}.quick
+               COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>
+                       -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/${_case}.json -DCASE=${_check}
+                       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${_case} -P "${CMAKE_CURRENT_LIST_DIR}/plates_test.cmake")
+      set_tests_properties(example.sphfem-run.${_case}.quick PROPERTIES LABELS example TIMEOUT 300)
+    endforeach()
     # A piston wavemaker (wavemaker_kh1.json, --quick): the wave 2h from the paddle
     # against linear wavemaker theory within 5 % (wavemaker_test.cmake).
     add_test(NAME example.sphfem-run.wavemaker.quick

@@ -245,6 +245,8 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["natural_frequencies_hz"] = r.natural_frequencies_hz;
   j["rayleigh_alpha0_per_s"] = r.alpha0;
   j["rayleigh_alpha1_s"] = r.alpha1;
+  j["plate_rayleigh_alpha0_per_s"] = r.plate_alpha0;
+  j["plate_rayleigh_alpha1_s"] = r.plate_alpha1;
   j["peak_tip_displacement_m"] = or_null(tip, r.peak_tip_displacement_m);
   j["peak_tip_time_s"] = or_null(tip, r.peak_tip_time_s);
   j["peak_tip_ux_m"] = or_null(tip, r.peak_tip_ux_m);
@@ -374,7 +376,10 @@ int main(int argc, char** argv) try {
   if (!scene.plates.empty()) {
     std::printf("  natural frequencies (dry):");
     for (double f : r.natural_frequencies_hz) std::printf(" %.2f", f);
-    std::printf(" Hz; Rayleigh alpha0 = %.4g 1/s, alpha1 = %.4g s\n", r.alpha0, r.alpha1);
+    std::printf(" Hz; Rayleigh alpha0 = %.4g 1/s, alpha1 = %.4g s", r.alpha0, r.alpha1);
+    for (std::size_t k = 1; k < r.plate_alpha0.size(); ++k)
+      std::printf("; plate %zu: %.4g 1/s, %.4g s", k, r.plate_alpha0[k], r.plate_alpha1[k]);
+    std::printf("\n");
     if (scene.probes.plate_tip)
       std::printf("  peak tip displacement %.4g mm at t = %.4f s\n", 1e3 * r.peak_tip_displacement_m, r.peak_tip_time_s);
     std::printf("  energy transferred to the structure %.4g J/m; deepest particle %.3g dx (t = %.4f s); "

@@ -565,24 +565,20 @@ RunResult run(const sc::Scene& s, const RunOptions& o) {
   }
 
   sc::PlateMesh<S> pm = sc::plate_mesh<S>(s);
-  fem::Structure<S, typename C::Element> st(std::move(pm.mesh), pm.material, std::move(pm.constraints));
-  if (s.tank.structure_walls) {
-    const sph::Tank<S> t = sc::tank<S>(s);
-    st.set_walls(fem::RigidWalls<S>{.box = t.box, .walls = t.walls});
-  }
+  std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());
+  fem::Structure<S, typename C::Element> st = std::move(pm).template structure<typename C::Element>();
+  if (s.tank.structure_walls) st.set_walls(sc::structure_walls<S>(s));
   r.elements = st.mesh().num_elements();
   r.nodes = st.mesh().num_nodes();
-  const sc::Damping& d = s.plates.front().damping;
-  const Index modes = std::min<Index>(std::max({6, d.mode_i, d.mode_j}), st.num_free());
-  const Eigen::VectorXd omega = st.natural_frequencies(modes).template cast<double>();
-  for (Index k = 0; k < std::min<Index>(omega.size(), 6); ++k)
-    r.natural_frequencies_hz.push_back(omega[k] / (2 * std::numbers::pi));
+  const Eigen::VectorXd omega = st.natural_frequencies(std::min<Index>(6, st.num_free())).template cast<double>();
+  for (Index k = 0; k < omega.size(); ++k) r.natural_frequencies_hz.push_back(omega[k] / (2 * std::numbers::pi));
   typename C::Damping damping{};
   if constexpr (C::Damping::active) {
-    const fem::RayleighCoefficients rc = sc::rayleigh_coefficients(d, omega);
-    damping = fem::Rayleigh{.alpha0 = rc.alpha0, .alpha1 = rc.alpha1};
-    r.alpha0 = rc.alpha0;
-    r.alpha1 = rc.alpha1;
+    const std::vector<fem::RayleighCoefficients> rc = sc::plate_rayleigh(s, st);
+    damping = sc::rayleigh_policy(rc);
+    r.alpha0 = rc.front().alpha0;
+    r.alpha1 = rc.front().alpha1;
+    for (const fem::RayleighCoefficients& c : rc) r.plate_alpha0.push_back(c.alpha0), r.plate_alpha1.push_back(c.alpha1);
   }
   using SI = typename C::StructureIntegrator;
   if constexpr (SI::explicit_scheme) {
@@ -606,7 +602,6 @@ RunResult run(const sc::Scene& s, const RunOptions& o) {
   // The contact solve's storage for the plate's whole boundary, set now, so that a
   // long run's memory does not grow with the contact set (budget.hpp counts it).
   (void)sys.coupling().reserve(sys.structure());
-  std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());
   fs::create_directories(o.out);
   detail::march(s, o, fluid, &sys, std::move(tip), r);
   return r;

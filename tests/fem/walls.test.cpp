@@ -158,3 +158,106 @@ TEST_CASE("Walls: bad walls, a linear structure, a node outside and an explicit 
   CHECK(message([&] { fem::Solver<S, Eas, fem::Newmark> x(st); }).find("fem::Solver: Newmark gamma with walls must be > 0.5") !=
         std::string::npos);
 }
+
+namespace {
+// No planar wall, and one rigid solid whose top face is a slope from (x0, y0) down
+// to (0.3, y1), solid below it.
+fem::RigidWalls<S> slope_only(double x0, double y0, double y1) {
+  fem::RigidWalls<S> w{.box = sphfem::Box<S>{V(-1, -1), V(1, 1)}};
+  w.solids.push_back(sphfem::Polygon<S>{.vertices = {V(x0, -0.5), V(0.3, -0.5), V(0.3, y1), V(x0, y0)}});
+  return w;
+}
+}  // namespace
+
+TEST_CASE("Walls: a rigid solid pushes a node inside it out along the nearest edge's normal; force, energy and tangent agree") {
+  const fem::Structure<S, Eas> plain = cantilever({.gap = 0.002});
+  fem::Structure<S, Eas> walled = plain;
+  // The slope's face, of slope -0.1, runs off the nodes' lattice (no node on the
+  // boundary, where the penalty has a kink): the bent beam's far end enters it.
+  const double x0 = 0.1037, y0 = -0.0007, y1 = y0 - 0.1 * (0.3 - x0);
+  walled.set_walls(slope_only(x0, y0, y1));
+  VectorX u = VectorX::Zero(plain.num_dofs());
+  for (Index n = 0; n < plain.mesh().num_nodes(); ++n) {
+    const double s = plain.mesh().node(n)[0] / 0.2;
+    u[2 * n + 1] = -0.015 * s * s;
+  }
+  VectorX f0, f1;
+  double w0 = 0, w1 = 0;
+  REQUIRE(!plain.assemble<false>(u, f0, w0, nullptr));
+  REQUIRE(!walled.assemble<false>(u, f1, w1, nullptr));
+  const double k = 1e3 * kE;
+  const V normal = V(0.1, 1.0).normalized();  // the face's outward normal
+  double expected_energy = 0;
+  Index inside = 0;
+  for (Index n = 0; n < plain.mesh().num_nodes(); ++n) {
+    const V x = plain.mesh().node(n) + u.segment<2>(2 * n);
+    // Depth below the face (nearer to it than to the solid's other sides here).
+    const double g = x[0] > x0 ? std::max(0.0, -(x - V(x0, y0)).dot(normal)) : 0.0;
+    if (g > 0) ++inside;
+    expected_energy += k * g * g / 2;
+    const V df = f1.segment<2>(2 * n) - f0.segment<2>(2 * n);
+    CHECK(df[0] == doctest::Approx(-k * g * normal[0]).scale(k * 1e-6));
+    CHECK(df[1] == doctest::Approx(-k * g * normal[1]).scale(k * 1e-6));
+  }
+  REQUIRE(inside > 0);
+  CHECK(w1 - w0 == doctest::Approx(expected_energy).epsilon(1e-9));
+
+  Eigen::SparseMatrix<double> K = walled.pattern();
+  VectorX f;
+  double w = 0;
+  REQUIRE(!walled.assemble<true>(u, f, w, &K));
+  VectorX dir = VectorX::Zero(walled.num_free());
+  for (Index i = 0; i < dir.size(); ++i) dir[i] = std::sin(0.7 * static_cast<double>(i) + 0.3);
+  const double h = 1e-7;
+  const VectorX full_dir = walled.expand(dir, VectorX::Zero(walled.num_dofs()));
+  VectorX fp, fm;
+  walled.assemble<false>(u + h * full_dir, fp, w, nullptr);
+  walled.assemble<false>(u - h * full_dir, fm, w, nullptr);
+  const VectorX fd = walled.restrict(VectorX((fp - fm) / (2 * h)));
+  const VectorX kd = K * dir;
+  const double err = (fd - kd).cwiseAbs().maxCoeff() / kd.cwiseAbs().maxCoeff();
+  MESSAGE(inside, " nodes inside the slope; tangent vs central differences: ", err, " of |K d|");
+  CHECK(err < 1e-6);
+}
+
+TEST_CASE("Walls: a cantilever falling onto a rigid slope rests on it; Wilson-theta gains under 10 % of the work done") {
+  const Beam beam{.gap = 0.005, .length = 0.1, .thickness = 0.02, .E = 1e5, .nx = 20, .ny = 4};
+  fem::Structure<S, Eas> st = cantilever(beam);
+  // A slope under the beam's far half, from 1 mm below its face at x = 0.05 to 11 mm below at x = 0.1.
+  fem::RigidWalls<S> w{.box = sphfem::Box<S>{V(-1, -1), V(1, 1)}};
+  w.solids.push_back(sphfem::Polygon<S>{.vertices = {V(0.05, -0.5), V(0.15, -0.5), V(0.15, -0.016), V(0.05, 0.004)}});
+  st.set_walls(w);
+  const auto& slope = st.walls()->solids.front();
+  fem::Solver<S, Eas, fem::WilsonTheta> solver(st);
+  const VectorX f = solver.structure().body_force(V(0, -9.81));
+  double deepest = 0;
+  for (int n = 0; n < 2500; ++n) {
+    solver.step(2e-4, f);
+    for (Index k = 0; k < st.mesh().num_nodes(); ++k) {
+      const V x = solver.node_position(k);
+      if (slope.contains(x)) deepest = std::max(deepest, slope.boundary_distance(x));
+    }
+  }
+  const fem::Energy e = solver.energy();
+  const V tip = solver.node_position(st.mesh().num_nodes() - 1);
+  MESSAGE("0.5 s: deepest node inside the slope ", deepest, " m; tip at (", tip[0], ", ", tip[1],
+          "); energy - work ", (e.kinetic + e.strain - e.external_work) / e.external_work, " of the work");
+  // It reaches the slope (the free beam would sag 37 mm) and rests on it, sinking
+  // less than 1 % of its thickness at the impact of its corner; it gains less energy
+  // than Wilson-theta does at the floor (under 10 % of the work done).
+  CHECK(deepest > 0);
+  CHECK(deepest < 2e-4);
+  CHECK(tip[1] > -0.016);
+  CHECK(e.kinetic + e.strain - e.external_work <= 0.1 * e.external_work);
+  // A node inside a solid at the start is refused.
+  fem::Structure<S, Eas> st2 = cantilever(beam);
+  fem::RigidWalls<S> into = w;
+  into.solids.front().vertices.back() = V(0.05, 0.01);
+  try {
+    st2.set_walls(into);
+    FAIL("no exception");
+  } catch (const std::invalid_argument& ex) {
+    CHECK(std::string(ex.what()).find("fem::Structure::set_walls: node ") != std::string::npos);
+    CHECK(std::string(ex.what()).find("must lie outside solids[0]") != std::string::npos);
+  }
+}

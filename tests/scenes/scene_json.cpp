@@ -99,7 +99,7 @@ TEST_CASE("every shipped scene loads, validates and round-trips through to_json"
     CHECK(back == s);
     CHECK(sc::to_json(back) == j);
   }
-  CHECK(n == 13);
+  CHECK(n == 15);
 }
 
 TEST_CASE("the six paper scenes differ only in the plate of Table 1 and its damping") {
@@ -366,8 +366,10 @@ TEST_CASE("a scene built in C++ round-trips, including the variants the paper fi
   a.plane = sc::PlaneModel::stress;
   sc::Plate b;
   b.name = "lid";
-  b.shape = {.x0 = 0.6, .y0 = 0.9, .width = 0.3, .height = 0.01};
+  b.shape = {.x0 = 0.0, .y0 = 0.9, .width = 2.0, .height = 0.01};  // spans the tank, clamped to both side walls
   b.clamped = {.right = true, .left = true};
+  b.element = sc::ElementType::q4;  // one element formulation per structure
+  b.material = {.E = 2e7, .nu = 0.3, .rho = 1100};  // a material of its own
   b.nx = 30;
   b.ny = 1;
   s.plates = {a, b};

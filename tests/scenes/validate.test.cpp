@@ -274,3 +274,56 @@ TEST_CASE("Wall conditions, periodic x and the laminar viscosity: each rule refu
   // ν belongs to the laminar model only.
   CHECK(refusal([](sc::Scene& s) { s.numerics.nu = -1; }) == "valid");
 }
+
+TEST_CASE("Plate clamps: a clamped side must lie on a solid wall of the tank or on a rigid solid at rest") {
+  using P = sc::Point;
+  // The plate 10 mm x 0.1 m at x = 0.395 hanging from a rigid lintel whose underside is at y = 0.3.
+  const auto hanging = [](sc::Scene& s) {
+    s.plates[0].shape.y0 = 0.2;
+    s.plates[0].clamped = {.top = true};
+    s.solids.push_back({std::vector<P>{{0.35, 0.3}, {0.45, 0.3}, {0.45, 0.4}, {0.35, 0.4}}});
+  };
+  CHECK(refusal(hanging) == "valid");
+  // The same plate with nothing above it.
+  CHECK(refusal([&](sc::Scene& s) {
+          hanging(s);
+          s.solids.clear();
+        }) == w + "/plates/0/clamped must name sides that lie on a solid wall of the tank or on a rigid solid at rest "
+                  "(a clamp needs something to hold it) (got \"top\" from (0.395, 0.3) to (0.405, 0.3))");
+  // A lintel shorter than the plate's top side holds part of it only.
+  CHECK(refusal([&](sc::Scene& s) {
+          hanging(s);
+          s.solids[0].vertices = {{0.35, 0.3}, {0.4, 0.3}, {0.4, 0.4}, {0.35, 0.4}};
+        }).find("/plates/0/clamped must name sides that lie on") != std::string::npos);
+  // A lintel that moves cannot hold a clamp.
+  CHECK(refusal([&](sc::Scene& s) {
+          hanging(s);
+          s.solids[0].times = {0.0, 1.0};
+          s.solids[0].offsets = {{0.0, 0.0}, {0.0, 0.01}};
+        }).find("/plates/0/clamped must name sides that lie on") != std::string::npos);
+  // A plate clamped at its base in mid-water, and one clamped to a wall the tank does not have.
+  CHECK(refusal([](sc::Scene& s) { s.plates[0].shape.y0 = 0.05; }).find("(got \"bottom\" from (0.395, 0.05)") != std::string::npos);
+  CHECK(refusal([](sc::Scene& s) { s.tank.walls.bottom = false; }).find("/plates/0/clamped must name") != std::string::npos);
+  // A plate clamped to the right wall, and one standing on a step.
+  CHECK(refusal([](sc::Scene& s) {
+          s.plates[0].shape = {.x0 = 0.7, .y0 = 0.2, .width = 0.1, .height = 0.01};
+          s.plates[0].clamped = {.right = true};
+        }) == "valid");
+  CHECK(refusal([](sc::Scene& s) {
+          s.plates[0].shape.y0 = 0.05;
+          s.solids.push_back({std::vector<P>{{0.3, 0.0}, {0.5, 0.0}, {0.5, 0.05}, {0.3, 0.05}}});
+        }) == "valid");
+  // Plates of different elements cannot share one structure; of different materials they can.
+  CHECK(refusal([](sc::Scene& s) {
+          s.plates.push_back(s.plates[0]);
+          s.plates[1].shape.x0 = 0.6;
+          s.plates[1].element = sc::ElementType::q4;
+        }) == w + "/plates/1/element must equal the first plate's (one structure has one element formulation) (got q4)");
+  CHECK(refusal([](sc::Scene& s) {
+          s.plates.push_back(s.plates[0]);
+          s.plates[1].shape.x0 = 0.6;
+          s.plates[1].material.E = 2e7;
+          s.plates[1].damping = {};
+          s.plates[1].plane = sc::PlaneModel::stress;
+        }) == "valid");
+}

@@ -9,6 +9,7 @@
 
 #include <concepts>
 #include <utility>
+#include <vector>
 
 namespace sphfem::fem {
 
@@ -23,6 +24,15 @@ struct RayleighCoefficients {
     ar(alpha0, alpha1);
   }
 };
+
+/// Per-material-group coefficients of a damping model: empty (the default: one
+/// `coefficients(omega)` for the whole structure), or one pair per group of the
+/// structure's materials. Overloaded by the models that carry them (`Rayleigh`).
+template <class D>
+[[nodiscard]] const std::vector<RayleighCoefficients>& group_coefficients(const D& /*model*/) {
+  static const std::vector<RayleighCoefficients> none;
+  return none;
+}
 
 /// A damping policy: `active`, `validate()`; active ones also `coefficients(omega)`.
 template <class D>

@@ -43,6 +43,10 @@ struct DampingData {
   Eigen::SparseMatrix<Scalar> C;     ///< reduced damping matrix, N s/m
   Eigen::SparseMatrix<Scalar> Kmat;  ///< material tangent it is built from (nonlinear runs), N/m
   RayleighCoefficients coefficients;
+  /// With coefficients per material group: α1 of each group (Kmat then holds
+  /// Σ α1_g K_g) and `M0 = Σ α0_g M_g`, so that `C = M0 + Kmat`. Empty otherwise.
+  std::vector<Scalar> alpha1_group;
+  Eigen::SparseMatrix<Scalar> M0;    ///< Σ α0_g M_g (grouped damping only), kg/s
 };
 /// Nothing: what `NoDamping` stores (0 bytes with [[no_unique_address]]).
 struct NoDampingData {};
@@ -138,9 +142,22 @@ class Solver {
         if (omega_.size() < k) omega_ = structure_.natural_frequencies(std::min<Index>(std::max(k, 6), structure_.num_free()));
         return double(omega_[k - 1]);
       };
-      damping_.coefficients = damping_model_.coefficients(omega);
       damping_.C = structure_.pattern();
-      damping_.Kmat = structure_.initial_stiffness();
+      const auto& groups = group_coefficients(damping_model_);
+      if (groups.empty()) {
+        damping_.coefficients = damping_model_.coefficients(omega);
+        damping_.Kmat = structure_.initial_stiffness();
+      } else {
+        require(static_cast<Index>(groups.size()) == structure_.num_groups(), "fem::Solver", "damping groups",
+                sphfem::detail::cat("hold one pair per material group (", structure_.num_groups(), ")"), groups.size());
+        std::vector<Scalar> a0;
+        for (const RayleighCoefficients& g : groups) {
+          a0.push_back(Scalar(g.alpha0));
+          damping_.alpha1_group.push_back(Scalar(g.alpha1));
+        }
+        damping_.M0 = structure_.group_weighted_mass(a0);
+        damping_.Kmat = structure_.group_weighted_initial_stiffness(damping_.alpha1_group);
+      }
       build_damping();
     }
     Khat_ = structure_.pattern();
@@ -205,7 +222,8 @@ class Solver {
   [[nodiscard]] const std::vector<Segment>& boundary_segments() const { return structure_.mesh().boundary_segments(); }
   /// The `k` lowest natural angular frequencies (rad/s) of the constrained structure.
   [[nodiscard]] VectorX natural_frequencies(Index k) const { return structure_.natural_frequencies(k); }
-  /// Rayleigh coefficients in use (zero for `NoDamping`).
+  /// Rayleigh coefficients in use (zero for `NoDamping`, and with coefficients per
+  /// material group, which the damping model holds).
   [[nodiscard]] RayleighCoefficients damping_coefficients() const {
     if constexpr (D::active) return damping_.coefficients;
     else return {};
@@ -494,7 +512,9 @@ class Solver {
     SparseMatrix* Kmat = nullptr;
     if constexpr (D::active) Kmat = damping ? &damping_.Kmat : nullptr;
     else (void)damping;
-    const Inversion bad = tangent ? structure_.template assemble<true>(full, f, w, &KT_, Kmat)
+    const Scalar* kw = nullptr;
+    if constexpr (D::active) kw = damping_.alpha1_group.empty() ? nullptr : damping_.alpha1_group.data();
+    const Inversion bad = tangent ? structure_.template assemble<true>(full, f, w, &KT_, Kmat, kw)
                                   : structure_.template assemble<false>(full, f, w, nullptr);
     if (bad && inverted) {
       *inverted = bad;
@@ -522,13 +542,19 @@ class Solver {
     internal_force_into(full, u, false, false, nullptr, work_.fi);
     out -= work_.fi;
   }
-  // C = alpha0 M + alpha1 Kmat on the shared pattern.
+  // C = alpha0 M + alpha1 Kmat on the shared pattern (grouped: M0 + Kmat, the
+  // coefficients being in both already).
   void build_damping() {
     if constexpr (D::active) {
-      const Scalar a0 = Scalar(damping_.coefficients.alpha0), a1 = Scalar(damping_.coefficients.alpha1);
-      const Scalar* m = structure_.mass().valuePtr();
       const Scalar* k = damping_.Kmat.valuePtr();
       Scalar* c = damping_.C.valuePtr();
+      if (!damping_.alpha1_group.empty()) {
+        const Scalar* m0 = damping_.M0.valuePtr();
+        for (Index i = 0; i < damping_.C.nonZeros(); ++i) c[i] = m0[i] + k[i];
+        return;
+      }
+      const Scalar a0 = Scalar(damping_.coefficients.alpha0), a1 = Scalar(damping_.coefficients.alpha1);
+      const Scalar* m = structure_.mass().valuePtr();
       for (Index i = 0; i < damping_.C.nonZeros(); ++i) c[i] = a0 * m[i] + a1 * k[i];
     }
   }

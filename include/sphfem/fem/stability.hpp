@@ -58,10 +58,10 @@ template <SpaceLike S, Element E>
   constexpr int nd = S::dim * E::nodes;
   using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
   const auto& mesh = st.mesh();
-  const auto& mat = st.material();
-  const Eigen::Matrix<Scalar, 3, 3> C = mat.voigt();
   FrequencyBound b;
   for (Index e = 0; e < mesh.num_elements(); ++e) {
+    const auto& mat = st.element_material(e);
+    const Eigen::Matrix<Scalar, 3, 3> C = mat.voigt();
     const auto& q = mesh.element(e);
     typename E::NodeBlock X;
     for (int a = 0; a < E::nodes; ++a) X.col(a) = mesh.node(q[a]);

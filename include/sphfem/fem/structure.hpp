@@ -22,6 +22,7 @@
 #include <sphfem/core/box.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/parallel.hpp>
+#include <sphfem/core/polygon.hpp>
 #include <sphfem/core/space.hpp>
 #include <sphfem/fem/constraints.hpp>
 #include <sphfem/fem/element.hpp>
@@ -39,25 +40,34 @@ struct StructureOptions {
   bool lumped_mass = false;  ///< diagonal (row-sum) mass
 };
 
-/// Rigid planar walls the structure's nodes may not cross: the tank around a plate,
-/// whose floor a soft plate is pressed onto. Wall `2k` is the plane
-/// `x_k = box.lo[k]` (the structure on its upper side), wall `2k+1` the plane
+/// Rigid obstacles at rest the structure's nodes may not enter: the tank around a
+/// plate, whose floor a soft plate is pressed onto, and rigid solids inside it (2-D
+/// polygons: a step under a plate, the wall a plate hangs from). Wall `2k` is the
+/// plane `x_k = box.lo[k]` (the structure on its upper side), wall `2k+1` the plane
 /// `x_k = box.hi[k]`. Enforced by a penalty on each node: a node at depth `g` behind
-/// a wall feels `stiffness_factor · E · g` (N per m of depth, 2-D) pushing it back,
-/// stored as `½ stiffness_factor · E · g²` (counted in the strain energy, so energy
-/// balances still close). With the default factor 1000 a plate under water
-/// pressure p sinks about `p h / (1000 E)` (h: the element edge) into a wall.
+/// a wall or inside a solid (g: its distance to the solid's nearest boundary point)
+/// feels `stiffness_factor · E · g` (N per m of depth, 2-D; E the stiffest
+/// material's) pushing it back, stored as `½ stiffness_factor · E · g²` (counted in
+/// the strain energy, so energy balances still close). With the default factor 1000
+/// a plate under water pressure p sinks about `p h / (1000 E)` (h: the element edge)
+/// into a wall.
 template <SpaceLike S>
 struct RigidWalls {
   Box<S> box;                                  ///< the inside of the walls, m
   std::array<bool, 2 * S::dim> walls{};        ///< which of the 2·D planes are solid
   double stiffness_factor = 1e3;               ///< penalty stiffness / E, > 0 (dimensionless in 2-D)
+  std::vector<Polygon<S>> solids{};            ///< rigid solids at rest, m (simple polygons; 2-D only)
 
-  /// Throws `std::invalid_argument` on a box without extent or a factor <= 0 or not finite.
+  /// Throws `std::invalid_argument` on a box without extent, a factor <= 0 or not
+  /// finite, or a solid that is not a simple polygon (or any solid in 3-D).
   void validate() const {
     box.validate("fem::RigidWalls", "box");
     require(std::isfinite(stiffness_factor) && stiffness_factor > 0, "fem::RigidWalls", "stiffness_factor",
             "be finite and > 0", stiffness_factor);
+    for (std::size_t k = 0; k < solids.size(); ++k) {
+      require(S::dim == 2, "fem::RigidWalls", "solids", "be empty in 3-D (polygons are 2-D)", solids.size());
+      solids[k].validate("fem::RigidWalls", sphfem::detail::cat("solids[", k, "]"));
+    }
   }
 };
 
@@ -71,7 +81,10 @@ struct Inversion {
 
 /// The structural model, generic in the element policy `E` (`Q4`, `Q4Eas`).
 /// Dofs are numbered `dim * node + component` ("full" vectors, size `num_dofs()`);
-/// matrices live on the free dofs only ("reduced", size `num_free()`).
+/// matrices live on the free dofs only ("reduced", size `num_free()`). Each element
+/// belongs to a material group (`element_group`, default 0): one structure may
+/// join plates of several materials, each group with its own elastic constants,
+/// density and plane model (one element policy and one thickness for all).
 /// Throws `std::invalid_argument` on a bad material, an empty or out-of-range
 /// constraint set, or constraints that leave a rigid-body motion (singular stiffness).
 template <SpaceLike S, Element E>
@@ -85,16 +98,42 @@ class Structure {
   static constexpr int dim = S::dim;
   static constexpr int edofs = dim * E::nodes;
 
-  /// Builds the model; see the class comment for what throws.
+  /// Builds the model of one material; see the class comment for what throws.
   Structure(Mesh<S> mesh, StVenantKirchhoff<S> material, Constraints<S> constraints,
             StructureOptions options = {})
-      : mesh_(std::move(mesh)), material_(material), constraints_(std::move(constraints)), options_(options) {
-    material_.validate();
-    if constexpr (requires { E::plane_strain_only; })
-      if constexpr (E::plane_strain_only)
-        require(material_.plane == Plane::strain, "fem::Structure", "material.plane",
-                "be Plane::strain for this element's stress law (it reads Lamé's λ, μ from the plane-strain C)",
-                static_cast<int>(material_.plane));
+      : Structure(std::move(mesh), std::vector<StVenantKirchhoff<S>>{material}, {}, std::move(constraints), options) {}
+
+  /// Builds the model of several materials: element `e` is made of
+  /// `materials[element_group[e]]` (an empty `element_group`: all of `materials[0]`).
+  /// Throws `std::invalid_argument` as the class comment says, and on no material,
+  /// an `element_group` whose size is not the element count or whose entry is not a
+  /// material's index, or materials of different thickness.
+  Structure(Mesh<S> mesh, std::vector<StVenantKirchhoff<S>> materials, std::vector<Index> element_group,
+            Constraints<S> constraints, StructureOptions options = {})
+      : mesh_(std::move(mesh)), materials_(std::move(materials)), group_(std::move(element_group)),
+        constraints_(std::move(constraints)), options_(options) {
+    require(!materials_.empty(), "fem::Structure", "materials", "hold at least one material", 0);
+    for (std::size_t g = 0; g < materials_.size(); ++g) {
+      materials_[g].validate();
+      require(materials_[g].thickness == materials_[0].thickness, "fem::Structure",
+              sphfem::detail::cat("materials[", g, "].thickness"),
+              sphfem::detail::cat("equal materials[0].thickness = ", materials_[0].thickness), materials_[g].thickness);
+      if constexpr (requires { E::plane_strain_only; })
+        if constexpr (E::plane_strain_only)
+          require(materials_[g].plane == Plane::strain, "fem::Structure", "material.plane",
+                  "be Plane::strain for this element's stress law (it reads Lamé's λ, μ from the plane-strain C)",
+                  static_cast<int>(materials_[g].plane));
+    }
+    const Index ne = mesh_.num_elements();
+    if (group_.empty()) group_.assign(static_cast<std::size_t>(ne), 0);
+    require(static_cast<Index>(group_.size()) == ne, "fem::Structure", "element_group size",
+            sphfem::detail::cat("equal the element count ", ne), group_.size());
+    for (Index e = 0; e < ne; ++e) {
+      const Index g = group_[static_cast<std::size_t>(e)];
+      require(g >= 0 && g < static_cast<Index>(materials_.size()), "fem::Structure",
+              sphfem::detail::cat("element_group[", e, "]"),
+              sphfem::detail::cat("be in [0, ", materials_.size(), ")"), g);
+    }
     require(!constraints_.empty(), "fem::Structure", "constraints",
             "be non-empty (an unconstrained body has a singular stiffness)", 0);
     const Index n = num_dofs();
@@ -109,7 +148,7 @@ class Structure {
     num_free_ = 0;
     for (auto& f : free_)
       if (f == 0) f = num_free_++;
-    C_ = material_.voigt();
+    for (const auto& m : materials_) C_.push_back(m.voigt());
     size_ = (mesh_.nodes().rowwise().maxCoeff() - mesh_.nodes().rowwise().minCoeff()).norm();
     build_elements();
     build_pattern();
@@ -119,15 +158,27 @@ class Structure {
 
   /// The mesh.
   [[nodiscard]] const Mesh<S>& mesh() const { return mesh_; }
-  /// The material.
-  [[nodiscard]] const StVenantKirchhoff<S>& material() const { return material_; }
+  /// The material of group 0 (the only one of a one-material structure).
+  [[nodiscard]] const StVenantKirchhoff<S>& material() const { return materials_.front(); }
+  /// The materials, one per group.
+  [[nodiscard]] const std::vector<StVenantKirchhoff<S>>& materials() const { return materials_; }
+  /// Number of material groups, >= 1.
+  [[nodiscard]] Index num_groups() const { return static_cast<Index>(materials_.size()); }
+  /// Material group of element `e`.
+  [[nodiscard]] Index element_group(Index e) const { return group_[static_cast<std::size_t>(e)]; }
+  /// Material of element `e`.
+  [[nodiscard]] const StVenantKirchhoff<S>& element_material(Index e) const {
+    return materials_[static_cast<std::size_t>(element_group(e))];
+  }
   /// The options.
   [[nodiscard]] const StructureOptions& options() const { return options_; }
 
-  /// Keeps the nodes inside `walls` from now on (see `RigidWalls`). Only for a
-  /// geometrically nonlinear structure (the small-strain model is `K0 u`, with no
-  /// place for a contact term). Throws `std::invalid_argument` on bad walls, a linear
-  /// structure, or a node that is not inside the walls now.
+  /// Keeps the nodes inside `walls` and out of its solids from now on (see
+  /// `RigidWalls`). Only for a geometrically nonlinear structure (the small-strain
+  /// model is `K0 u`, with no place for a contact term). Throws
+  /// `std::invalid_argument` on bad walls, a linear structure, or a node that is
+  /// not inside the walls now or lies inside a solid (deeper than 1e-9 of the
+  /// structure's size: a clamped side may lie on a solid's boundary).
   void set_walls(const RigidWalls<S>& walls) {
     walls.validate();
     require(options_.nonlinear, "fem::Structure::set_walls", "options.nonlinear",
@@ -140,9 +191,18 @@ class Structure {
         require(!out, "fem::Structure::set_walls", sphfem::detail::cat("node ", n),
                 "be inside the walls", x.transpose());
       }
+      if constexpr (dim == 2)
+        for (std::size_t k = 0; k < walls.solids.size(); ++k) {
+          const auto& p = walls.solids[k];
+          const bool in = p.contains(x) && p.boundary_distance(x) > Scalar(1e-9) * size_;
+          require(!in, "fem::Structure::set_walls", sphfem::detail::cat("node ", n),
+                  sphfem::detail::cat("lie outside solids[", k, "]"), x.transpose());
+        }
     }
     walls_ = walls;
-    wall_stiffness_ = static_cast<Scalar>(walls.stiffness_factor * double(material_.E));
+    Scalar stiffest = 0;
+    for (const auto& m : materials_) stiffest = std::max(stiffest, m.E);
+    wall_stiffness_ = static_cast<Scalar>(walls.stiffness_factor * double(stiffest));
   }
   /// The walls set by `set_walls`, if any.
   [[nodiscard]] const std::optional<RigidWalls<S>>& walls() const { return walls_; }
@@ -198,10 +258,42 @@ class Structure {
   /// Assembles the full internal force `f` (N; reactions on constrained dofs) and
   /// the strain energy (J) at full displacement `u`; with `Tangent`, the reduced
   /// tangent (material + geometric) into `K` and, when `Kmat` is non-null, the
-  /// material part alone into `Kmat` (both with the pattern of `pattern()`).
+  /// material part alone into `Kmat` (both with the pattern of `pattern()`), each
+  /// element's part times `kmat_weight[element_group(e)]` when that is non-null (one
+  /// weight per group: a Rayleigh damping of its own per material).
   /// Returns the first inverted element.
   template <bool Tangent>
-  Inversion assemble(const VectorX& u, VectorX& f, Scalar& energy, SparseMatrix* K, SparseMatrix* Kmat = nullptr) const {
+  Inversion assemble(const VectorX& u, VectorX& f, Scalar& energy, SparseMatrix* K, SparseMatrix* Kmat = nullptr,
+                     const Scalar* kmat_weight = nullptr) const {
+    return assemble_as<Tangent>(options_.nonlinear, u, f, energy, K, Kmat, kmat_weight);
+  }
+
+  /// `Σ_e w[element_group(e)] M_e` (reduced, the pattern of `pattern()`; the
+  /// structure's mass kind): the mass part of a damping that differs by group.
+  /// Throws `std::invalid_argument` unless `w` has one entry per group.
+  [[nodiscard]] SparseMatrix group_weighted_mass(const std::vector<Scalar>& w) const {
+    check_group_weights("fem::Structure::group_weighted_mass", w);
+    SparseMatrix M;
+    VectorX lumped;
+    mass_into(w.data(), M, lumped);
+    return M;
+  }
+  /// `Σ_e w[element_group(e)] K0_e` (reduced small-strain stiffness with each
+  /// group's part weighted). Throws `std::invalid_argument` unless `w` has one
+  /// entry per group.
+  [[nodiscard]] SparseMatrix group_weighted_initial_stiffness(const std::vector<Scalar>& w) const {
+    check_group_weights("fem::Structure::group_weighted_initial_stiffness", w);
+    SparseMatrix K = pattern_, Kw = pattern_;
+    VectorX f;
+    Scalar energy;
+    assemble_as<true>(false, VectorX::Zero(num_dofs()), f, energy, &K, &Kw, w.data());
+    return Kw;
+  }
+
+ private:
+  template <bool Tangent>
+  Inversion assemble_as(bool nonlinear, const VectorX& u, VectorX& f, Scalar& energy, SparseMatrix* K,
+                        SparseMatrix* Kmat, const Scalar* kmat_weight) const {
     f.setZero(num_dofs());
     energy = 0;
     if constexpr (Tangent) {
@@ -218,8 +310,8 @@ class Structure {
       const auto& q = mesh_.element(e);
       NodeBlock ue;
       for (int a = 0; a < E::nodes; ++a) ue.col(a) = u.template segment<dim>(dim * q[a]);
-      E::template evaluate<Tangent>(cache_[static_cast<std::size_t>(e)], C_, ue, options_.nonlinear,
-                                    results_[static_cast<std::size_t>(e)]);
+      E::template evaluate<Tangent>(cache_[static_cast<std::size_t>(e)], C_[static_cast<std::size_t>(group_[static_cast<std::size_t>(e)])],
+                                    ue, nonlinear, results_[static_cast<std::size_t>(e)]);
     }
     for (Index e = 0; e < ne; ++e) {
       const auto& q = mesh_.element(e);
@@ -231,18 +323,25 @@ class Structure {
         const auto& slot = slot_[static_cast<std::size_t>(e)];
         Scalar* v = K->valuePtr();
         Scalar* vm = Kmat ? Kmat->valuePtr() : nullptr;
+        const Scalar wk = kmat_weight ? kmat_weight[group_[static_cast<std::size_t>(e)]] : Scalar(1);
         for (int j = 0; j < edofs; ++j)
           for (int i = 0; i < edofs; ++i) {
             const Index s = slot[static_cast<std::size_t>(j * edofs + i)];
             if (s < 0) continue;
             v[s] += r.K(i, j) + (i % dim == j % dim ? r.G(i / dim, j / dim) : Scalar(0));
-            if (vm) vm[s] += r.K(i, j);
+            if (vm) vm[s] += kmat_weight ? wk * r.K(i, j) : r.K(i, j);
           }
       }
     }
     if (walls_) add_walls<Tangent>(u, f, energy, K);
     return bad;
   }
+  void check_group_weights(const char* where, const std::vector<Scalar>& w) const {
+    require(static_cast<Index>(w.size()) == num_groups(), where, "weights size",
+            sphfem::detail::cat("equal num_groups() = ", num_groups()), w.size());
+  }
+
+ public:
 
   /// Full internal force at `u` (N); small strain uses `K0 u`.
   [[nodiscard]] VectorX internal_force(const VectorX& u) const {
@@ -264,7 +363,8 @@ class Structure {
     const auto& nodes = mesh_.element(e);
     NodeBlock ue;
     for (int a = 0; a < E::nodes; ++a) ue.col(a) = u.template segment<dim>(dim * nodes[a]);
-    return E::stress(cache_[static_cast<std::size_t>(e)], C_, ue, options_.nonlinear, q);
+    return E::stress(cache_[static_cast<std::size_t>(e)], C_[static_cast<std::size_t>(element_group(e))], ue,
+                     options_.nonlinear, q);
   }
 
   /// Full nodal load vector of a force `F` (N) at `node`, added to `f`.
@@ -273,7 +373,7 @@ class Structure {
   [[nodiscard]] VectorX body_force(const Vector& g) const {
     VectorX f = VectorX::Zero(num_dofs());
     for (Index e = 0; e < mesh_.num_elements(); ++e) {
-      const auto Me = E::mass(cache_[static_cast<std::size_t>(e)], material_.rho);
+      const auto Me = E::mass(cache_[static_cast<std::size_t>(e)], element_material(e).rho);
       const auto& q = mesh_.element(e);
       for (int a = 0; a < E::nodes; ++a) f.template segment<dim>(dim * q[a]) += Me.row(a).sum() * g;
     }
@@ -287,7 +387,7 @@ class Structure {
     const Scalar g = Scalar(1) / std::sqrt(Scalar(3));
     for (std::size_t k = 0; k + 1 < nodes.size(); ++k) {
       const Vector xa = mesh_.node(nodes[k]), xb = mesh_.node(nodes[k + 1]);
-      const Scalar half = (xb - xa).norm() / 2 * material_.thickness;
+      const Scalar half = (xb - xa).norm() / 2 * material().thickness;
       for (Scalar s : {-g, g}) {
         const Scalar Na = (1 - s) / 2, Nb = (1 + s) / 2;
         const Vector tx = t(Vector(Na * xa + Nb * xb));
@@ -370,7 +470,7 @@ class Structure {
     for (Index e = 0; e < mesh_.num_elements(); ++e) {
       NodeBlock X;
       for (int a = 0; a < E::nodes; ++a) X.col(a) = mesh_.node(mesh_.element(e)[a]);
-      cache_.push_back(E::prepare(X, C_, material_.thickness));
+      cache_.push_back(E::prepare(X, C_[static_cast<std::size_t>(element_group(e))], element_material(e).thickness));
       require(E::area(cache_.back()) > 0, "fem::Structure", sphfem::detail::cat("element ", e, " area"), "be > 0",
               E::area(cache_.back()));
     }
@@ -409,33 +509,36 @@ class Structure {
         }
     }
   }
-  void build_mass() {
-    M_ = pattern_;
-    m_lumped_ = VectorX::Zero(num_dofs());
-    std::fill(M_.valuePtr(), M_.valuePtr() + M_.nonZeros(), Scalar(0));
+  // The mass of density rho·w[group] (w null: 1) into M (reduced) and its row sums
+  // into `lumped` (full).
+  void mass_into(const Scalar* w, SparseMatrix& M, VectorX& lumped) const {
+    M = pattern_;
+    lumped = VectorX::Zero(num_dofs());
+    std::fill(M.valuePtr(), M.valuePtr() + M.nonZeros(), Scalar(0));
     for (Index e = 0; e < mesh_.num_elements(); ++e) {
-      const auto Me = E::mass(cache_[static_cast<std::size_t>(e)], material_.rho);
+      const Scalar rho = element_material(e).rho;
+      const auto Me = E::mass(cache_[static_cast<std::size_t>(e)], w ? w[element_group(e)] * rho : rho);
       const auto& q = mesh_.element(e);
       const auto& slot = slot_[static_cast<std::size_t>(e)];
       for (int a = 0; a < E::nodes; ++a)
-        for (int c = 0; c < dim; ++c) m_lumped_[dim * q[a] + c] += Me.row(a).sum();
+        for (int c = 0; c < dim; ++c) lumped[dim * q[a] + c] += Me.row(a).sum();
       for (int a = 0; a < E::nodes; ++a)
         for (int b = 0; b < E::nodes; ++b)
           for (int c = 0; c < dim; ++c) {
             const int i = dim * a + c, j = dim * b + c;
             const Index s = slot[static_cast<std::size_t>(j * edofs + i)];
             if (s < 0) continue;
-            if (!options_.lumped_mass) M_.valuePtr()[s] += Me(a, b);
-            else if (a == b) M_.valuePtr()[s] += Me.row(a).sum();
+            if (!options_.lumped_mass) M.valuePtr()[s] += Me(a, b);
+            else if (a == b) M.valuePtr()[s] += Me.row(a).sum();
           }
     }
+  }
+  void build_mass() {
+    mass_into(nullptr, M_, m_lumped_);
     K0_ = pattern_;
     VectorX f;
     Scalar w;
-    StructureOptions keep = options_;
-    options_.nonlinear = false;
-    assemble<true>(VectorX::Zero(num_dofs()), f, w, &K0_);
-    options_ = keep;
+    assemble_as<true>(false, VectorX::Zero(num_dofs()), f, w, &K0_, nullptr, nullptr);
   }
   void check_constraints() {
     if (num_free_ == 0) return;
@@ -448,7 +551,8 @@ class Structure {
   }
 
   Mesh<S> mesh_;
-  StVenantKirchhoff<S> material_;
+  std::vector<StVenantKirchhoff<S>> materials_;
+  std::vector<Index> group_;  // material group of each element
   Constraints<S> constraints_;
   // The wall penalty: force, energy and (with Tangent) the diagonal stiffness of
   // every node behind a wall.
@@ -472,6 +576,40 @@ class Structure {
           if (r >= 0) K->coeffRef(r, r) += kp;
         }
       }
+    if constexpr (dim == 2)
+      if (!w.solids.empty()) add_solids<Tangent>(u, f, energy, K);
+  }
+  // The same for the solids: Π = ½ kp |x − p|² with p the nearest boundary point of
+  // the solid a node is inside, so f = kp (x − p); its tangent is kp n nᵀ along the
+  // normal n of the nearest edge, or kp I where the nearest point is a vertex (the
+  // inside of a reflex corner), where p does not move with x.
+  template <bool Tangent>
+  void add_solids(const VectorX& u, VectorX& f, Scalar& energy, SparseMatrix* K) const {
+    const Scalar kp = wall_stiffness_;
+    for (Index n = 0; n < mesh_.num_nodes(); ++n) {
+      const Vector x = mesh_.node(n) + u.template segment<dim>(dim * n);
+      for (const auto& solid : walls_->solids) {
+        if (!solid.contains(x)) continue;
+        const Vector p = solid.nearest(x);
+        const Vector gap = x - p;
+        const Scalar depth = gap.norm();
+        if (!(depth > 0)) continue;
+        f.template segment<dim>(dim * n) += kp * gap;
+        energy += kp * depth * depth / 2;
+        if constexpr (Tangent) {
+          bool at_vertex = false;
+          for (const auto& v : solid.vertices) at_vertex = at_vertex || (p - v).norm() <= Scalar(1e-12) * size_;
+          const Vector nrm = gap / depth;
+          for (int a = 0; a < dim; ++a)
+            for (int b = 0; b < dim; ++b) {
+              const Index ra = free_[static_cast<std::size_t>(dim * n + a)], rb = free_[static_cast<std::size_t>(dim * n + b)];
+              if (ra < 0 || rb < 0) continue;
+              K->coeffRef(ra, rb) += at_vertex ? (a == b ? kp : Scalar(0)) : kp * nrm[a] * nrm[b];
+            }
+        }
+        break;  // solids do not overlap: a node is inside one at most
+      }
+    }
   }
 
   StructureOptions options_;
@@ -480,7 +618,7 @@ class Structure {
   mutable std::vector<typename E::Result> results_;
   std::optional<RigidWalls<S>> walls_;
   Scalar wall_stiffness_ = 0;
-  Eigen::Matrix<Scalar, 3, 3> C_;
+  std::vector<Eigen::Matrix<Scalar, 3, 3>> C_;  // elasticity of each group
   Scalar size_ = 1;
   std::vector<Index> free_;
   Index num_free_ = 0;

@@ -9,7 +9,7 @@
 ///
 /// Every builder expects a scene that passed `validate` and throws
 /// `std::invalid_argument` (path = the scene's JSON pointer) on what `validate`
-/// cannot know (e.g. plates whose materials differ, see `plate_mesh`).
+/// cannot know (e.g. a structure without plates, see `plate_mesh`).
 
 #include <algorithm>
 #include <cmath>
@@ -28,6 +28,7 @@
 #include <sphfem/fem/damping/rayleigh.hpp>
 #include <sphfem/fem/material.hpp>
 #include <sphfem/fem/mesh.hpp>
+#include <sphfem/fem/structure.hpp>
 #include <sphfem/scenes/paper.hpp>
 #include <sphfem/scenes/scene.hpp>
 #include <sphfem/sph/fluid.hpp>
@@ -136,13 +137,21 @@ struct PlateNodes {
   [[nodiscard]] Index node(Index i, Index j) const { return first + i + j * (nx + 1); }
 };
 
-/// Every plate of a scene as one mesh with its clamps.
+/// Every plate of a scene as one mesh with its clamps; plate k is material group k.
 template <SpaceLike S>
 struct PlateMesh {
   fem::Mesh<S> mesh;                 ///< disjoint structured meshes, one per plate
   fem::Constraints<S> constraints;   ///< the clamped sides
   std::vector<PlateNodes> plates;    ///< node numbering per plate
-  fem::StVenantKirchhoff<S> material;///< the (common) material, 1 m out of plane
+  std::vector<fem::StVenantKirchhoff<S>> materials;  ///< each plate's material, 1 m out of plane
+  std::vector<Index> element_group;  ///< the plate of each element (`fem::Structure`'s groups)
+
+  /// The structure of every plate (element policy `E`), each of its own material.
+  /// Throws what `fem::Structure` throws.
+  template <fem::Element E>
+  [[nodiscard]] fem::Structure<S, E> structure(fem::StructureOptions options = {}) && {
+    return {std::move(mesh), std::move(materials), std::move(element_group), std::move(constraints), options};
+  }
 };
 
 /// The nodes whose mean displacement is the tip of plate `p`: the mid-point of
@@ -172,38 +181,33 @@ struct PlateMesh {
 }
 
 /// Meshes every plate of `s` (structured `nx × ny` quads over its rectangle) into
-/// one mesh, clamps the listed sides, and returns the common material (plane
-/// strain or stress, thickness 1 m: energies and forces per metre of depth).
-/// One `fem::Structure` has one material and one damping, so the plates must
-/// share material, damping, element and plane model; throws
-/// `std::invalid_argument` naming `/plates/k` otherwise, or when there is no plate.
+/// one mesh, clamps the listed sides, and gives each plate its material (plane
+/// strain or stress, thickness 1 m: energies and forces per metre of depth) as a
+/// material group (the element is the first plate's: `validate` refuses plates of
+/// different elements). Throws `std::invalid_argument` when there is no plate.
 template <SpaceLike S>
   requires(S::dim == 2)
 [[nodiscard]] PlateMesh<S> plate_mesh(const Scene& s) {
   using detail::where;
   using sphfem::detail::cat;
   require(!s.plates.empty(), where, "/plates", "hold at least one plate to build a structure", "[]");
-  const Plate& p0 = s.plates.front();
   std::vector<PlateNodes> nodes;
   Index n_nodes = 0;
   for (std::size_t k = 0; k < s.plates.size(); ++k) {
     const Plate& p = s.plates[k];
-    const std::string path = cat("/plates/", k);
-    require(p.material == p0.material, where, path + "/material",
-            "equal the first plate's (one structure has one material)", "a different material");
-    require(p.damping == p0.damping, where, path + "/damping",
-            "equal the first plate's (one structure has one damping)", "a different damping");
-    require(p.element == p0.element, where, path + "/element", "equal the first plate's", to_string(p.element));
-    require(p.plane == p0.plane, where, path + "/plane", "equal the first plate's", to_string(p.plane));
     nodes.push_back({.first = n_nodes, .nx = p.nx, .ny = p.ny});
     n_nodes += (p.nx + 1) * (p.ny + 1);
   }
   typename fem::Mesh<S>::NodeMatrix x(2, n_nodes);
   std::vector<typename fem::Mesh<S>::Quad> quads;
   fem::Constraints<S> c;
+  std::vector<fem::StVenantKirchhoff<S>> materials;
+  std::vector<Index> group;
   for (std::size_t k = 0; k < s.plates.size(); ++k) {
     const Plate& p = s.plates[k];
     const PlateNodes& n = nodes[k];
+    materials.push_back(plate_material<S>(p));
+    group.insert(group.end(), static_cast<std::size_t>(n.nx * n.ny), static_cast<Index>(k));
     for (Index j = 0; j <= n.ny; ++j)
       for (Index i = 0; i <= n.nx; ++i) {
         x(0, n.node(i, j)) = p.shape.x0 + p.shape.width * static_cast<double>(i) / static_cast<double>(n.nx);
@@ -220,23 +224,82 @@ template <SpaceLike S>
       if (p.clamped.right) c.clamp(n.node(n.nx, j));
     }
   }
-  return {fem::Mesh<S>(std::move(x), std::move(quads)), std::move(c), std::move(nodes), plate_material<S>(p0)};
+  return {fem::Mesh<S>(std::move(x), std::move(quads)), std::move(c), std::move(nodes), std::move(materials),
+          std::move(group)};
 }
 
 /// Rayleigh coefficients of a plate's damping: given directly, or from ζ on modes
 /// i, j with the natural angular frequencies `omega` (rad/s, lowest first; needs
-/// at least max(i, j) of them) by `fem::rayleigh_from_ratio`. Zero for `none`. Throws `std::invalid_argument` when too
+/// at least max(i, j) of them) by `fem::rayleigh_from_ratio`. Zero for `none`.
+/// Throws `std::invalid_argument` naming `/plates/<plate>/damping/modes` when too
 /// few frequencies are given.
-[[nodiscard]] inline fem::RayleighCoefficients rayleigh_coefficients(const Damping& d, const Eigen::VectorXd& omega) {
+[[nodiscard]] inline fem::RayleighCoefficients rayleigh_coefficients(const Damping& d, const Eigen::VectorXd& omega,
+                                                                     std::size_t plate = 0) {
   switch (d.type) {
     case DampingType::none: return {};
     case DampingType::rayleigh: return {d.alpha0, d.alpha1};
     case DampingType::zeta: break;
   }
   const int need = std::max(d.mode_i, d.mode_j);
-  require(omega.size() >= need, detail::where, "/plates/0/damping/modes",
+  require(omega.size() >= need, detail::where, sphfem::detail::cat("/plates/", plate, "/damping/modes"),
           sphfem::detail::cat("name modes the structure has (", omega.size(), " computed)"), need);
   return fem::rayleigh_from_ratio(d.zeta, omega[d.mode_i - 1], omega[d.mode_j - 1]);
+}
+
+/// The rigid obstacles of the plates' nodes (`fem::Structure::set_walls`): the
+/// tank's solid walls and every rigid solid at rest (a moving solid, such as a gate
+/// being lifted, is not an obstacle to the structure).
+template <SpaceLike S>
+  requires(S::dim == 2)
+[[nodiscard]] fem::RigidWalls<S> structure_walls(const Scene& s) {
+  const sph::Tank<S> t = tank<S>(s);
+  fem::RigidWalls<S> w{.box = t.box, .walls = t.walls};
+  for (const Solid& solid : s.solids)
+    if (!solid.moves()) w.solids.push_back(detail::polygon<S>(solid));
+  return w;
+}
+
+/// The Rayleigh coefficients of every plate's damping, plate k first to last. A
+/// ratio ζ is fitted to the plate's own modes, clamped as in the scene: those of
+/// `whole` (the scene's structure, element `E`) for a single plate, else of the
+/// plate meshed alone (the modes of several plates together interleave).
+/// Throws what `rayleigh_coefficients` throws.
+template <SpaceLike S, fem::Element E>
+[[nodiscard]] std::vector<fem::RayleighCoefficients> plate_rayleigh(const Scene& s, const fem::Structure<S, E>& whole) {
+  auto modes = [](const fem::Structure<S, E>& st, const Damping& d) {
+    const Index k = std::min<Index>(std::max(d.mode_i, d.mode_j), st.num_free());
+    return Eigen::VectorXd(st.natural_frequencies(k).template cast<double>());
+  };
+  std::vector<fem::RayleighCoefficients> out;
+  for (std::size_t k = 0; k < s.plates.size(); ++k) {
+    const Damping& d = s.plates[k].damping;
+    if (d.type != DampingType::zeta) {
+      out.push_back(rayleigh_coefficients(d, Eigen::VectorXd(), k));
+      continue;
+    }
+    if (s.plates.size() == 1) {
+      out.push_back(rayleigh_coefficients(d, modes(whole, d), k));
+      continue;
+    }
+    Scene one = s;
+    one.plates = {s.plates[k]};
+    const fem::Structure<S, E> alone = plate_mesh<S>(one).template structure<E>(whole.options());
+    out.push_back(rayleigh_coefficients(d, modes(alone, d), k));
+  }
+  return out;
+}
+
+/// The Rayleigh policy of per-plate coefficients (`plate_rayleigh`): the first
+/// plate's pair for the whole structure when every plate's agrees with it to 1e-9
+/// (equal plates at other places differ by round-off), else one per material group.
+[[nodiscard]] inline fem::Rayleigh rayleigh_policy(const std::vector<fem::RayleighCoefficients>& per_plate) {
+  const auto near = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); };
+  const bool same = std::all_of(per_plate.begin(), per_plate.end(), [&](const fem::RayleighCoefficients& c) {
+    return near(c.alpha0, per_plate.front().alpha0) && near(c.alpha1, per_plate.front().alpha1);
+  });
+  if (per_plate.empty()) return {};
+  if (same) return {.alpha0 = per_plate.front().alpha0, .alpha1 = per_plate.front().alpha1};
+  return {.groups = per_plate};
 }
 
 }  // namespace sphfem::scenes

@@ -548,6 +548,52 @@ inline void check_solids(const Scene& s, double tol) {
   }
 }
 
+/// Each clamped side of each plate held by something: every node of the side on a
+/// solid wall of the tank or on (or in) a rigid solid at rest, within `tol`.
+inline void check_clamps(const Scene& s, double tol) {
+  using sphfem::detail::cat;
+  std::vector<Polygon<Space2d>> resting;
+  for (const Solid& solid : s.solids)
+    if (!solid.moves()) resting.push_back(polygon(solid));
+  const Edges& w = s.tank.walls;
+  for (std::size_t k = 0; k < s.plates.size(); ++k) {
+    const Plate& pl = s.plates[k];
+    const Rect& r = pl.shape;
+    // Side, its end points, and the tank wall whose line it may lie on.
+    struct Side {
+      Edge edge;
+      Point a, b;
+      Index n;
+      bool on_wall;
+    };
+    const Side sides[] = {
+        {Edge::bottom, {r.x0, r.y0}, {r.x1(), r.y0}, pl.nx,
+         (w.bottom && std::abs(r.y0) <= tol) || (w.top && std::abs(r.y0 - s.tank.height) <= tol)},
+        {Edge::right, {r.x1(), r.y0}, {r.x1(), r.y1()}, pl.ny,
+         (w.right && std::abs(r.x1() - s.tank.width) <= tol) || (w.left && std::abs(r.x1()) <= tol)},
+        {Edge::top, {r.x0, r.y1()}, {r.x1(), r.y1()}, pl.nx,
+         (w.top && std::abs(r.y1() - s.tank.height) <= tol) || (w.bottom && std::abs(r.y1()) <= tol)},
+        {Edge::left, {r.x0, r.y0}, {r.x0, r.y1()}, pl.ny,
+         (w.left && std::abs(r.x0) <= tol) || (w.right && std::abs(r.x0 - s.tank.width) <= tol)}};
+    for (const Side& side : sides) {
+      if (!pl.clamped.has(side.edge) || side.on_wall) continue;
+      bool held = true;
+      for (Index i = 0; i <= side.n && held; ++i) {
+        const double t = static_cast<double>(i) / static_cast<double>(side.n);
+        const Space2d::Vector x(side.a[0] + t * (side.b[0] - side.a[0]), side.a[1] + t * (side.b[1] - side.a[1]));
+        held = std::any_of(resting.begin(), resting.end(), [&](const Polygon<Space2d>& p) {
+          return p.contains(x) || p.boundary_distance(x) <= tol;
+        });
+      }
+      require(held, where, cat("/plates/", k, "/clamped"),
+              cat("name sides that lie on a solid wall of the tank or on a rigid solid at rest (a clamp needs "
+                  "something to hold it)"),
+              cat("\"", to_string(side.edge), "\" from (", side.a[0], ", ", side.a[1], ") to (", side.b[0], ", ",
+                  side.b[1], ")"));
+    }
+  }
+}
+
 inline void check_relative_folder(const std::string& f, const std::string& path) {
   bool ok = !f.empty() && f.front() != '/';
   std::size_t start = 0;
@@ -630,6 +676,8 @@ inline void validate(const Scene& s) {
       require(!detail::overlap(s.water[w], pl.shape, tol), where, cat("/water/", w),
               cat("not overlap the plate ", p, " (", detail::rect_text(pl.shape), ")"), detail::rect_text(s.water[w]));
     require(pl.clamped.any(), where, p + "/clamped", "name at least one side (bottom, right, top, left)", "[]");
+    require(pl.element == s.plates.front().element, where, p + "/element",
+            "equal the first plate's (one structure has one element formulation)", to_string(pl.element));
     require_positive(pl.material.E, where, p + "/material/E");
     require(std::isfinite(pl.material.nu) && pl.material.nu > -1.0 && pl.material.nu < 0.5, where,
             p + "/material/nu", "be in (-1, 0.5)", pl.material.nu);
@@ -653,6 +701,7 @@ inline void validate(const Scene& s) {
   }
 
   detail::check_solids(s, tol);
+  detail::check_clamps(s, tol);
 
   const Numerics& n = s.numerics;
   check_enum(n.kernel, "/numerics/kernel");

@@ -8,6 +8,9 @@
 /// plate bent through 0.5 rad creeps as if overdamped), and it is positive
 /// semi-definite, so the dissipation is >= 0.
 
+#include <cstddef>
+#include <vector>
+
 #include <sphfem/core/error.hpp>
 #include <sphfem/fem/damping.hpp>
 
@@ -24,21 +27,32 @@ namespace sphfem::fem {
   return {2 * zeta * wi * wj / (wi + wj), 2 * zeta / (wi + wj)};
 }
 
-/// Rayleigh damping with given coefficients `alpha0` (1/s) and `alpha1` (s), both >= 0.
+/// Rayleigh damping with given coefficients `alpha0` (1/s) and `alpha1` (s), both >= 0;
+/// or, with `groups`, a pair per material group of the structure
+/// (`Structure::element_group`): `C = Σ_g (α0_g M_g + α1_g K_g)`, for plates of
+/// different materials damped each its own way.
 struct Rayleigh {
   static constexpr bool active = true;
-  double alpha0 = 0;  ///< mass-proportional coefficient, 1/s (>= 0)
-  double alpha1 = 0;  ///< stiffness-proportional coefficient, s (>= 0)
+  double alpha0 = 0;  ///< mass-proportional coefficient, 1/s (>= 0; unused with `groups`)
+  double alpha1 = 0;  ///< stiffness-proportional coefficient, s (>= 0; unused with `groups`)
+  std::vector<RayleighCoefficients> groups{};  ///< empty, or one pair per material group (each >= 0)
 
   /// Throws `std::invalid_argument` on a negative or non-finite coefficient.
   void validate() const {
     require_non_negative(alpha0, "fem::Rayleigh", "alpha0");
     require_non_negative(alpha1, "fem::Rayleigh", "alpha1");
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      require_non_negative(groups[g].alpha0, "fem::Rayleigh", sphfem::detail::cat("groups[", g, "].alpha0"));
+      require_non_negative(groups[g].alpha1, "fem::Rayleigh", sphfem::detail::cat("groups[", g, "].alpha1"));
+    }
   }
   /// The given coefficients.
   template <class Omega>
   [[nodiscard]] RayleighCoefficients coefficients(Omega&& /*omega*/) const { return {alpha0, alpha1}; }
 };
+
+/// The per-group coefficients of `Rayleigh` (see `group_coefficients` in damping.hpp).
+[[nodiscard]] inline const std::vector<RayleighCoefficients>& group_coefficients(const Rayleigh& r) { return r.groups; }
 
 /// Rayleigh damping with ratio `zeta` at modes `mode_i` and `mode_j` (1-based,
 /// paper: 1 and 2), coefficients by `rayleigh_from_ratio`.
