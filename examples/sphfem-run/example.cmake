@@ -76,9 +76,10 @@ if(TARGET sphfem-run)
                      -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/step_and_plate.json
                      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/step_and_plate -P "${CMAKE_CURRENT_LIST_DIR}/solids_test.cmake")
     set_tests_properties(example.sphfem-run.step_and_plate.quick PROPERTIES LABELS example TIMEOUT 300)
-    # A flap hanging from a rigid wall (hanging_plate.json) and two plates of different
-    # materials (two_plates.json), --quick (plates_test.cmake).
-    foreach(_case hanging_plate two_plates)
+    # A flap hanging from a rigid wall (hanging_plate.json), two plates of different
+    # materials (two_plates.json) and a sloshing tank with an elastic baffle
+    # (sloshing_baffle.json), --quick (plates_test.cmake).
+    foreach(_case hanging_plate two_plates sloshing_baffle)
       string(REGEX REPLACE "_.*" "" _check "${_case}")
       add_test(NAME example.sphfem-run.${_case}.quick
                COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>

@@ -413,6 +413,12 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       dt = std::min(dt, left);
       r.dt_min_s = std::min(r.dt_min_s, dt);
       r.dt_max_s = std::max(r.dt_max_s, dt);
+      if (s.tank.moves()) {
+        // The tank's frame: g − a at the end of the step, where the forces are evaluated.
+        const V g = sc::frame_gravity<S>(s, t + dt);
+        fluid.set_gravity(g);
+        if constexpr (coupled) sys->set_structure_load(sys->structure().structure().body_force(g));
+      }
       if constexpr (coupled) {
         const auto rec = monitor->step(*sys, dt);
         r.max_energy_excess = monitor->max_excess();
@@ -598,7 +604,7 @@ RunResult run(const sc::Scene& s, const RunOptions& o) {
                                          : ct::ContactKick::held_over_step};
   typename T::Coupled sys(fluid, plate, ct::ContactMechanics<S>(cp),
                           ct::CoupledParams{.structure_substeps = s.numerics.structure.substeps});
-  sys.set_structure_load(plate.structure().body_force(V(s.gravity[0], s.gravity[1])));
+  sys.set_structure_load(plate.structure().body_force(sc::frame_gravity<S>(s, 0.0)));
   // The contact solve's storage for the plate's whole boundary, set now, so that a
   // long run's memory does not grow with the contact set (budget.hpp counts it).
   (void)sys.coupling().reserve(sys.structure());

@@ -237,7 +237,8 @@ inline Solid solid(const json& v, const std::string& path) {
 }
 
 inline Tank tank(const json& v, const std::string& path) {
-  const ObjectReader o(v, path, {"width", "height", "walls", "no_slip", "wall_speed", "periodic_x", "structure_walls"});
+  const ObjectReader o(v, path,
+                       {"width", "height", "walls", "no_slip", "wall_speed", "periodic_x", "structure_walls", "motion"});
   Tank t;
   t.width = o.num("width", "> 0 in m");
   t.height = o.num("height", "> 0 in m");
@@ -250,6 +251,12 @@ inline Tank tank(const json& v, const std::string& path) {
   }
   t.periodic_x = o.boolean_or("periodic_x", t.periodic_x);
   t.structure_walls = o.boolean_or("structure_walls", t.structure_walls);
+  if (const json* m = o.find("motion")) {
+    const ObjectReader mo(*m, o.at("motion"), {"amplitude", "omega", "phase"});
+    t.motion_amplitude = point(mo.need("amplitude", "[ax, ay], m"), mo.at("amplitude"));
+    t.motion_omega = mo.num("omega", ">= 0 in rad/s");
+    t.motion_phase = mo.num("phase", "in rad", t.motion_phase);
+  }
   return t;
 }
 
@@ -604,6 +611,10 @@ class Tracker {
                {"wall_speed", speeds},
                {"periodic_x", s.tank.periodic_x},
                {"structure_walls", s.tank.structure_walls}};
+  if (s.tank.moves())
+    j["tank"]["motion"] = {{"amplitude", {s.tank.motion_amplitude[0], s.tank.motion_amplitude[1]}},
+                           {"omega", s.tank.motion_omega},
+                           {"phase", s.tank.motion_phase}};
   j["water"] = json::array();
   for (const Rect& w : s.water)
     j["water"].push_back({{"x0", w.x0}, {"y0", w.y0}, {"width", w.width}, {"height", w.height}});

@@ -98,3 +98,17 @@ TEST_CASE("Plates: the structure's walls are the tank's solid walls and the rigi
   CHECK(w.solids[0].vertices.size() == 3);
   CHECK(w.solids[1].vertices.front() == S::Vector(0.7, 0.0));
 }
+
+TEST_CASE("A moving tank: the frame's gravity is g - a(t), a = -A w^2 sin(w t + phase); a tank at rest keeps g") {
+  sc::Scene s = two_plates();
+  CHECK(sc::frame_gravity<S>(s, 0.3) == S::Vector(0.0, -9.81));
+  s.tank.motion_amplitude = {0.01, 0.002};
+  s.tank.motion_omega = 5.0;
+  s.tank.motion_phase = 0.25;
+  const double t = 0.3, f = 25.0 * std::sin(5.0 * t + 0.25);
+  const S::Vector g = sc::frame_gravity<S>(s, t);
+  CHECK(g[0] == doctest::Approx(0.01 * f).epsilon(1e-14));
+  CHECK(g[1] == doctest::Approx(-9.81 + 0.002 * f).epsilon(1e-14));
+  // The fluid starts with the frame's gravity at t = 0.
+  CHECK(sc::fluid_params<S>(s).gravity == sc::frame_gravity<S>(s, 0.0));
+}

@@ -99,7 +99,7 @@ TEST_CASE("every shipped scene loads, validates and round-trips through to_json"
     CHECK(back == s);
     CHECK(sc::to_json(back) == j);
   }
-  CHECK(n == 15);
+  CHECK(n == 16);
 }
 
 TEST_CASE("the six paper scenes differ only in the plate of Table 1 and its damping") {
@@ -357,7 +357,10 @@ TEST_CASE("a scene built in C++ round-trips, including the variants the paper fi
   s.tank = {.width = 2.0,
             .height = 1.0,
             .walls = {.bottom = true, .right = true, .top = true, .left = true},
-            .structure_walls = true};
+            .structure_walls = true,
+            .motion_amplitude = {0.01, 0.002},
+            .motion_omega = 4.0,
+            .motion_phase = 0.5};
   s.water = {{.x0 = 0.0, .y0 = 0.0, .width = 0.5, .height = 0.5}, {.x0 = 1.5, .y0 = 0.0, .width = 0.5, .height = 0.2}};
   sc::Plate a;
   a.shape = {.x0 = 1.0, .y0 = 0.0, .width = 0.02, .height = 0.3};

@@ -327,3 +327,14 @@ TEST_CASE("Plate clamps: a clamped side must lie on a solid wall of the tank or 
           s.plates[1].plane = sc::PlaneModel::stress;
         }) == "valid");
 }
+
+TEST_CASE("Tank motion: finite amplitude and phase, omega finite and >= 0") {
+  CHECK(refusal([](sc::Scene& s) { s.tank.motion_amplitude[0] = not_a_number; }) ==
+        w + "/tank/motion/amplitude/0 must be finite (got nan)");
+  CHECK(refusal([](sc::Scene& s) { s.tank.motion_omega = -1; }) == w + "/tank/motion/omega must be finite and >= 0 (got -1)");
+  CHECK(refusal([](sc::Scene& s) { s.tank.motion_phase = INFINITY; }) == w + "/tank/motion/phase must be finite (got inf)");
+  CHECK(refusal([](sc::Scene& s) {
+          s.tank.motion_amplitude = {0.01, 0.0};
+          s.tank.motion_omega = 5;
+        }) == "valid");
+}

@@ -19,9 +19,11 @@
 /// put in. The coupling forces are internal to the pair (the work the fluid does
 /// on the plate is the plate's transferred energy), so the budget is
 ///
-///     E_f + K_s + U_s + D_s − W_load  ≤  E(0) + tolerance · scale,
+///     E_f − W_g + K_s + U_s + D_s − W_load  ≤  E(0) + tolerance · scale,
 ///
-/// E_f the fluid's kinetic + gravitational + Tait compression energy, K_s, U_s
+/// E_f the fluid's kinetic + gravitational + Tait compression energy, W_g what a
+/// changing gravity put into the fluid (`sph::Fluid::gravity_work`: the frame of a
+/// moving tank), K_s, U_s
 /// the plate's kinetic and strain energy, D_s its damping work, W_load the work
 /// of the structure's other loads (gravity, point loads) and `scale` the energy
 /// the fluid can release plus the plate's initial energy. SPH viscosity only
@@ -142,7 +144,8 @@ class CoupledMonitor {
   [[nodiscard]] double total_energy(System& system) const {
     const auto es = system.structure().energy();
     const double load_work = es.external_work - system.transferred_energy() - w0_;
-    return sph::fluid_energy(system.fluid()).total() + es.kinetic + es.strain + es.dissipated - load_work;
+    return sph::fluid_energy(system.fluid()).total() - system.fluid().gravity_work() + es.kinetic + es.strain +
+           es.dissipated - load_work;
   }
 
   /// Checks the state after the step `record` (every `params.every` calls).

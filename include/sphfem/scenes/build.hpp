@@ -87,13 +87,25 @@ template <SpaceLike S>
   return out;
 }
 
-/// Fluid parameters: h = h_over_dx · dx, gravity, tank, CFL number, wall model,
-/// solids, their motions and wall conditions.
+/// The body acceleration in the tank's frame at time t (s), m/s²: `g − a(t)` with
+/// `a(t) = −A ω² sin(ω t + φ)` the tank's acceleration (`Tank::motion_*`); `g` for a
+/// tank at rest.
+template <SpaceLike S>
+  requires(S::dim == 2)
+[[nodiscard]] typename S::Vector frame_gravity(const Scene& s, double t) {
+  using V = typename S::Vector;
+  using Scalar = typename S::Scalar;
+  const Tank& k = s.tank;
+  const double f = k.moves() ? k.motion_omega * k.motion_omega * std::sin(k.motion_omega * t + k.motion_phase) : 0.0;
+  return V(static_cast<Scalar>(s.gravity[0] + f * k.motion_amplitude[0]), static_cast<Scalar>(s.gravity[1] + f * k.motion_amplitude[1]));
+}
+
+/// Fluid parameters: h = h_over_dx · dx, gravity (in the tank's frame at t = 0),
+/// tank, CFL number, wall model, solids, their motions and wall conditions.
 template <SpaceLike S>
   requires(S::dim == 2)
 [[nodiscard]] sph::FluidParams<S> fluid_params(const Scene& s) {
-  using V = typename S::Vector;
-  return {.h = s.numerics.h_over_dx * s.dx, .dx = s.dx, .gravity = V(s.gravity[0], s.gravity[1]),
+  return {.h = s.numerics.h_over_dx * s.dx, .dx = s.dx, .gravity = frame_gravity<S>(s, 0.0),
           .tank = tank<S>(s), .cfl = s.numerics.cfl,
           .wall_model = s.numerics.wall_model == WallModelType::mirror ? sph::WallModel::mirror : sph::WallModel::fixed_particles,
           .solids = solids<S>(s), .motions = motions<S>(s), .solid_no_slip = solid_no_slip(s)};

@@ -41,6 +41,9 @@ struct Rect {
   bool operator==(const Rect&) const = default;
 };
 
+/// A point, m.
+using Point = std::array<double, 2>;
+
 /// One side of a rectangle (tank or plate).
 enum class Edge { bottom, right, top, left };
 
@@ -84,6 +87,16 @@ struct Tank {
   /// of 1000 E): a soft plate that the flow lays down stays in the tank. Needs Wilson-θ
   /// or Newmark with γ > 0.5 (the others gain energy at the walls).
   bool structure_walls = false;
+  /// The tank's own motion, a translation `motion_amplitude · sin(motion_omega t +
+  /// motion_phase)` (m, rad/s, rad): a sloshing tank. The run is made in the tank's
+  /// frame, where the fluid and the plates feel `g − a(t)` (`frame_gravity`): the
+  /// outputs are positions and velocities relative to the tank. JSON `motion`:
+  /// `{"amplitude": [ax, ay], "omega": w, "phase": p}`; default: at rest.
+  Point motion_amplitude{0.0, 0.0};
+  double motion_omega = 0.0;  ///< rad/s, >= 0
+  double motion_phase = 0.0;  ///< rad
+  /// True when the tank moves (a non-zero amplitude at a non-zero frequency).
+  [[nodiscard]] bool moves() const { return motion_amplitude != Point{0.0, 0.0} && motion_omega > 0.0; }
   bool operator==(const Tank&) const = default;
 };
 
@@ -202,8 +215,6 @@ struct Coupling {
   bool operator==(const Coupling&) const = default;
 };
 
-/// A point, m.
-using Point = std::array<double, 2>;
 
 /// How a pressure probe treats negative (tensile) pressure.
 enum class Tension { report, clip };
@@ -643,6 +654,11 @@ inline void validate(const Scene& s) {
     require(speed == 0.0 || s.tank.no_slip.has(e), where, "/tank/wall_speed/" + side,
             "be 0 unless the wall is in /tank/no_slip (only a no-slip wall drags the fluid)", speed);
   }
+  detail::check_finite(s.tank.motion_amplitude[0], "/tank/motion/amplitude/0");
+  detail::check_finite(s.tank.motion_amplitude[1], "/tank/motion/amplitude/1");
+  require(std::isfinite(s.tank.motion_omega) && s.tank.motion_omega >= 0.0, where, "/tank/motion/omega",
+          "be finite and >= 0", s.tank.motion_omega);
+  detail::check_finite(s.tank.motion_phase, "/tank/motion/phase");
   if (s.tank.periodic_x) {
     require(!s.tank.walls.left && !s.tank.walls.right, where, "/tank/periodic_x",
             "be false while /tank/walls lists \"left\" or \"right\"", "true");

@@ -229,8 +229,28 @@ class Fluid {
   [[nodiscard]] Scalar smoothing_length() const { return params_.h; }
   /// Support radius κh, m.
   [[nodiscard]] Scalar support() const { return radius_; }
-  /// Gravity, m/s².
+  /// Gravity, m/s² (the body acceleration in use: `set_gravity`).
   [[nodiscard]] const Vector& gravity() const { return params_.gravity; }
+  /// Sets the body acceleration from the next force evaluation on, m/s² (finite):
+  /// in the frame of a tank that accelerates by a(t), `g − a(t)` (sloshing). Set it
+  /// to its value at the end of the coming step, where the step evaluates the
+  /// forces. The change moves the potential energy of the particles where they are,
+  /// `−Σ m (g_new − g_old)·x`; that is summed in `gravity_work()` so that energy
+  /// budgets close. Throws `std::invalid_argument` on a non-finite g.
+  void set_gravity(const Vector& g) {
+    require(g.allFinite(), "sph::Fluid::set_gravity", "g", "be finite", g.transpose());
+    const Vector dg = g - params_.gravity;
+    if (dg.isZero()) return;
+    const auto x = particles_.x();
+    const auto m = particles_.m();
+    double w = 0;
+    for (Index i = 0; i < particles_.size(); ++i) w -= static_cast<double>(m[i]) * static_cast<double>(dg.dot(x.col(i)));
+    gravity_work_ += w;
+    params_.gravity = g;
+  }
+  /// The energy the changes of `set_gravity` put into the fluid's potential since
+  /// construction, J (2-D: J per m of depth): the work of the frame's inertial force.
+  [[nodiscard]] double gravity_work() const { return gravity_work_; }
   /// The tank.
   [[nodiscard]] const Tank<S>& tank() const { return params_.tank; }
   /// The scene parameters.
@@ -296,14 +316,15 @@ class Fluid {
   /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) the state that one
   /// step hands the next: every particle field in the current order, time, step
   /// count, the reorder phase, the CFL maxima, the XSPH correction of the last
-  /// evaluation, the count of particles put back out of solids and the integrator's
-  /// own state (when it has a `serialize`). The
+  /// evaluation, the count of particles put back out of solids, the gravity in use
+  /// with `gravity_work()`, and the integrator's own state (when it has a `serialize`). The
   /// ghosts, cell lists and packed arrays are not archived: the next step rebuilds
   /// them after its drift, before anything reads them. Read into a fluid built from
   /// the same scene (the same policies and particle count).
   template <class Ar>
   void serialize(Ar& ar) {
-    ar(particles_, time_, step_, since_reorder_, sorted_, max_v2_, max_a2_, loops_, solid_crossings_);
+    ar(particles_, time_, step_, since_reorder_, sorted_, max_v2_, max_a2_, loops_, solid_crossings_, params_.gravity,
+       gravity_work_);
     if constexpr (requires { models_.integrator.serialize(ar); }) models_.integrator.serialize(ar);
   }
 
@@ -486,6 +507,7 @@ class Fluid {
   double time_ = 0;
   long long step_ = 0;
   long long solid_crossings_ = 0;
+  double gravity_work_ = 0;  // see gravity_work()
   int since_reorder_ = 0;
   bool sorted_ = false;  ///< the particles were reordered after they last moved
 };

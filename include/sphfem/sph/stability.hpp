@@ -227,7 +227,7 @@ class FluidMonitor {
   /// `std::invalid_argument` on bad params.
   explicit FluidMonitor(const F& fluid, MonitorParams params = {}) : params_(params) {
     params_.validate();
-    e0_ = fluid_energy(fluid).total();
+    e0_ = fluid_energy(fluid).total() - fluid.gravity_work();
     limits_ = step_limits(fluid);
     scale_ = releasable_energy(fluid);
     speed_cap_ = params_.speed_factor * std::max(free_fall_speed(fluid), static_cast<double>(fluid.max_speed()));
@@ -239,7 +239,8 @@ class FluidMonitor {
   void check(const F& fluid, double dt) {
     if (++calls_ % params_.every != 0) return;
     const FluidEnergy e = fluid_energy(fluid);
-    const double growth = e.total() - e0_;
+    // What a changing gravity (a moving tank's frame) put in is not growth.
+    const double growth = e.total() - fluid.gravity_work() - e0_;
     max_growth_ = std::max(max_growth_, growth / scale_);
     const double vmax = static_cast<double>(fluid.max_speed());
     max_speed_ = std::max(max_speed_, vmax);
