@@ -41,6 +41,24 @@ fem::RigidWalls<S> floor_only() {
   w.walls[2] = true;  // y = 0
   return w;
 }
+// The tangent at `u` against central differences of the reduced force along a fixed
+// direction: max |FD − K d| / max |K d|.
+double tangent_error(const fem::Structure<S, Eas>& st, const VectorX& u) {
+  Eigen::SparseMatrix<double> K = st.pattern();
+  VectorX f;
+  double w = 0;
+  REQUIRE(!st.assemble<true>(u, f, w, &K));
+  VectorX dir = VectorX::Zero(st.num_free());
+  for (Index i = 0; i < dir.size(); ++i) dir[i] = std::sin(0.7 * static_cast<double>(i) + 0.3);
+  const double h = 1e-7;
+  const VectorX full_dir = st.expand(dir, VectorX::Zero(st.num_dofs()));
+  VectorX fp, fm;
+  st.assemble<false>(u + h * full_dir, fp, w, nullptr);
+  st.assemble<false>(u - h * full_dir, fm, w, nullptr);
+  const VectorX fd = st.restrict(VectorX((fp - fm) / (2 * h)));
+  const VectorX kd = K * dir;
+  return (fd - kd).cwiseAbs().maxCoeff() / kd.cwiseAbs().maxCoeff();
+}
 double lowest_node(const fem::Structure<S, Eas>& st, const VectorX& u) {
   double y = 1e300;
   for (Index n = 0; n < st.mesh().num_nodes(); ++n) y = std::min(y, st.mesh().node(n)[1] + u[2 * n + 1]);
@@ -77,21 +95,7 @@ TEST_CASE("Walls: the penalty adds k g to the force and k g^2 / 2 to the energy 
   REQUIRE(behind > 0);
   CHECK(w1 - w0 == doctest::Approx(expected_energy).epsilon(1e-9));
 
-  // Tangent against central differences of the reduced force along a direction.
-  Eigen::SparseMatrix<double> K = walled.pattern();
-  VectorX f;
-  double w = 0;
-  REQUIRE(!walled.assemble<true>(u, f, w, &K));
-  VectorX dir = VectorX::Zero(walled.num_free());
-  for (Index i = 0; i < dir.size(); ++i) dir[i] = std::sin(0.7 * static_cast<double>(i) + 0.3);
-  const double h = 1e-7;
-  const VectorX full_dir = walled.expand(dir, VectorX::Zero(walled.num_dofs()));
-  VectorX fp, fm;
-  walled.assemble<false>(u + h * full_dir, fp, w, nullptr);
-  walled.assemble<false>(u - h * full_dir, fm, w, nullptr);
-  const VectorX fd = walled.restrict(VectorX((fp - fm) / (2 * h)));
-  const VectorX kd = K * dir;
-  const double err = (fd - kd).cwiseAbs().maxCoeff() / kd.cwiseAbs().maxCoeff();
+  const double err = tangent_error(walled, u);
   MESSAGE("tangent vs central differences: ", err, " of |K d|");
   CHECK(err < 1e-6);
 }
@@ -202,20 +206,7 @@ TEST_CASE("Walls: a rigid solid pushes a node inside it out along the nearest ed
   REQUIRE(inside > 0);
   CHECK(w1 - w0 == doctest::Approx(expected_energy).epsilon(1e-9));
 
-  Eigen::SparseMatrix<double> K = walled.pattern();
-  VectorX f;
-  double w = 0;
-  REQUIRE(!walled.assemble<true>(u, f, w, &K));
-  VectorX dir = VectorX::Zero(walled.num_free());
-  for (Index i = 0; i < dir.size(); ++i) dir[i] = std::sin(0.7 * static_cast<double>(i) + 0.3);
-  const double h = 1e-7;
-  const VectorX full_dir = walled.expand(dir, VectorX::Zero(walled.num_dofs()));
-  VectorX fp, fm;
-  walled.assemble<false>(u + h * full_dir, fp, w, nullptr);
-  walled.assemble<false>(u - h * full_dir, fm, w, nullptr);
-  const VectorX fd = walled.restrict(VectorX((fp - fm) / (2 * h)));
-  const VectorX kd = K * dir;
-  const double err = (fd - kd).cwiseAbs().maxCoeff() / kd.cwiseAbs().maxCoeff();
+  const double err = tangent_error(walled, u);
   MESSAGE(inside, " nodes inside the slope; tangent vs central differences: ", err, " of |K d|");
   CHECK(err < 1e-6);
 }
