@@ -5,7 +5,8 @@ its physics (a ctest per configuration; examples/sphfem-run/example.cmake).
 usage: configuration_check.py PROG SCENE CONFIGURATION WORK_DIR
 
 The scene (quick_plate.json) is edited so that it selects CONFIGURATION (what
-each configuration fixes comes from `PROG --list-configurations json`), then run
+each configuration fixes comes from `PROG --list-configurations json`; for an
+element "per_plate", a second plate of plain Q4 is added at x = 0.6 m), then run
 with --quick (dx = 10 mm, 800 particles) to --end-time 0.32 s, one thread: the
 surge reaches the plate at about 0.16 s and its tip peaks at about 0.27 s. The
 checks, on summary.json:
@@ -79,9 +80,19 @@ def edited_scene(scene, config):
     if config["viscosity"] != "monaghan":
         numerics["viscosity"] = {"model": config["viscosity"], "nu": NU}
     numerics["structure"] = STRUCTURE_KEYS[config["structure"]]
-    plate["element"] = config["element"]
+    if config["element"] == "per_plate":
+        # A second plate of another element downstream (x = 0.6 m, as in
+        # two_plates.json, where the first plate's peak is the same as alone).
+        second = json.loads(json.dumps(plate))
+        second["name"] = "plain_q4_10mm"
+        second["base"] = [0.6, 0.0]
+        second["element"] = "q4"
+        scene["plates"].append(second)
+    else:
+        plate["element"] = config["element"]
     if not config["damped"]:
-        plate["damping"] = {"type": "none"}
+        for p in scene["plates"]:
+            p["damping"] = {"type": "none"}
     scene["name"] = f"quick_plate_{config['name']}"
     return scene
 

@@ -33,6 +33,7 @@
 #include <sphfem/fem/integrators/newmark.hpp>
 #include <sphfem/fem/integrators/wilson_theta.hpp>
 #include <sphfem/fem/material.hpp>
+#include <sphfem/scenes/elements.hpp>
 #include <sphfem/scenes/scene.hpp>
 #include <sphfem/sph/diffusion.hpp>
 #include <sphfem/sph/eos/linear.hpp>
@@ -172,6 +173,18 @@ struct Registered;
 /// The enhanced-strain quad with the neo-Hookean law (a name without a comma, for
 /// the registration macro).
 using Q4EasNeoHookean = fem::Q4Eas<S, fem::NeoHookeanLaw>;
+/// Every element formulation, one per plate (`scenes::PlateElements`).
+using PlateElements = sc::PlateElements<S>;
+/// The element choice of a scene whose plates differ in element: one past the
+/// last `ElementType` (the value `PlateElements` is registered under).
+inline constexpr int per_plate_elements = static_cast<int>(sc::ElementType::q4_eas_neo_hookean) + 1;
+static_assert(std::string_view(sc::to_string(static_cast<sc::ElementType>(per_plate_elements))) == "?",
+              "per_plate_elements must lie past the last ElementType");
+
+/// The scene name of element choice `v` (`"per_plate"` for plates that differ).
+[[nodiscard]] inline std::string_view element_name(int v) {
+  return v == per_plate_elements ? "per_plate" : sc::to_string(static_cast<sc::ElementType>(v));
+}
 
 #define SPHFEM_RUN_REGISTER(TYPE, FAMILY, VALUE, TEXT, TAG)                                    \
   template <>                                                                                  \
@@ -195,6 +208,7 @@ SPHFEM_RUN_REGISTER(fem::Q4<S>, element, sc::ElementType::q4, "Q4 (full integrat
 SPHFEM_RUN_REGISTER(fem::Q4Eas<S>, element, sc::ElementType::q4_eas, "Q4-EAS", "q4_eas");
 SPHFEM_RUN_REGISTER(Q4EasNeoHookean, element, sc::ElementType::q4_eas_neo_hookean, "Q4-EAS neo-Hookean",
                     "neo_hookean");
+SPHFEM_RUN_REGISTER(PlateElements, element, per_plate_elements, "each plate its own element", "per_plate");
 SPHFEM_RUN_REGISTER(fem::WilsonTheta, structure_integrator, sc::StructureIntegrator::wilson, "Wilson-theta", "wilson");
 SPHFEM_RUN_REGISTER(fem::Newmark, structure_integrator, sc::StructureIntegrator::newmark, "Newmark", "newmark");
 SPHFEM_RUN_REGISTER(fem::CentralDifference, structure_integrator, sc::StructureIntegrator::central_difference,
@@ -209,7 +223,7 @@ struct TypeList {};
 using RegisteredPolicies =
     TypeList<sph::CubicSpline<S>, sph::WendlandC2<S>, sph::QuinticSpline<S>, sph::Tait, sph::Linear, sph::LeapFrog,
              sph::Verlet<S>, sph::NoDiffusion, sph::DeltaSph, sph::Monaghan, sph::Morris, fem::Q4<S>, fem::Q4Eas<S>,
-             Q4EasNeoHookean, fem::WilsonTheta, fem::Newmark, fem::CentralDifference,
+             Q4EasNeoHookean, PlateElements, fem::WilsonTheta, fem::Newmark, fem::CentralDifference,
              fem::NoDamping, fem::Rayleigh>;
 
 /// The paper's policy of each family: what a configuration does not name.
@@ -279,7 +293,8 @@ using Compiled = std::tuple<
     Configuration<"central_difference", fem::CentralDifference>,
     Configuration<"q4", fem::Q4<S>>,
     Configuration<"neo_hookean", Q4EasNeoHookean>,
-    Configuration<"laminar_delta_sph", sph::Morris, sph::DeltaSph>
+    Configuration<"laminar_delta_sph", sph::Morris, sph::DeltaSph>,
+    Configuration<"per_plate_elements", PlateElements>
 >;
 // ---------------------------------------------------------------------------
 
@@ -394,7 +409,9 @@ inline Choice scene_choice(const sc::Scene& s) {
   c[3] = n.delta > 0 ? 1 : 0;
   c[4] = static_cast<int>(n.viscosity);
   if (plates) {
-    c[5] = static_cast<int>(s.plates.front().element);
+    const bool one_element = std::all_of(s.plates.begin(), s.plates.end(),
+                                         [&](const sc::Plate& p) { return p.element == s.plates.front().element; });
+    c[5] = one_element ? static_cast<int>(s.plates.front().element) : per_plate_elements;
     c[6] = static_cast<int>(n.structure.type);
     c[7] = std::any_of(s.plates.begin(), s.plates.end(),
                        [](const sc::Plate& p) { return p.damping.type != sc::DampingType::none; })

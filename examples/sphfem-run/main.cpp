@@ -91,7 +91,7 @@ nlohmann::ordered_json configurations_json() {
     j["fluid_integrator"] = sc::to_string(static_cast<sc::FluidIntegrator>(at(Family::fluid_integrator)));
     j["diffusion"] = at(Family::diffusion) != 0;
     j["viscosity"] = sc::to_string(static_cast<sc::ViscosityModel>(at(Family::viscosity)));
-    j["element"] = sc::to_string(static_cast<sc::ElementType>(at(Family::element)));
+    j["element"] = std::string(sphfem_run::element_name(at(Family::element)));
     j["structure"] = sc::to_string(static_cast<sc::StructureIntegrator>(at(Family::structure_integrator)));
     j["damped"] = at(Family::damping) != 0;
     all.push_back(j);

@@ -1,7 +1,9 @@
-// One structure of several materials (Structure's material groups) and a Rayleigh
-// damping of its own per group: two disjoint cantilevers of different rubbers in one
-// structure must each behave exactly as when built alone (statics, frequencies,
-// damped vibration), and bad groups are refused with the rule.
+// One structure of several materials (Structure's material groups), a Rayleigh
+// damping of its own per group, and an element formulation of its own per group
+// (GroupElements): two disjoint cantilevers of different rubbers (or elements) in
+// one structure must each behave exactly as when built alone (statics,
+// frequencies, damped vibration, the element frequency bound), and bad groups are
+// refused with the rule.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include <sphfem/fem.hpp>
+#include <sphfem/fem/stability.hpp>
 
 using S = sphfem::Space2d;
 using V = S::Vector;
@@ -18,6 +21,10 @@ using sphfem::Index;
 namespace fem = sphfem::fem;
 using VectorX = Eigen::VectorXd;
 using Eas = fem::Q4Eas<S>;
+using Q4 = fem::Q4<S>;
+using NeoHookean = fem::Q4Eas<S, fem::NeoHookeanLaw>;
+// Plain quads (kind 0), enhanced-strain quads (1), the neo-Hookean law (2).
+using Per = fem::GroupElements<Q4, Eas, NeoHookean>;
 using Material = fem::StVenantKirchhoff<S>;
 
 namespace {
@@ -38,12 +45,15 @@ fem::Constraints<S> clamp_base(const fem::Rectangle<S>& r, Index offset) {
   c.clamp(base);
   return c;
 }
-fem::Structure<S, Eas> alone(const Material& m, bool nonlinear) {
+template <class E = Eas>
+fem::Structure<S, E> alone(const Material& m, bool nonlinear) {
   const fem::Rectangle<S> r = column(0);
   return {fem::make_rectangle(r), m, clamp_base(r, 0), {.nonlinear = nonlinear}};
 }
-// A's nodes first, then B's; elements likewise (group 0, then group 1).
-fem::Structure<S, Eas> joined(bool nonlinear) {
+// A's nodes first, then B's; elements likewise (group 0, then group 1); with
+// `kinds`, group g of element formulation kinds[g].
+template <class E = Eas>
+fem::Structure<S, E> joined(bool nonlinear, std::vector<int> kinds = {}) {
   const fem::Mesh<S> a = fem::make_rectangle(column(0)), b = fem::make_rectangle(column(0.1));
   const Index na = a.num_nodes();
   typename fem::Mesh<S>::NodeMatrix x(2, na + b.num_nodes());
@@ -58,7 +68,8 @@ fem::Structure<S, Eas> joined(bool nonlinear) {
   }
   fem::Constraints<S> c;
   for (const Index n : column(0).edge_nodes(fem::Edge::bottom)) c.clamp(n).clamp(n + na);
-  return {fem::Mesh<S>(std::move(x), std::move(quads)), {kA, kB}, group, c, {.nonlinear = nonlinear}};
+  return {fem::Mesh<S>(std::move(x), std::move(quads)), {kA, kB}, group, c,
+          {.nonlinear = nonlinear, .group_element = std::move(kinds)}};
 }
 // Full load of a horizontal force F at the top-right node of the column starting at node `offset`.
 VectorX tip_load(Index dofs, Index offset, double F) {
@@ -167,4 +178,110 @@ TEST_CASE("Materials: bad groups are refused with the rule") {
         "sphfem::fem::Solver: damping groups must hold one pair per material group (1) (got 2)");
   CHECK(message([&] { fem::Solver<S, Eas, fem::Newmark, fem::Rayleigh>(joined(true), {}, fem::Rayleigh{.groups = {{}, {.alpha0 = -1}}}); }) ==
         "sphfem::fem::Rayleigh: groups[1].alpha0 must be finite and >= 0 (got -1)");
+}
+
+TEST_CASE("Elements per group: an enhanced-strain plate beside a plain-quad plate deflects as each does alone (static, nonlinear)") {
+  // A of Q4-EAS (kind 1), B of plain Q4 (kind 0), which locks in bending.
+  const fem::Structure<S, Per> st = joined<Per>(true, {1, 0});
+  REQUIRE(st.element_kind(0) == 1);
+  REQUIRE(st.element_kind(st.mesh().num_elements() - 1) == 0);
+  const Index na = (kNx + 1) * (kNy + 1);
+  const fem::Structure<S, Eas> a = alone<Eas>(kA, true);
+  const fem::Structure<S, Q4> b = alone<Q4>(kB, true);
+  const VectorX fj = tip_load(st.num_dofs(), 0, 25.0) + tip_load(st.num_dofs(), na, 35.0);
+  const VectorX u = st.solve_static(fj, 8);
+  const VectorX ua = a.solve_static(tip_load(a.num_dofs(), 0, 25.0), 8), ub = b.solve_static(tip_load(b.num_dofs(), 0, 35.0), 8);
+  const double tip_a = ua[2 * (na - 1)], tip_b = ub[2 * (na - 1)];
+  // The same plate B in enhanced-strain quads: how much the plain quad locks.
+  const VectorX ub_eas = alone<Eas>(kB, true).solve_static(tip_load(a.num_dofs(), 0, 35.0), 8);
+  MESSAGE("tip deflections alone: A (Q4-EAS) ", tip_a * 1e3, " mm, B (Q4) ", tip_b * 1e3, " mm (", ub_eas[2 * (na - 1)] * 1e3,
+          " mm in Q4-EAS); joint minus alone: A ", max_diff(u, 0, ua), " m, B ", max_diff(u, na, ub), " m");
+  REQUIRE(tip_b < 0.9 * ub_eas[2 * (na - 1)]);  // the formulations differ
+  CHECK(max_diff(u, 0, ua) <= 1e-9 * tip_a);
+  CHECK(max_diff(u, na, ub) <= 1e-9 * tip_b);
+  CHECK(st.strain_energy(u) == doctest::Approx(a.strain_energy(ua) + b.strain_energy(ub)).epsilon(1e-9));
+  // Stresses come from each element's own formulation.
+  const Index e_b = st.mesh().num_elements() - 1;
+  const double s_joint = st.stress(u, e_b, 3)[1], s_alone = b.stress(ub, b.mesh().num_elements() - 1, 3)[1];
+  CHECK(s_joint == doctest::Approx(s_alone).epsilon(1e-9));
+}
+
+TEST_CASE("Elements per group: frequencies and the element frequency bound are those of the plates alone") {
+  const fem::Structure<S, Per> st = joined<Per>(false, {1, 0});
+  const fem::Structure<S, Eas> a = alone<Eas>(kA, false);
+  const fem::Structure<S, Q4> b = alone<Q4>(kB, false);
+  const VectorX wa = a.natural_frequencies(4), wb = b.natural_frequencies(4);
+  std::vector<double> both(wa.data(), wa.data() + 4);
+  both.insert(both.end(), wb.data(), wb.data() + 4);
+  std::sort(both.begin(), both.end());
+  const VectorX w = st.natural_frequencies(4);
+  for (int k = 0; k < 4; ++k) {
+    MESSAGE("mode ", k + 1, ": ", w[k] / (2 * M_PI), " Hz, plates alone ", both[static_cast<std::size_t>(k)] / (2 * M_PI), " Hz");
+    CHECK(w[k] == doctest::Approx(both[static_cast<std::size_t>(k)]).epsilon(1e-8));
+  }
+  // The element-by-element bound takes each element's own formulation: the
+  // joint bound is the larger of the two plates' bounds (B sits 0.1 m to the
+  // side, so its geometry differs by round-off).
+  const double bj = fem::element_frequency_bound(st).omega;
+  const double ba = fem::element_frequency_bound(a).omega, bb = fem::element_frequency_bound(b).omega;
+  MESSAGE("element bounds: joint ", bj, " rad/s, A ", ba, ", B ", bb);
+  CHECK(bj == doctest::Approx(std::max(ba, bb)).epsilon(1e-12));
+}
+
+TEST_CASE("Elements per group: a damped vibration with Wilson-theta follows each plate alone") {
+  const fem::RayleighCoefficients ca{.alpha0 = 4.0, .alpha1 = 0.0}, cb{.alpha0 = 0.0, .alpha1 = 2e-4};
+  const Index na = (kNx + 1) * (kNy + 1);
+  fem::Solver<S, Per, fem::WilsonTheta, fem::Rayleigh> joint(joined<Per>(true, {1, 0}), {}, fem::Rayleigh{.groups = {ca, cb}});
+  fem::Solver<S, Eas, fem::WilsonTheta, fem::Rayleigh> a(alone<Eas>(kA, true), {}, fem::Rayleigh{.alpha0 = ca.alpha0, .alpha1 = ca.alpha1});
+  fem::Solver<S, Q4, fem::WilsonTheta, fem::Rayleigh> b(alone<Q4>(kB, true), {}, fem::Rayleigh{.alpha0 = cb.alpha0, .alpha1 = cb.alpha1});
+  const double dt = 2e-4;
+  double worst_a = 0, worst_b = 0, peak_a = 0, peak_b = 0;
+  for (int n = 0; n < 1000; ++n) {
+    const double on = n < 100 ? 1.0 : 0.0;
+    joint.step(dt, VectorX(tip_load(joint.num_dofs(), 0, 0.3 * on) + tip_load(joint.num_dofs(), na, 0.9 * on)));
+    a.step(dt, tip_load(a.num_dofs(), 0, 0.3 * on));
+    b.step(dt, tip_load(b.num_dofs(), 0, 0.9 * on));
+    worst_a = std::max(worst_a, max_diff(joint.displacement(), 0, a.displacement()));
+    worst_b = std::max(worst_b, max_diff(joint.displacement(), na, b.displacement()));
+    peak_a = std::max(peak_a, a.displacement().cwiseAbs().maxCoeff());
+    peak_b = std::max(peak_b, b.displacement().cwiseAbs().maxCoeff());
+  }
+  const fem::Energy ej = joint.energy(), ea = a.energy(), eb = b.energy();
+  MESSAGE("Wilson-theta, 0.2 s: largest joint-minus-alone displacement A ", worst_a / peak_a, ", B ", worst_b / peak_b,
+          " of the peak; dissipated joint ", ej.dissipated, " J, alone ", ea.dissipated + eb.dissipated, " J");
+  // Newton stops at its tolerance on the joint residual.
+  CHECK(worst_a <= 1e-6 * peak_a);
+  CHECK(worst_b <= 1e-6 * peak_b);
+  REQUIRE(ea.dissipated > 0);
+  REQUIRE(eb.dissipated > 0);
+  CHECK(ej.dissipated == doctest::Approx(ea.dissipated + eb.dissipated).epsilon(1e-5));
+}
+
+TEST_CASE("Elements per group: bad formulation choices are refused with the rule") {
+  auto message = [&](auto&& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  CHECK(message([&] { (void)joined<Per>(true, {1}); }) ==
+        "sphfem::fem::Structure: options.group_element size must equal the material count 2 (or be empty) (got 1)");
+  CHECK(message([&] { (void)joined<Per>(true, {1, 3}); }) ==
+        "sphfem::fem::Structure: options.group_element[1] must be in [0, 3) (the element policy's formulations) (got 3)");
+  CHECK(message([&] { (void)joined<Eas>(true, {0, 1}); }) ==
+        "sphfem::fem::Structure: options.group_element[1] must be in [0, 1) (the element policy's formulations) (got 1)");
+  // The neo-Hookean formulation reads a plane-strain material; A and B are plane strain by default.
+  Material stress = kB;
+  stress.plane = fem::Plane::stress;
+  const fem::Mesh<S> m = fem::make_rectangle(column(0));
+  const std::vector<Index> ones(static_cast<std::size_t>(m.num_elements()), 1);
+  CHECK(message([&] { fem::Structure<S, Per>(m, {kA, stress}, ones, clamp_base(column(0), 0), {.group_element = {1, 2}}); }) ==
+        "sphfem::fem::Structure: materials[1].plane must be Plane::strain for this element's stress law (it reads Lamé's λ, "
+        "μ from the plane-strain C) (got 1)");
+  CHECK(message([&] { (void)fem::Structure<S, Per>(m, {kA, stress}, ones, clamp_base(column(0), 0), {.group_element = {2, 1}}); }) ==
+        "no exception");
+  CHECK(message([&] { (void)Per::prepare(Per::NodeBlock::Zero(), kA.voigt(), 1.0, -1); }) ==
+        "sphfem::fem::GroupElements: kind must be in [0, 3) (got -1)");
 }

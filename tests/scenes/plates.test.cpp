@@ -112,3 +112,30 @@ TEST_CASE("A moving tank: the frame's gravity is g - a(t), a = -A w^2 sin(w t + 
   // The fluid starts with the frame's gravity at t = 0.
   CHECK(sc::fluid_params<S>(s).gravity == sc::frame_gravity<S>(s, 0.0));
 }
+
+TEST_CASE("Plates: each plate its own element (scenes::PlateElements), its damping fitted to its own element's modes") {
+  sc::Scene s = two_plates();
+  s.plates[1].element = sc::ElementType::q4;
+  sc::validate(s);
+  using Per = sc::PlateElements<S>;
+  const fem::Structure<S, Per> st = sc::plate_mesh<S>(s).structure<Per>();
+  CHECK(st.element_kind(0) == static_cast<int>(sc::ElementType::q4_eas));
+  CHECK(st.element_kind(st.mesh().num_elements() - 1) == static_cast<int>(sc::ElementType::q4));
+  const double w0 = sc::plate_mesh<S>(only(s, 0)).structure<Eas>().natural_frequencies(1)[0];
+  const fem::Structure<S, fem::Q4<S>> q4 = sc::plate_mesh<S>(only(s, 1)).structure<fem::Q4<S>>();
+  const double w1 = q4.natural_frequencies(1)[0];
+  const double w1_eas = sc::plate_mesh<S>(only(s, 1)).structure<Eas>().natural_frequencies(1)[0];
+  MESSAGE("first modes alone: ", w0 / (2 * M_PI), " Hz (Q4-EAS) and ", w1 / (2 * M_PI), " Hz (Q4; ", w1_eas / (2 * M_PI),
+          " Hz in Q4-EAS)");
+  REQUIRE(w1 > 1.02 * w1_eas);  // the plain quad locks (4 % stiffer here): the elements differ
+  const Eigen::VectorXd w = st.natural_frequencies(2).cast<double>();
+  CHECK(w[0] == doctest::Approx(std::min(w0, w1)).epsilon(1e-9));
+  CHECK(w[1] == doctest::Approx(std::max(w0, w1)).epsilon(1e-9));
+  // Plate 1's zeta is fitted to its Q4 modes.
+  const auto rc = sc::plate_rayleigh(s, st);
+  const sc::Damping& d = s.plates[1].damping;
+  const Eigen::VectorXd wq = q4.natural_frequencies(3).cast<double>();
+  const fem::RayleighCoefficients want = fem::rayleigh_from_ratio(d.zeta, wq[d.mode_i - 1], wq[d.mode_j - 1]);
+  CHECK(rc[1].alpha0 == doctest::Approx(want.alpha0).epsilon(1e-12));
+  CHECK(rc[1].alpha1 == doctest::Approx(want.alpha1).epsilon(1e-12));
+}

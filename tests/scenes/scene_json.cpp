@@ -371,7 +371,7 @@ TEST_CASE("a scene built in C++ round-trips, including the variants the paper fi
   b.name = "lid";
   b.shape = {.x0 = 0.0, .y0 = 0.9, .width = 2.0, .height = 0.01};  // spans the tank, clamped to both side walls
   b.clamped = {.right = true, .left = true};
-  b.element = sc::ElementType::q4;  // one element formulation per structure
+  b.element = sc::ElementType::q4_eas;  // an element of its own
   b.material = {.E = 2e7, .nu = 0.3, .rho = 1100};  // a material of its own
   b.nx = 30;
   b.ny = 1;

@@ -313,12 +313,12 @@ TEST_CASE("Plate clamps: a clamped side must lie on a solid wall of the tank or 
           s.plates[0].shape.y0 = 0.05;
           s.solids.push_back({std::vector<P>{{0.3, 0.0}, {0.5, 0.0}, {0.5, 0.05}, {0.3, 0.05}}});
         }) == "valid");
-  // Plates of different elements cannot share one structure; of different materials they can.
+  // Plates of different elements and of different materials share one structure.
   CHECK(refusal([](sc::Scene& s) {
           s.plates.push_back(s.plates[0]);
           s.plates[1].shape.x0 = 0.6;
           s.plates[1].element = sc::ElementType::q4;
-        }) == w + "/plates/1/element must equal the first plate's (one structure has one element formulation) (got q4)");
+        }) == "valid");
   CHECK(refusal([](sc::Scene& s) {
           s.plates.push_back(s.plates[0]);
           s.plates[1].shape.x0 = 0.6;

@@ -39,4 +39,19 @@ concept Element = requires(const typename E::Cache& c, const typename E::NodeBlo
   { E::area(c) } -> std::same_as<typename E::Scalar>;
 };
 
+/// What a structure reads from an element policy beyond the calls of `Element`:
+/// `kinds`, how many formulations it holds (a structure's material groups choose
+/// among them; `GroupElements` specialises this), and whether formulation `kind`
+/// needs a plane-strain material (a law that reads Lamé's λ, μ from the
+/// plane-strain C declares `plane_strain_only`).
+template <class E>
+struct ElementTraits {
+  static constexpr int kinds = 1;  ///< formulations held, >= 1
+  /// Whether formulation `kind` (0 here) needs `Plane::strain`.
+  static constexpr bool plane_strain_only(int /*kind*/) {
+    if constexpr (requires { E::plane_strain_only; }) return E::plane_strain_only;
+    else return false;
+  }
+};
+
 }  // namespace sphfem::fem

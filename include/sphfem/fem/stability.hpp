@@ -63,9 +63,7 @@ template <SpaceLike S, Element E>
     const auto& mat = st.element_material(e);
     const Eigen::Matrix<Scalar, 3, 3> C = mat.voigt();
     const auto& q = mesh.element(e);
-    typename E::NodeBlock X;
-    for (int a = 0; a < E::nodes; ++a) X.col(a) = mesh.node(q[a]);
-    const auto cache = E::prepare(X, C, mat.thickness);
+    const auto& cache = st.element_cache(e);
     typename E::Result r;
     E::template evaluate<true>(cache, C, E::NodeBlock::Zero().eval(), false, r);
     const auto Me = E::mass(cache, mat.rho);

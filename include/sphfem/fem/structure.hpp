@@ -34,10 +34,15 @@ namespace sphfem::fem {
 
 /// Model options: `nonlinear` = total Lagrangian with Green–Lagrange strain (the
 /// default) or small-strain linear elasticity; `lumped_mass` = row-sum lumped
-/// (diagonal) instead of consistent mass.
+/// (diagonal) instead of consistent mass; `group_element` = the formulation of
+/// each material group for an element policy that holds several
+/// (`GroupElements`; `ElementTraits<E>::kinds`).
 struct StructureOptions {
   bool nonlinear = true;     ///< geometric nonlinearity (TL, Green–Lagrange)
   bool lumped_mass = false;  ///< diagonal (row-sum) mass
+  /// Formulation of each material group, in [0, kinds); empty: 0 for every group
+  /// (the only choice of a one-formulation policy).
+  std::vector<int> group_element{};
 };
 
 /// Rigid obstacles at rest the structure's nodes may not enter: the tank around a
@@ -84,7 +89,8 @@ struct Inversion {
 /// matrices live on the free dofs only ("reduced", size `num_free()`). Each element
 /// belongs to a material group (`element_group`, default 0): one structure may
 /// join plates of several materials, each group with its own elastic constants,
-/// density and plane model (one element policy and one thickness for all).
+/// density and plane model (one thickness for all), and, with a policy of several
+/// formulations (`GroupElements`), its own element formulation.
 /// Throws `std::invalid_argument` on a bad material, an empty or out-of-range
 /// constraint set, or constraints that leave a rigid-body motion (singular stiffness).
 template <SpaceLike S, Element E>
@@ -107,22 +113,31 @@ class Structure {
   /// `materials[element_group[e]]` (an empty `element_group`: all of `materials[0]`).
   /// Throws `std::invalid_argument` as the class comment says, and on no material,
   /// an `element_group` whose size is not the element count or whose entry is not a
-  /// material's index, or materials of different thickness.
+  /// material's index, materials of different thickness, or an
+  /// `options.group_element` that is neither empty nor one formulation index per
+  /// material in [0, ElementTraits<E>::kinds).
   Structure(Mesh<S> mesh, std::vector<StVenantKirchhoff<S>> materials, std::vector<Index> element_group,
             Constraints<S> constraints, StructureOptions options = {})
       : mesh_(std::move(mesh)), materials_(std::move(materials)), group_(std::move(element_group)),
         constraints_(std::move(constraints)), options_(options) {
     require(!materials_.empty(), "fem::Structure", "materials", "hold at least one material", 0);
+    std::vector<int>& kind = options_.group_element;
+    if (kind.empty()) kind.assign(materials_.size(), 0);
+    require(kind.size() == materials_.size(), "fem::Structure", "options.group_element size",
+            sphfem::detail::cat("equal the material count ", materials_.size(), " (or be empty)"), kind.size());
     for (std::size_t g = 0; g < materials_.size(); ++g) {
       materials_[g].validate();
       require(materials_[g].thickness == materials_[0].thickness, "fem::Structure",
               sphfem::detail::cat("materials[", g, "].thickness"),
               sphfem::detail::cat("equal materials[0].thickness = ", materials_[0].thickness), materials_[g].thickness);
-      if constexpr (requires { E::plane_strain_only; })
-        if constexpr (E::plane_strain_only)
-          require(materials_[g].plane == Plane::strain, "fem::Structure", "material.plane",
-                  "be Plane::strain for this element's stress law (it reads Lamé's λ, μ from the plane-strain C)",
-                  static_cast<int>(materials_[g].plane));
+      require(kind[g] >= 0 && kind[g] < ElementTraits<E>::kinds, "fem::Structure",
+              sphfem::detail::cat("options.group_element[", g, "]"),
+              sphfem::detail::cat("be in [0, ", ElementTraits<E>::kinds, ") (the element policy's formulations)"), kind[g]);
+      if (ElementTraits<E>::plane_strain_only(kind[g]))
+        require(materials_[g].plane == Plane::strain, "fem::Structure",
+                num_groups() == 1 ? std::string("material.plane") : sphfem::detail::cat("materials[", g, "].plane"),
+                "be Plane::strain for this element's stress law (it reads Lamé's λ, μ from the plane-strain C)",
+                static_cast<int>(materials_[g].plane));
     }
     const Index ne = mesh_.num_elements();
     if (group_.empty()) group_.assign(static_cast<std::size_t>(ne), 0);
@@ -170,6 +185,12 @@ class Structure {
   [[nodiscard]] const StVenantKirchhoff<S>& element_material(Index e) const {
     return materials_[static_cast<std::size_t>(element_group(e))];
   }
+  /// Element formulation of element `e` (its group's entry of `options().group_element`).
+  [[nodiscard]] int element_kind(Index e) const {
+    return options_.group_element[static_cast<std::size_t>(element_group(e))];
+  }
+  /// Reference geometry and constants of element `e` as its policy prepared them.
+  [[nodiscard]] const typename E::Cache& element_cache(Index e) const { return cache_[static_cast<std::size_t>(e)]; }
   /// The options.
   [[nodiscard]] const StructureOptions& options() const { return options_; }
 
@@ -200,6 +221,8 @@ class Structure {
         }
     }
     walls_ = walls;
+    solid_bounds_.clear();
+    for (const auto& p : walls.solids) solid_bounds_.push_back(p.bounds());
     Scalar stiffest = 0;
     for (const auto& m : materials_) stiffest = std::max(stiffest, m.E);
     wall_stiffness_ = static_cast<Scalar>(walls.stiffness_factor * double(stiffest));
@@ -323,13 +346,14 @@ class Structure {
         const auto& slot = slot_[static_cast<std::size_t>(e)];
         Scalar* v = K->valuePtr();
         Scalar* vm = Kmat ? Kmat->valuePtr() : nullptr;
+        // 1 · K is K to the bit: the unweighted material tangent needs no branch.
         const Scalar wk = kmat_weight ? kmat_weight[group_[static_cast<std::size_t>(e)]] : Scalar(1);
         for (int j = 0; j < edofs; ++j)
           for (int i = 0; i < edofs; ++i) {
             const Index s = slot[static_cast<std::size_t>(j * edofs + i)];
             if (s < 0) continue;
             v[s] += r.K(i, j) + (i % dim == j % dim ? r.G(i / dim, j / dim) : Scalar(0));
-            if (vm) vm[s] += kmat_weight ? wk * r.K(i, j) : r.K(i, j);
+            if (vm) vm[s] += wk * r.K(i, j);
           }
       }
     }
@@ -470,7 +494,11 @@ class Structure {
     for (Index e = 0; e < mesh_.num_elements(); ++e) {
       NodeBlock X;
       for (int a = 0; a < E::nodes; ++a) X.col(a) = mesh_.node(mesh_.element(e)[a]);
-      cache_.push_back(E::prepare(X, C_[static_cast<std::size_t>(element_group(e))], element_material(e).thickness));
+      const auto& C = C_[static_cast<std::size_t>(element_group(e))];
+      if constexpr (ElementTraits<E>::kinds > 1)
+        cache_.push_back(E::prepare(X, C, element_material(e).thickness, element_kind(e)));
+      else
+        cache_.push_back(E::prepare(X, C, element_material(e).thickness));
       require(E::area(cache_.back()) > 0, "fem::Structure", sphfem::detail::cat("element ", e, " area"), "be > 0",
               E::area(cache_.back()));
     }
@@ -588,8 +616,10 @@ class Structure {
     const Scalar kp = wall_stiffness_;
     for (Index n = 0; n < mesh_.num_nodes(); ++n) {
       const Vector x = mesh_.node(n) + u.template segment<dim>(dim * n);
-      for (const auto& solid : walls_->solids) {
-        if (!solid.contains(x)) continue;
+      for (std::size_t k = 0; k < walls_->solids.size(); ++k) {
+        const auto& solid = walls_->solids[k];
+        const Box<S>& b = solid_bounds_[k];
+        if ((x.array() < b.lo.array()).any() || (x.array() > b.hi.array()).any() || !solid.contains(x)) continue;
         const Vector p = solid.nearest(x);
         const Vector gap = x - p;
         const Scalar depth = gap.norm();
@@ -617,6 +647,7 @@ class Structure {
   // safe to call concurrently on one structure).
   mutable std::vector<typename E::Result> results_;
   std::optional<RigidWalls<S>> walls_;
+  std::vector<Box<S>> solid_bounds_;  // of walls_->solids: most nodes are far from every solid
   Scalar wall_stiffness_ = 0;
   std::vector<Eigen::Matrix<Scalar, 3, 3>> C_;  // elasticity of each group
   Scalar size_ = 1;

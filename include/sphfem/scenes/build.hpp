@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -29,6 +30,7 @@
 #include <sphfem/fem/material.hpp>
 #include <sphfem/fem/mesh.hpp>
 #include <sphfem/fem/structure.hpp>
+#include <sphfem/scenes/elements.hpp>
 #include <sphfem/scenes/paper.hpp>
 #include <sphfem/scenes/scene.hpp>
 #include <sphfem/sph/fluid.hpp>
@@ -157,12 +159,20 @@ struct PlateMesh {
   std::vector<PlateNodes> plates;    ///< node numbering per plate
   std::vector<fem::StVenantKirchhoff<S>> materials;  ///< each plate's material, 1 m out of plane
   std::vector<Index> element_group;  ///< the plate of each element (`fem::Structure`'s groups)
+  std::vector<ElementType> elements; ///< each plate's element
 
-  /// The structure of every plate (element policy `E`), each of its own material.
-  /// Throws what `fem::Structure` throws.
+  /// The structure of every plate with element policy `E`, each plate of its own
+  /// material; with `PlateElements<S>`, each of its own element too. A policy of
+  /// one formulation gives every plate that one (the runner picks it only when the
+  /// plates agree). Throws what `fem::Structure` throws.
   template <fem::Element E>
   [[nodiscard]] fem::Structure<S, E> structure(fem::StructureOptions options = {}) && {
-    return {std::move(mesh), std::move(materials), std::move(element_group), std::move(constraints), options};
+    static_assert(fem::ElementTraits<E>::kinds == 1 || std::is_same_v<E, PlateElements<S>>,
+                  "a policy of several formulations must list them as ElementType does (PlateElements)");
+    options.group_element.clear();  // the formulations are the plates' (options may come from another structure)
+    if constexpr (fem::ElementTraits<E>::kinds > 1)
+      for (const ElementType t : elements) options.group_element.push_back(static_cast<int>(t));
+    return {std::move(mesh), std::move(materials), std::move(element_group), std::move(constraints), std::move(options)};
   }
 };
 
@@ -195,8 +205,8 @@ struct PlateMesh {
 /// Meshes every plate of `s` (structured `nx × ny` quads over its rectangle) into
 /// one mesh, clamps the listed sides, and gives each plate its material (plane
 /// strain or stress, thickness 1 m: energies and forces per metre of depth) as a
-/// material group (the element is the first plate's: `validate` refuses plates of
-/// different elements). Throws `std::invalid_argument` when there is no plate.
+/// material group, and records each plate's element (`PlateMesh::structure`).
+/// Throws `std::invalid_argument` when there is no plate.
 template <SpaceLike S>
   requires(S::dim == 2)
 [[nodiscard]] PlateMesh<S> plate_mesh(const Scene& s) {
@@ -215,10 +225,12 @@ template <SpaceLike S>
   fem::Constraints<S> c;
   std::vector<fem::StVenantKirchhoff<S>> materials;
   std::vector<Index> group;
+  std::vector<ElementType> elements;
   for (std::size_t k = 0; k < s.plates.size(); ++k) {
     const Plate& p = s.plates[k];
     const PlateNodes& n = nodes[k];
     materials.push_back(plate_material<S>(p));
+    elements.push_back(p.element);
     group.insert(group.end(), static_cast<std::size_t>(n.nx * n.ny), static_cast<Index>(k));
     for (Index j = 0; j <= n.ny; ++j)
       for (Index i = 0; i <= n.nx; ++i) {
@@ -237,7 +249,7 @@ template <SpaceLike S>
     }
   }
   return {fem::Mesh<S>(std::move(x), std::move(quads)), std::move(c), std::move(nodes), std::move(materials),
-          std::move(group)};
+          std::move(group), std::move(elements)};
 }
 
 /// Rayleigh coefficients of a plate's damping: given directly, or from ζ on modes

@@ -692,8 +692,6 @@ inline void validate(const Scene& s) {
       require(!detail::overlap(s.water[w], pl.shape, tol), where, cat("/water/", w),
               cat("not overlap the plate ", p, " (", detail::rect_text(pl.shape), ")"), detail::rect_text(s.water[w]));
     require(pl.clamped.any(), where, p + "/clamped", "name at least one side (bottom, right, top, left)", "[]");
-    require(pl.element == s.plates.front().element, where, p + "/element",
-            "equal the first plate's (one structure has one element formulation)", to_string(pl.element));
     require_positive(pl.material.E, where, p + "/material/E");
     require(std::isfinite(pl.material.nu) && pl.material.nu > -1.0 && pl.material.nu < 0.5, where,
             p + "/material/nu", "be in (-1, 0.5)", pl.material.nu);
