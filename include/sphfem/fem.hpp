@@ -9,6 +9,7 @@
 #include <sphfem/fem/damping/rayleigh.hpp>
 #include <sphfem/fem/element.hpp>
 #include <sphfem/fem/elements/group_elements.hpp>
+#include <sphfem/fem/elements/hex8.hpp>
 #include <sphfem/fem/elements/q4.hpp>
 #include <sphfem/fem/elements/q4_eas.hpp>
 #include <sphfem/fem/energy.hpp>

@@ -28,9 +28,10 @@ struct ElementResult {
 /// An element policy: a stateless type with a per-element `Cache` (reference
 /// geometry and material constants, precomputed once by `prepare(X, C, thickness)`) and static functions that assembly calls.
 /// `evaluate<true>` fills `K`, `G` and `f`; `evaluate<false>` only `f`, energy and det F.
+/// `Elasticity` is the material's Voigt matrix (`StVenantKirchhoff::voigt()`: 3 x 3 in 2-D, 6 x 6 in 3-D).
 template <class E>
 concept Element = requires(const typename E::Cache& c, const typename E::NodeBlock& x,
-                           const Eigen::Matrix<typename E::Scalar, 3, 3>& C,
+                           const typename E::Elasticity& C,
                            typename E::Result& r, typename E::Scalar s) {
   { E::nodes } -> std::convertible_to<int>;
   { E::prepare(x, C, s) } -> std::same_as<typename E::Cache>;

@@ -23,10 +23,13 @@ enum class Plane { strain, stress };
 
 /// St Venant–Kirchhoff parameters. `E` Young's modulus (Pa, > 0), `nu` Poisson's
 /// ratio (-1 < nu < 0.5), `rho` density (kg/m³, > 0), `thickness` out of plane
-/// (m, > 0; 1 = per metre of depth). `validate()` throws `std::invalid_argument`.
+/// (m, > 0; 1 = per metre of depth; 2-D only, with `plane`: a 3-D space ignores
+/// both). `validate()` throws `std::invalid_argument`.
 template <SpaceLike S>
 struct StVenantKirchhoff {
   using Scalar = typename S::Scalar;
+  /// Size of the Voigt vectors: 3 in 2-D `(11, 22, 12)`, 6 in 3-D `(11, 22, 33, 23, 13, 12)`.
+  static constexpr int voigt_size = S::dim == 2 ? 3 : 6;
   Scalar E = 0;              ///< Young's modulus, Pa
   Scalar nu = 0;             ///< Poisson's ratio
   Scalar rho = 0;            ///< density, kg/m³
@@ -40,9 +43,18 @@ struct StVenantKirchhoff {
     require_positive(rho, "fem::StVenantKirchhoff", "rho");
     require_positive(thickness, "fem::StVenantKirchhoff", "thickness");
   }
-  /// Elasticity matrix in Voigt form `(E_11, E_22, 2E_12) -> (S_11, S_22, S_12)`, Pa.
-  [[nodiscard]] Eigen::Matrix<Scalar, 3, 3> voigt() const {
-    Eigen::Matrix<Scalar, 3, 3> C = Eigen::Matrix<Scalar, 3, 3>::Zero();
+  /// Elasticity matrix in Voigt form, engineering shear strains to stresses, Pa:
+  /// `(E_11, E_22, 2E_12) -> (S_11, S_22, S_12)` in 2-D (plane strain or stress),
+  /// the isotropic 6 x 6 in 3-D.
+  [[nodiscard]] Eigen::Matrix<Scalar, voigt_size, voigt_size> voigt() const {
+    Eigen::Matrix<Scalar, voigt_size, voigt_size> C = Eigen::Matrix<Scalar, voigt_size, voigt_size>::Zero();
+    if constexpr (S::dim == 3) {
+      const Scalar lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+      C.template topLeftCorner<3, 3>().setConstant(lambda);
+      C.diagonal().template head<3>().array() += 2 * mu;
+      C.diagonal().template tail<3>().setConstant(mu);
+      return C;
+    }
     if (plane == Plane::strain) {
       const Scalar lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
       C << lambda + 2 * mu, lambda, 0, lambda, lambda + 2 * mu, 0, 0, 0, mu;

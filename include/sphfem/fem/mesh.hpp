@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// Quadrilateral meshes: general node/element input, a structured rectangle
-/// mesher, and the boundary segments (with outward normals) that contact uses.
+/// Meshes of 4-node quadrilaterals (2-D) or 8-node hexahedra (3-D): general
+/// node/element input, structured rectangle and block meshers, and (2-D) the
+/// boundary segments (with outward normals) that contact uses.
 
 #include <algorithm>
 #include <array>
@@ -15,6 +16,7 @@
 
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/space.hpp>
+#include <sphfem/fem/elements/hex.hpp>
 
 namespace sphfem::fem {
 
@@ -29,23 +31,30 @@ struct Segment {
 /// Edges of a structured rectangle, in its own (unrotated) axes.
 enum class Edge { bottom, right, top, left };
 
-/// A 2-D mesh of 4-node quadrilaterals. Nodes are the columns of `nodes`
-/// (reference positions, m); each element lists its 4 nodes counter-clockwise.
+/// A mesh of 4-node quadrilaterals (2-D) or 8-node hexahedra (3-D). Nodes are
+/// the columns of `nodes` (reference positions, m); a quad lists its 4 nodes
+/// counter-clockwise, a hexahedron its 8 in VTK's order (the face ζ = −1
+/// counter-clockwise seen from +ζ, then the face above it in the same order).
 /// Throws `std::invalid_argument` on a node index out of range or an element
-/// whose area is not > 0 at every corner (zero area, clockwise or bow-tie).
+/// whose Jacobian is not > 0 at every corner (zero area or volume, inverted,
+/// bow-tie).
 template <SpaceLike S>
 class Mesh {
  public:
-  static_assert(S::dim == 2, "sphfem::fem::Mesh: quadrilateral meshes are 2-D");
+  static_assert(S::dim == 2 || S::dim == 3, "sphfem::fem::Mesh: 2-D quadrilaterals or 3-D hexahedra");
   using Scalar = typename S::Scalar;
   using Vector = typename S::Vector;
   /// Node positions, `dim x n` (m).
   using NodeMatrix = Eigen::Matrix<Scalar, S::dim, Eigen::Dynamic>;
-  /// Four node indices per element, counter-clockwise.
-  using Quad = std::array<Index, 4>;
+  /// Nodes per element: 4 (quad) or 8 (hexahedron).
+  static constexpr int cell_nodes = S::dim == 2 ? 4 : 8;
+  /// The node indices of one element.
+  using Cell = std::array<Index, cell_nodes>;
+  /// The 2-D name of `Cell` (four node indices, counter-clockwise).
+  using Quad = Cell;
 
   /// Builds and validates a mesh from nodes and elements.
-  Mesh(NodeMatrix nodes, std::vector<Quad> elements)
+  Mesh(NodeMatrix nodes, std::vector<Cell> elements)
       : nodes_(std::move(nodes)), elements_(std::move(elements)) {
     require(nodes_.cols() > 0, "fem::Mesh", "nodes", "be non-empty", nodes_.cols());
     require(!elements_.empty(), "fem::Mesh", "elements", "be non-empty", elements_.size());
@@ -54,6 +63,19 @@ class Mesh {
       for (Index n : elements_[e])
         require(n >= 0 && n < nodes_.cols(), "fem::Mesh", sphfem::detail::cat("element ", e, " node"),
                 sphfem::detail::cat("be in [0, ", nodes_.cols(), ")"), n);
+      if constexpr (S::dim == 3) {
+        // The trilinear map's Jacobian at each corner: > 0 at all eight means the
+        // hexahedron is not inverted there (its faces may still be warped).
+        Eigen::Matrix<Scalar, 3, 8> X;
+        for (int a = 0; a < 8; ++a) X.col(a) = nodes_.col(elements_[e][static_cast<std::size_t>(a)]);
+        for (int k = 0; k < 8; ++k) {
+          const auto& c = detail::hex_corners[static_cast<std::size_t>(k)];
+          const Scalar det = (X * detail::hex_shape_derivatives(Scalar(c[0]), Scalar(c[1]), Scalar(c[2]))).determinant();
+          require(det > Scalar(1e-12) * size * size * size, "fem::Mesh", sphfem::detail::cat("element ", e, " corner Jacobian"),
+                  "be > 0 (VTK node order, not inverted, non-degenerate)", det);
+        }
+        continue;
+      }
       // Corner Jacobians of a bilinear quad are twice the corner triangle areas;
       // all four > 0 means the element is convex and counter-clockwise.
       for (int k = 0; k < 4; ++k) {
@@ -67,7 +89,7 @@ class Mesh {
                 "be > 0 (counter-clockwise, convex, non-degenerate)", twice_area / 2);
       }
     }
-    build_boundary();
+    if constexpr (S::dim == 2) build_boundary();
   }
 
   /// Number of nodes.
@@ -79,10 +101,11 @@ class Mesh {
   /// All reference positions, `dim x n`, m.
   [[nodiscard]] const NodeMatrix& nodes() const { return nodes_; }
   /// Node indices of element `e`.
-  [[nodiscard]] const Quad& element(Index e) const { return elements_[static_cast<std::size_t>(e)]; }
+  [[nodiscard]] const Cell& element(Index e) const { return elements_[static_cast<std::size_t>(e)]; }
   /// All elements.
-  [[nodiscard]] const std::vector<Quad>& elements() const { return elements_; }
-  /// Boundary edges, each loop counter-clockwise and chained (`b` of one is `a` of the next).
+  [[nodiscard]] const std::vector<Cell>& elements() const { return elements_; }
+  /// Boundary edges, each loop counter-clockwise and chained (`b` of one is `a` of
+  /// the next); 2-D only (empty in 3-D).
   [[nodiscard]] const std::vector<Segment>& boundary_segments() const { return boundary_; }
 
   /// The node nearest to `x` in the reference configuration.
@@ -103,7 +126,7 @@ class Mesh {
     std::vector<std::pair<Scalar, Index>> hits;
     for (Index n = 0; n < num_nodes(); ++n) {
       const Vector r = nodes_.col(n) - p;
-      if (std::abs(r.x() * t.y() - r.y() * t.x()) <= tol) hits.emplace_back(r.dot(t), n);
+      if ((r - r.dot(t) * t).norm() <= tol) hits.emplace_back(r.dot(t), n);
     }
     std::sort(hits.begin(), hits.end());
     std::vector<Index> out;
@@ -144,7 +167,7 @@ class Mesh {
   }
 
   NodeMatrix nodes_;
-  std::vector<Quad> elements_;
+  std::vector<Cell> elements_;
   std::vector<Segment> boundary_;
 };
 
@@ -201,6 +224,71 @@ template <SpaceLike S>
     for (Index i = 0; i < r.nx; ++i)
       q.push_back({r.node(i, j), r.node(i + 1, j), r.node(i + 1, j + 1), r.node(i, j + 1)});
   return Mesh<S>(std::move(x), std::move(q));
+}
+
+/// Faces of a structured block, in its own axes: `x_lo` is the face x = origin.x, and so on.
+enum class Face { x_lo, x_hi, y_lo, y_hi, z_lo, z_hi };
+
+/// Parameters of a structured `nx x ny x nz` block of hexahedra (3-D): corner
+/// `origin` and edge lengths `size` along x, y, z (m).
+template <SpaceLike S>
+struct Block {
+  static_assert(S::dim == 3, "sphfem::fem::Block is a 3-D mesher");
+  typename S::Vector origin = S::Vector::Zero();    ///< lowest corner, m
+  typename S::Vector size = S::Vector::Ones();      ///< edge lengths, m (each > 0)
+  Index nx = 1;                                     ///< elements along x (>= 1)
+  Index ny = 1;                                     ///< elements along y (>= 1)
+  Index nz = 1;                                     ///< elements along z (>= 1)
+
+  /// Node index of grid point `(i, j, k)`: `i + (nx + 1) (j + (ny + 1) k)`.
+  [[nodiscard]] Index node(Index i, Index j, Index k) const { return i + (nx + 1) * (j + (ny + 1) * k); }
+
+  /// The nodes of one face, in grid order.
+  [[nodiscard]] std::vector<Index> face_nodes(Face f) const {
+    std::vector<Index> out;
+    for (Index k = 0; k <= nz; ++k)
+      for (Index j = 0; j <= ny; ++j)
+        for (Index i = 0; i <= nx; ++i) {
+          const bool on = (f == Face::x_lo && i == 0) || (f == Face::x_hi && i == nx) || (f == Face::y_lo && j == 0) ||
+                          (f == Face::y_hi && j == ny) || (f == Face::z_lo && k == 0) || (f == Face::z_hi && k == nz);
+          if (on) out.push_back(node(i, j, k));
+        }
+    return out;
+  }
+
+  /// Throws `std::invalid_argument` on a bad size or count.
+  void validate() const {
+    for (int a = 0; a < 3; ++a)
+      require(std::isfinite(double(size[a])) && size[a] > 0, "fem::Block", sphfem::detail::cat("size[", a, "]"),
+              "be finite and > 0", size[a]);
+    require(nx >= 1, "fem::Block", "nx", "be >= 1", nx);
+    require(ny >= 1, "fem::Block", "ny", "be >= 1", ny);
+    require(nz >= 1, "fem::Block", "nz", "be >= 1", nz);
+  }
+};
+
+/// Meshes a block with `nx x ny x nz` hexahedra in VTK node order; node
+/// `(i, j, k)` is `Block::node(i, j, k)`. Throws `std::invalid_argument` on bad parameters.
+template <SpaceLike S>
+[[nodiscard]] Mesh<S> make_block(const Block<S>& b) {
+  b.validate();
+  using Scalar = typename S::Scalar;
+  typename Mesh<S>::NodeMatrix x(3, (b.nx + 1) * (b.ny + 1) * (b.nz + 1));
+  for (Index k = 0; k <= b.nz; ++k)
+    for (Index j = 0; j <= b.ny; ++j)
+      for (Index i = 0; i <= b.nx; ++i) {
+        const Index n = b.node(i, j, k);
+        x(0, n) = b.origin[0] + b.size[0] * Scalar(i) / Scalar(b.nx);
+        x(1, n) = b.origin[1] + b.size[1] * Scalar(j) / Scalar(b.ny);
+        x(2, n) = b.origin[2] + b.size[2] * Scalar(k) / Scalar(b.nz);
+      }
+  std::vector<typename Mesh<S>::Cell> cells;
+  for (Index k = 0; k < b.nz; ++k)
+    for (Index j = 0; j < b.ny; ++j)
+      for (Index i = 0; i < b.nx; ++i)
+        cells.push_back({b.node(i, j, k), b.node(i + 1, j, k), b.node(i + 1, j + 1, k), b.node(i, j + 1, k),
+                         b.node(i, j, k + 1), b.node(i + 1, j, k + 1), b.node(i + 1, j + 1, k + 1), b.node(i, j + 1, k + 1)});
+  return Mesh<S>(std::move(x), std::move(cells));
 }
 
 }  // namespace sphfem::fem

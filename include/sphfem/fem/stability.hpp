@@ -54,14 +54,13 @@ struct FrequencyBound {
 /// the small-strain stiffness. Cost O(elements); no global eigenproblem.
 template <SpaceLike S, Element E>
 [[nodiscard]] FrequencyBound element_frequency_bound(const Structure<S, E>& st) {
-  using Scalar = typename S::Scalar;
   constexpr int nd = S::dim * E::nodes;
   using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
   const auto& mesh = st.mesh();
   FrequencyBound b;
   for (Index e = 0; e < mesh.num_elements(); ++e) {
     const auto& mat = st.element_material(e);
-    const Eigen::Matrix<Scalar, 3, 3> C = mat.voigt();
+    const auto C = mat.voigt();
     const auto& q = mesh.element(e);
     const auto& cache = st.element_cache(e);
     typename E::Result r;

@@ -381,9 +381,10 @@ class Structure {
     assemble<false>(u, f, w, nullptr);
     return w;
   }
-  /// Second Piola–Kirchhoff stress (Voigt `S_11, S_22, S_12`, Pa) of element `e`
-  /// at its Gauss point `q` (0..3) for full displacement `u`.
-  [[nodiscard]] Eigen::Matrix<Scalar, 3, 1> stress(const VectorX& u, Index e, int q) const {
+  /// Second Piola–Kirchhoff stress (Voigt, Pa: `S_11, S_22, S_12` in 2-D,
+  /// `S_11, S_22, S_33, S_23, S_13, S_12` in 3-D) of element `e` at its Gauss point
+  /// `q` (0..3 for a quad, 0..7 for a hexahedron) for full displacement `u`.
+  [[nodiscard]] Eigen::Matrix<Scalar, E::Elasticity::RowsAtCompileTime, 1> stress(const VectorX& u, Index e, int q) const {
     const auto& nodes = mesh_.element(e);
     NodeBlock ue;
     for (int a = 0; a < E::nodes; ++a) ue.col(a) = u.template segment<dim>(dim * nodes[a]);
@@ -649,7 +650,7 @@ class Structure {
   std::optional<RigidWalls<S>> walls_;
   std::vector<Box<S>> solid_bounds_;  // of walls_->solids: most nodes are far from every solid
   Scalar wall_stiffness_ = 0;
-  std::vector<Eigen::Matrix<Scalar, 3, 3>> C_;  // elasticity of each group
+  std::vector<typename E::Elasticity> C_;  // elasticity of each group
   Scalar size_ = 1;
   std::vector<Index> free_;
   Index num_free_ = 0;

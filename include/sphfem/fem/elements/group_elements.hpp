@@ -36,9 +36,11 @@ struct GroupElements {
   static constexpr int dofs = First::dofs;
   using NodeBlock = typename First::NodeBlock;
   using Result = typename First::Result;
+  using Elasticity = typename First::Elasticity;
   static_assert((std::is_same_v<typename Es::Space, Space> && ...), "GroupElements: one space for all formulations");
   static_assert(((Es::nodes == nodes) && ...), "GroupElements: one node count for all formulations");
   static_assert((std::is_same_v<typename Es::Result, Result> && ...), "GroupElements: one result type for all formulations");
+  static_assert((std::is_same_v<typename Es::Elasticity, Elasticity> && ...), "GroupElements: one elasticity type");
   /// Number of formulations.
   static constexpr int kinds = static_cast<int>(sizeof...(Es));
 
@@ -48,11 +50,11 @@ struct GroupElements {
   };
 
   /// The reference geometry of an element of formulation 0 (`Element`'s call).
-  static Cache prepare(const NodeBlock& X, const Eigen::Matrix<Scalar, 3, 3>& C, Scalar t) { return prepare(X, C, t, 0); }
+  static Cache prepare(const NodeBlock& X, const Elasticity& C, Scalar t) { return prepare(X, C, t, 0); }
   /// The reference geometry of an element of formulation `kind`, corners `X`,
   /// elasticity `C` (Voigt, Pa), thickness `t` (m). Throws `std::invalid_argument`
   /// unless `kind` is in [0, kinds).
-  static Cache prepare(const NodeBlock& X, const Eigen::Matrix<Scalar, 3, 3>& C, Scalar t, int kind) {
+  static Cache prepare(const NodeBlock& X, const Elasticity& C, Scalar t, int kind) {
     require(kind >= 0 && kind < kinds, "fem::GroupElements", "kind", sphfem::detail::cat("be in [0, ", kinds, ")"), kind);
     Cache c;
     dispatch(static_cast<std::size_t>(kind), [&]<std::size_t I>() {
@@ -66,15 +68,15 @@ struct GroupElements {
 
   /// The element's own formulation's `evaluate` (see `Element`).
   template <bool Tangent>
-  static void evaluate(const Cache& c, const Eigen::Matrix<Scalar, 3, 3>& C, const NodeBlock& u, bool nonlinear, Result& r) {
+  static void evaluate(const Cache& c, const Elasticity& C, const NodeBlock& u, bool nonlinear, Result& r) {
     dispatch(c.of.index(), [&]<std::size_t I>() {
       At<I>::template evaluate<Tangent>(std::get<I>(c.of), C, u, nonlinear, r);
     });
   }
   /// Second Piola–Kirchhoff stress (Voigt, Pa) at Gauss point `q`, by the element's formulation.
-  static Eigen::Matrix<Scalar, 3, 1> stress(const Cache& c, const Eigen::Matrix<Scalar, 3, 3>& C, const NodeBlock& u,
-                                            bool nonlinear, int q) {
-    Eigen::Matrix<Scalar, 3, 1> s;
+  static Eigen::Matrix<Scalar, Elasticity::RowsAtCompileTime, 1> stress(const Cache& c, const Elasticity& C,
+                                                                         const NodeBlock& u, bool nonlinear, int q) {
+    Eigen::Matrix<Scalar, Elasticity::RowsAtCompileTime, 1> s;
     dispatch(c.of.index(), [&]<std::size_t I>() { s = At<I>::stress(std::get<I>(c.of), C, u, nonlinear, q); });
     return s;
   }

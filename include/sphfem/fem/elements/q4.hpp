@@ -24,6 +24,7 @@ struct Q4 {
   static constexpr int dofs = 8;
   using NodeBlock = Eigen::Matrix<Scalar, 2, 4>;
   using Result = ElementResult<Scalar, dofs, nodes>;
+  using Elasticity = Eigen::Matrix<Scalar, 3, 3>;  ///< Voigt elasticity of the material
   using Cache = detail::QuadGeometry<Scalar>;
 
   /// Reference geometry of the element with corners `X` and thickness `t` (m); `C` unused.

@@ -34,6 +34,7 @@ struct Q4Eas {
   static constexpr int dofs = 8;
   using NodeBlock = Eigen::Matrix<Scalar, 2, 4>;
   using Result = ElementResult<Scalar, dofs, nodes>;
+  using Elasticity = Eigen::Matrix<Scalar, 3, 3>;  ///< Voigt elasticity of the material
   using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
   using StressLaw = Law;
