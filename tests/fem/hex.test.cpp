@@ -8,13 +8,12 @@
 
 #include <array>
 #include <cmath>
-#include <fstream>
-#include <sstream>
-#include <string>
 #include <vector>
 
 #include <sphfem/fem.hpp>
 #include <sphfem/fem/elements/hex8.hpp>
+
+#include "elastica.hpp"
 
 using S = sphfem::Space3d;
 using V = S::Vector;
@@ -179,18 +178,7 @@ TEST_CASE("Hexahedra: a square plate clamped on its four edges under uniform pre
 }
 
 TEST_CASE("Hexahedra: large-deflection tip loads PL^2/EI = 1, 2, 5 match the elastica within 1 %") {
-  std::ifstream in(std::string(SPHFEM_DATA_DIR) + "/elastica_tip_load.csv");
-  REQUIRE(in);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::array<double, 3>> ref;  // k, u/L, v/L
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::array<double, 5> v{};
-    char comma;
-    ss >> v[0] >> comma >> v[1] >> comma >> v[2] >> comma >> v[3] >> comma >> v[4];
-    if (v[0] == 1 || v[0] == 2 || v[0] == 5) ref.push_back({v[0], v[1], v[2]});
-  }
+  const std::vector<std::array<double, 3>> ref = sphfem_test::elastica({1, 2, 5});  // k, u/L, v/L
   REQUIRE(ref.size() == 3);
   const double L = 1, b = 0.02, t = 0.01, E = 12 / (b * t * t * t);  // EI = 1
   const fem::Block<S> blk{.origin = V(0, -b / 2, -t / 2), .size = V(L, b, t), .nx = 50, .ny = 1, .nz = 2};

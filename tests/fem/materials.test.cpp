@@ -10,6 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <sphfem/fem.hpp>
@@ -81,6 +82,41 @@ double max_diff(const VectorX& joint, Index offset, const VectorX& single) {
   return (joint.segment(2 * offset, single.size()) - single).cwiseAbs().maxCoeff();
 }
 
+// A damped lightly by mass and B strongly by stiffness, joined (one Rayleigh pair
+// per group) and each alone, integrated by `I`: tip loads held 20 ms, then
+// released, 0.2 s at dt = 2e-4 s. The joint run must follow each plate alone
+// within `tol` of its peak and dissipate what the two dissipate alone (relative
+// `energy_tol`).
+template <class I, class EJ, class EA, class EB>
+void damped_pair(const std::string& what, fem::Structure<S, EJ> joint_structure, fem::Structure<S, EA> a_structure,
+                 fem::Structure<S, EB> b_structure, double tol, double energy_tol) {
+  const fem::RayleighCoefficients ca{.alpha0 = 4.0, .alpha1 = 0.0}, cb{.alpha0 = 0.0, .alpha1 = 2e-4};
+  const Index na = (kNx + 1) * (kNy + 1);
+  fem::Solver<S, EJ, I, fem::Rayleigh> joint(std::move(joint_structure), {}, fem::Rayleigh{.groups = {ca, cb}});
+  fem::Solver<S, EA, I, fem::Rayleigh> a(std::move(a_structure), {}, fem::Rayleigh{.alpha0 = ca.alpha0, .alpha1 = ca.alpha1});
+  fem::Solver<S, EB, I, fem::Rayleigh> b(std::move(b_structure), {}, fem::Rayleigh{.alpha0 = cb.alpha0, .alpha1 = cb.alpha1});
+  const double dt = 2e-4;
+  double worst_a = 0, worst_b = 0, peak_a = 0, peak_b = 0;
+  for (int n = 0; n < 1000; ++n) {
+    const double on = n < 100 ? 1.0 : 0.0;
+    joint.step(dt, VectorX(tip_load(joint.num_dofs(), 0, 0.3 * on) + tip_load(joint.num_dofs(), na, 0.9 * on)));
+    a.step(dt, tip_load(a.num_dofs(), 0, 0.3 * on));
+    b.step(dt, tip_load(b.num_dofs(), 0, 0.9 * on));
+    worst_a = std::max(worst_a, max_diff(joint.displacement(), 0, a.displacement()));
+    worst_b = std::max(worst_b, max_diff(joint.displacement(), na, b.displacement()));
+    peak_a = std::max(peak_a, a.displacement().cwiseAbs().maxCoeff());
+    peak_b = std::max(peak_b, b.displacement().cwiseAbs().maxCoeff());
+  }
+  const fem::Energy ej = joint.energy(), ea = a.energy(), eb = b.energy();
+  MESSAGE(what, ": 0.2 s, largest joint-minus-alone displacement A ", worst_a / peak_a, ", B ", worst_b / peak_b,
+          " of the peak; dissipated joint ", ej.dissipated, " J, alone ", ea.dissipated + eb.dissipated, " J");
+  CHECK(worst_a <= tol * peak_a);
+  CHECK(worst_b <= tol * peak_b);
+  REQUIRE(ea.dissipated > 0);
+  REQUIRE(eb.dissipated > 0);
+  CHECK(ej.dissipated == doctest::Approx(ea.dissipated + eb.dissipated).epsilon(energy_tol));
+}
+
 }  // namespace
 
 TEST_CASE("Materials: each plate of a two-material structure deflects under load as it does alone (static, nonlinear)") {
@@ -121,36 +157,10 @@ TEST_CASE("Materials: the natural frequencies of a two-material structure are th
 }
 
 TEST_CASE("Materials: a Rayleigh damping per material group damps each plate as its own damping does alone") {
-  // A damped lightly by mass, B strongly by stiffness; a tip load held 20 ms, then released.
-  const fem::RayleighCoefficients ca{.alpha0 = 4.0, .alpha1 = 0.0}, cb{.alpha0 = 0.0, .alpha1 = 2e-4};
-  const Index na = (kNx + 1) * (kNy + 1);
-  for (const bool nonlinear : {false, true}) {
-    fem::Solver<S, Eas, fem::Newmark, fem::Rayleigh> joint(joined(nonlinear), {}, fem::Rayleigh{.groups = {ca, cb}});
-    fem::Solver<S, Eas, fem::Newmark, fem::Rayleigh> a(alone(kA, nonlinear), {}, fem::Rayleigh{.alpha0 = ca.alpha0, .alpha1 = ca.alpha1});
-    fem::Solver<S, Eas, fem::Newmark, fem::Rayleigh> b(alone(kB, nonlinear), {}, fem::Rayleigh{.alpha0 = cb.alpha0, .alpha1 = cb.alpha1});
-    const double dt = 2e-4;
-    double worst_a = 0, worst_b = 0, peak_a = 0, peak_b = 0;
-    for (int n = 0; n < 1000; ++n) {
-      const double on = n < 100 ? 1.0 : 0.0;
-      joint.step(dt, VectorX(tip_load(joint.num_dofs(), 0, 0.3 * on) + tip_load(joint.num_dofs(), na, 0.9 * on)));
-      a.step(dt, tip_load(a.num_dofs(), 0, 0.3 * on));
-      b.step(dt, tip_load(b.num_dofs(), 0, 0.9 * on));
-      worst_a = std::max(worst_a, max_diff(joint.displacement(), 0, a.displacement()));
-      worst_b = std::max(worst_b, max_diff(joint.displacement(), na, b.displacement()));
-      peak_a = std::max(peak_a, a.displacement().cwiseAbs().maxCoeff());
-      peak_b = std::max(peak_b, b.displacement().cwiseAbs().maxCoeff());
-    }
-    const fem::Energy ej = joint.energy(), ea = a.energy(), eb = b.energy();
-    MESSAGE(std::string(nonlinear ? "nonlinear" : "linear"), ": 0.2 s, largest joint-minus-alone displacement A ", worst_a / peak_a,
-            ", B ", worst_b / peak_b, " of the peak; dissipated joint ", ej.dissipated, " J, alone ", ea.dissipated + eb.dissipated, " J");
-    // Newton stops at its tolerance on the joint residual in the nonlinear runs.
-    const double tol = nonlinear ? 1e-6 : 1e-9;
-    CHECK(worst_a <= tol * peak_a);
-    CHECK(worst_b <= tol * peak_b);
-    REQUIRE(ea.dissipated > 0);
-    REQUIRE(eb.dissipated > 0);
-    CHECK(ej.dissipated == doctest::Approx(ea.dissipated + eb.dissipated).epsilon(nonlinear ? 1e-5 : 1e-9));
-  }
+  // Newton stops at its tolerance on the joint residual in the nonlinear runs.
+  for (const bool nonlinear : {false, true})
+    damped_pair<fem::Newmark>(nonlinear ? "Newmark, nonlinear" : "Newmark, linear", joined(nonlinear), alone(kA, nonlinear),
+                              alone(kB, nonlinear), nonlinear ? 1e-6 : 1e-9, nonlinear ? 1e-5 : 1e-9);
 }
 
 TEST_CASE("Materials: bad groups are refused with the rule") {
@@ -229,32 +239,8 @@ TEST_CASE("Elements per group: frequencies and the element frequency bound are t
 }
 
 TEST_CASE("Elements per group: a damped vibration with Wilson-theta follows each plate alone") {
-  const fem::RayleighCoefficients ca{.alpha0 = 4.0, .alpha1 = 0.0}, cb{.alpha0 = 0.0, .alpha1 = 2e-4};
-  const Index na = (kNx + 1) * (kNy + 1);
-  fem::Solver<S, Per, fem::WilsonTheta, fem::Rayleigh> joint(joined<Per>(true, {1, 0}), {}, fem::Rayleigh{.groups = {ca, cb}});
-  fem::Solver<S, Eas, fem::WilsonTheta, fem::Rayleigh> a(alone<Eas>(kA, true), {}, fem::Rayleigh{.alpha0 = ca.alpha0, .alpha1 = ca.alpha1});
-  fem::Solver<S, Q4, fem::WilsonTheta, fem::Rayleigh> b(alone<Q4>(kB, true), {}, fem::Rayleigh{.alpha0 = cb.alpha0, .alpha1 = cb.alpha1});
-  const double dt = 2e-4;
-  double worst_a = 0, worst_b = 0, peak_a = 0, peak_b = 0;
-  for (int n = 0; n < 1000; ++n) {
-    const double on = n < 100 ? 1.0 : 0.0;
-    joint.step(dt, VectorX(tip_load(joint.num_dofs(), 0, 0.3 * on) + tip_load(joint.num_dofs(), na, 0.9 * on)));
-    a.step(dt, tip_load(a.num_dofs(), 0, 0.3 * on));
-    b.step(dt, tip_load(b.num_dofs(), 0, 0.9 * on));
-    worst_a = std::max(worst_a, max_diff(joint.displacement(), 0, a.displacement()));
-    worst_b = std::max(worst_b, max_diff(joint.displacement(), na, b.displacement()));
-    peak_a = std::max(peak_a, a.displacement().cwiseAbs().maxCoeff());
-    peak_b = std::max(peak_b, b.displacement().cwiseAbs().maxCoeff());
-  }
-  const fem::Energy ej = joint.energy(), ea = a.energy(), eb = b.energy();
-  MESSAGE("Wilson-theta, 0.2 s: largest joint-minus-alone displacement A ", worst_a / peak_a, ", B ", worst_b / peak_b,
-          " of the peak; dissipated joint ", ej.dissipated, " J, alone ", ea.dissipated + eb.dissipated, " J");
-  // Newton stops at its tolerance on the joint residual.
-  CHECK(worst_a <= 1e-6 * peak_a);
-  CHECK(worst_b <= 1e-6 * peak_b);
-  REQUIRE(ea.dissipated > 0);
-  REQUIRE(eb.dissipated > 0);
-  CHECK(ej.dissipated == doctest::Approx(ea.dissipated + eb.dissipated).epsilon(1e-5));
+  damped_pair<fem::WilsonTheta>("Wilson-theta, Q4-EAS beside Q4", joined<Per>(true, {1, 0}), alone<Eas>(kA, true),
+                                alone<Q4>(kB, true), 1e-6, 1e-5);
 }
 
 TEST_CASE("Elements per group: bad formulation choices are refused with the rule") {

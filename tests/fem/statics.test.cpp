@@ -2,13 +2,13 @@
 // Q4Eas locking), large-deflection elastica against the exact solution.
 #include <doctest/doctest.h>
 
+#include <array>
 #include <cmath>
-#include <fstream>
-#include <sstream>
-#include <string>
 #include <vector>
 
 #include <sphfem/fem.hpp>
+
+#include "elastica.hpp"
 
 using S = sphfem::Space2d;
 using sphfem::Index;
@@ -130,18 +130,7 @@ TEST_CASE("large-deflection tip loads PL^2/EI = 1, 2, 5, 10 match the elastica w
   // Reference: ../shared/data/elastica_tip_load.csv (Bisshopp & Drucker 1945).
   // Reached: at most 0.0054 % in v/L and 0.020 % in u/L (PL²/EI = 10, where the
   // table's 0.555 carries three digits); the bound is 5× the worst.
-  std::ifstream in(std::string(SPHFEM_DATA_DIR) + "/elastica_tip_load.csv");
-  REQUIRE(in);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::array<double, 3>> ref;  // k, u/L, v/L
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::array<double, 5> v{};
-    char comma;
-    ss >> v[0] >> comma >> v[1] >> comma >> v[2] >> comma >> v[3] >> comma >> v[4];
-    if (v[0] == 1 || v[0] == 2 || v[0] == 5 || v[0] == 10) ref.push_back({v[0], v[1], v[2]});
-  }
+  const std::vector<std::array<double, 3>> ref = sphfem_test::elastica({1, 2, 5, 10});  // k, u/L, v/L
   REQUIRE(ref.size() == 4);
   const double L = 1, h = 0.01, E = 12 / (h * h * h);  // EI = 1 per metre depth
   fem::Rectangle<S> r{.origin = {0, -h / 2}, .width = L, .height = h, .nx = 50, .ny = 2};
