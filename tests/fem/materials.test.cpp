@@ -82,6 +82,17 @@ double max_diff(const VectorX& joint, Index offset, const VectorX& single) {
   return (joint.segment(2 * offset, single.size()) - single).cwiseAbs().maxCoeff();
 }
 
+// What `f` throws as std::invalid_argument, or "no exception".
+template <class F>
+std::string message(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what());
+  }
+  return std::string("no exception");
+}
+
 // A damped lightly by mass and B strongly by stiffness, joined (one Rayleigh pair
 // per group) and each alone, integrated by `I`: tip loads held 20 ms, then
 // released, 0.2 s at dt = 2e-4 s. The joint run must follow each plate alone
@@ -166,14 +177,6 @@ TEST_CASE("Materials: a Rayleigh damping per material group damps each plate as 
 TEST_CASE("Materials: bad groups are refused with the rule") {
   const fem::Mesh<S> m = fem::make_rectangle(column(0));
   const fem::Constraints<S> c = clamp_base(column(0), 0);
-  auto message = [&](auto&& f) {
-    try {
-      f();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no exception");
-  };
   const std::vector<Index> two(static_cast<std::size_t>(m.num_elements()), 1);
   CHECK(message([&] { fem::Structure<S, Eas>(m, std::vector<Material>{}, {}, c); }) ==
         "sphfem::fem::Structure: materials must hold at least one material (got 0)");
@@ -244,14 +247,6 @@ TEST_CASE("Elements per group: a damped vibration with Wilson-theta follows each
 }
 
 TEST_CASE("Elements per group: bad formulation choices are refused with the rule") {
-  auto message = [&](auto&& f) {
-    try {
-      f();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no exception");
-  };
   CHECK(message([&] { (void)joined<Per>(true, {1}); }) ==
         "sphfem::fem::Structure: options.group_element size must equal the material count 2 (or be empty) (got 1)");
   CHECK(message([&] { (void)joined<Per>(true, {1, 3}); }) ==
