@@ -6,7 +6,9 @@ usage: read_vtu.py EXPECTED_JSON FILE...   (FILE: .vtu or .pvd)
 
 EXPECTED_JSON = {"files": {rel_path: {"points", "cells", "point_fields": {name: comps},
 "cell_fields": {...}, "values": [[array, item, component, value], ...],
-optional "cell_type", "cell_nodes": [[cell, [node ids]]]}}, "pvd": {rel_path: [[t, file]]}}
+optional "cell_type", "cell_nodes": [[cell, [node ids]]], "cell_volume" (each cell's
+volume as VTK computes it, which is positive only in VTK's node order)}},
+"pvd": {rel_path: [[t, file]]}}
 with paths relative to the folder of EXPECTED_JSON. A .pvd is parsed with
 xml.etree (plain VTK has no PVD reader) and every file it lists is checked.
 Exit code 0 when everything matches, 1 otherwise.
@@ -51,6 +53,16 @@ def check_vtu(path, exp):
         got = [ids.GetId(k) for k in range(ids.GetNumberOfIds())]
         if got != nodes:
             fail(f"{path}: cell {c} nodes {got}, expected {nodes}")
+    if "cell_volume" in exp:
+        q = vtk.vtkMeshQuality()
+        q.SetInputData(g)
+        q.SetHexQualityMeasureToVolume()
+        q.Update()
+        vol = vtk_to_numpy(q.GetOutput().GetCellData().GetArray("Quality"))
+        for c, v in enumerate(vol):
+            if abs(v - exp["cell_volume"]) > 1e-12:
+                fail(f"{path}: cell {c} has VTK volume {v}, expected {exp['cell_volume']}")
+                break
     arrays = {}
     for kind, data in (("point_fields", g.GetPointData()), ("cell_fields", g.GetCellData())):
         names = {data.GetArrayName(k) for k in range(data.GetNumberOfArrays())}

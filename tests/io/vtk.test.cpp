@@ -187,7 +187,10 @@ TEST_CASE("write_vtu_mesh writes quads with point and cell fields and checks the
   };
   throws_with([&] { sphfem::io::write_vtu_mesh(d / "bad.vtu", x, conn, 8, sphfem::io::vtk_quad, {}, {}); },
               "nodes_per_cell must be 4 for VTK cell type 9 (got 8)");
-  throws_with([&] { sphfem::io::write_vtu_mesh(d / "bad.vtu", x, conn, 4, 12, {}, {}); }, "vtk_cell_type must");
+  throws_with([&] { sphfem::io::write_vtu_mesh(d / "bad.vtu", x, conn, 4, 13, {}, {}); },
+              "vtk_cell_type must be one of 1, 3, 5, 9, 12, 21, 22, 23, 28 (got 13)");
+  throws_with([&] { sphfem::io::write_vtu_mesh(d / "bad.vtu", x, conn, 4, sphfem::io::vtk_hexahedron, {}, {}); },
+              "nodes_per_cell must be 8 for VTK cell type 12 (got 4)");
   throws_with([&] { sphfem::io::write_vtu_mesh(d / "bad.vtu", x, {0, 1, 4}, 4, 9, {}, {}); },
               "connectivity.size() must be a multiple of nodes_per_cell = 4 (got 3)");
   throws_with([&] { sphfem::io::write_vtu_mesh(d / "bad.vtu", x, {0, 1, 6, 3}, 4, 9, {}, {}); },

@@ -1,5 +1,6 @@
-// Writes a small particle series and a quad mesh for the VTK read-back test
-// (tests/io/read_vtu.py checks them with VTK's own reader).
+// Writes a small particle series, a quad mesh and a hexahedral block for the VTK
+// read-back test (tests/io/read_vtu.py checks them with VTK's own reader; VTK's
+// volume of each hexahedron checks the node order).
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include <sphfem/fem/mesh.hpp>
 #include <sphfem/io/vtk.hpp>
 
 int main(int argc, char** argv) {
@@ -67,6 +69,22 @@ int main(int argc, char** argv) {
           << " \"values\": [[\"displacement\", 11, 1, " << xn(1, 11) << "], [\"cell_id\", 5, 0, 5],"
           << " [\"Points\", 4, 0, " << xn(0, 4) << "]], \"cell_nodes\": [[4, [" << conn[16] << ", " << conn[17]
           << ", " << conn[18] << ", " << conn[19] << "]]]}";
+    // Hexahedra: a 3 × 2 × 2 block 0.3 × 0.2 × 0.1 m (fem::make_block, VTK node order),
+    // its top layer sheared so that the cells are not boxes; displacement = node position.
+    using S3 = sphfem::Space3d;
+    const sphfem::fem::Block<S3> blk{.size = S3::Vector(0.3, 0.2, 0.1), .nx = 3, .ny = 2, .nz = 2};
+    const sphfem::fem::Mesh<S3> block = sphfem::fem::make_block(blk);
+    Eigen::MatrixXd xb = block.nodes();
+    for (sphfem::Index q = 0; q < xb.cols(); ++q) xb(0, q) += 0.2 * xb(2, q);  // shear keeps each volume
+    std::vector<sphfem::Index> hex;
+    for (const auto& c : block.elements()) hex.insert(hex.end(), c.begin(), c.end());
+    io::write_vtu_mesh(out / "block.vtu", xb, hex, 8, io::vtk_hexahedron, {io::make_field("displacement", xb)}, {});
+    files << ",\n  \"block.vtu\": {\"points\": " << xb.cols() << ", \"cells\": " << block.num_elements()
+          << ", \"cell_type\": 12, \"point_fields\": {\"displacement\": 3}, \"cell_fields\": {},"
+          << " \"values\": [[\"displacement\", 20, 2, " << xb(2, 20) << "], [\"Points\", 35, 0, " << xb(0, 35)
+          << "]], \"cell_nodes\": [[5, [" << hex[40] << ", " << hex[41] << ", " << hex[42] << ", " << hex[43] << ", "
+          << hex[44] << ", " << hex[45] << ", " << hex[46] << ", " << hex[47] << "]]], \"cell_volume\": "
+          << 0.1 * 0.1 * 0.05 << "}";
     std::ofstream(out / "expected.json") << "{\"files\": {\n" << files.str() << "\n},\n\"pvd\": {\"fluid.pvd\": ["
                                          << frames.str() << "]}}\n";
     return 0;

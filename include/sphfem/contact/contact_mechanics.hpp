@@ -7,7 +7,8 @@
 /// 1. solve the structure with the previous step's contact forces as the guess;
 /// 2. a_ext = 0 for every particle; predict the end-of-step positions (SPH moves
 ///    the particles over [t, t + δt], paper §3);
-/// 3. search the predicted positions against the end-of-step segments;
+/// 3. search the predicted positions against the end-of-step boundary facets
+///    (segments in 2-D, quadrilateral faces in 3-D);
 /// 4. solve eq. 22 for λ ≥ 0 (Schur complement, active set; the gaps are shifted
 ///    by the loads already on both sides, so λ is the total force);
 /// 5. give the contact particles λ (eq. 2's Δλ term: the contact takes them out
@@ -30,7 +31,7 @@
 #include <sphfem/contact/contact_solve.hpp>
 #include <sphfem/contact/coupling.hpp>
 #include <sphfem/contact/reservation.hpp>
-#include <sphfem/contact/segment_search.hpp>
+#include <sphfem/contact/boundary.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
@@ -165,8 +166,12 @@ class ContactMechanics {
   std::size_t reserve(const Structure& structure) {
     const Index n_dofs = structure.num_dofs();
     std::vector<char> on_boundary(static_cast<std::size_t>(structure.num_nodes()), 0);
-    for (const auto& e : structure.boundary_segments())
-      on_boundary[static_cast<std::size_t>(e.a)] = on_boundary[static_cast<std::size_t>(e.b)] = 1;
+    boundary_facets_into<S::dim>(structure, facets_);
+    for (const auto& e : facets_) {
+      if constexpr (S::dim == 2) on_boundary[static_cast<std::size_t>(e.a)] = on_boundary[static_cast<std::size_t>(e.b)] = 1;
+      else
+        for (Index q : e.nodes) on_boundary[static_cast<std::size_t>(q)] = 1;
+    }
     const Index b = S::dim * static_cast<Index>(std::count(on_boundary.begin(), on_boundary.end(), char(1)));
     auto& columns = columns_for(structure, n_dofs);
     columns.reserve(b);
@@ -221,13 +226,11 @@ class ContactMechanics {
     for (Index i = 0; i < n; ++i) xp_.col(i) = fluid.predicted_position(i, dt);
 
     const Index n_nodes = structure.num_nodes();
-    const auto& segments = structure.boundary_segments();
-    segments_.resize(segments.size());
-    for (std::size_t s = 0; s < segments.size(); ++s) segments_[s] = Segment{segments[s].a, segments[s].b};
+    boundary_facets_into<S::dim>(structure, facets_);
     nodes_.resize(S::dim, n_nodes);
     auto search_now_into = [&](std::vector<Contact<S>>& found) {
       for (Index k = 0; k < n_nodes; ++k) nodes_.col(k) = structure.node_position(k);
-      search_->build(nodes_, segments_);
+      search_->build(nodes_, facets_);
       search_->find_into(xp_, found);
     };
 
@@ -255,11 +258,7 @@ class ContactMechanics {
       if (loaded) cf = columns.apply(f_used);
       for (auto& c : contacts) {
         Scalar shift = response * dt * dt * c.normal.dot(a_ext.col(c.particle));
-        if (loaded) {
-          const Vector ua = cf.template segment<S::dim>(S::dim * c.node_a);
-          const Vector ub = cf.template segment<S::dim>(S::dim * c.node_b);
-          shift -= c.normal.dot((Scalar(1) - c.xi) * ua + c.xi * ub);  // wᵀ C f_used
-        }
+        if (loaded) shift -= c.normal.dot(at_contact(c, cf));  // wᵀ C f_used
         c.gap -= shift;
       }
       solve_contacts_into<S>(contacts, mass, columns, solve_params, solve_scratch_, sol);
@@ -291,7 +290,7 @@ class ContactMechanics {
       for (std::size_t k = 0; k < sol.lambda.size() && k < contacts_solved_.size(); ++k)
         if (sol.lambda[k] > Scalar(0)) {
           const Contact<S>& c = contacts_solved_[k];
-          last_.push_back(Touch{id[c.particle], c.node_a, c.node_b, c.xi, c.normal});
+          last_.push_back(Touch{id[c.particle], c});
         }
     }
     for (Index i : touched_) rec.force_on_fluid += mass[i] * a_ext.col(i);
@@ -327,10 +326,10 @@ class ContactMechanics {
       if (t.id < 0 || t.id > max_id) continue;
       const Index i = index_of_[static_cast<std::size_t>(t.id)];
       if (i < 0) continue;
-      const Vector vc = (Scalar(1) - t.xi) * vs.template segment<S::dim>(S::dim * t.node_a) +
-                        t.xi * vs.template segment<S::dim>(S::dim * t.node_b);
-      const Scalar vn = (v.col(i) - vc).dot(t.normal);
-      if (vn > Scalar(0)) v.col(i) -= (Scalar(1) - keep) * vn * t.normal;
+      const Vector vc = at_contact(t.contact, vs);
+      const Vector& n = t.contact.normal;
+      const Scalar vn = (v.col(i) - vc).dot(n);
+      if (vn > Scalar(0)) v.col(i) -= (Scalar(1) - keep) * vn * n;
     }
     last_.clear();
   }
@@ -361,16 +360,15 @@ class ContactMechanics {
   }
 
   struct Touch {
-    Index id, node_a, node_b;
-    Scalar xi;
-    Vector normal;
+    Index id;           // the particle's id
+    Contact<S> contact;  // where it touched (nodes, weights, normal)
   };
   ContactParams params_;
   std::vector<Contact<S>> contacts_solved_;
   std::vector<Touch> last_;
   std::vector<Index> index_of_;
-  std::optional<SegmentSearch<S>> search_;
-  std::vector<Segment> segments_;
+  std::optional<BoundarySearch<S>> search_;
+  std::vector<Facet<S::dim>> facets_;
   std::vector<Index> touched_, previous_;
   // Kept between exchanges so that a step reuses their storage: the contact set,
   // the solution, the solve's scratch and the compliance columns (a

@@ -33,7 +33,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
-#include <sphfem/contact/segment_search.hpp>
+#include <sphfem/contact/contact_point.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
@@ -282,7 +282,7 @@ struct SolveScratch {
 };
 
 /// Solves the contact problem for `contacts` (at most one per particle, in
-/// strictly ascending particle order, as `SegmentSearch::find` returns them; the
+/// strictly ascending particle order, as `SegmentSearch::find` and `FaceSearch::find` return them; the
 /// gaps are taken as given — shift them first to account for loads already on
 /// the particles or the structure). `mass` holds every particle's mass (kg; 2-D:
 /// kg/m), `columns` the structure's compliance, `dofs(node, k)` its numbering.
@@ -311,7 +311,8 @@ void solve_contacts_into(std::span<const Contact<S>> contacts,
     return VectorMap(buf.data(), n);
   };
   constexpr int D = S::dim;
-  constexpr int kEntries = 2 * D;
+  constexpr int K = Contact<S>::facet_nodes;
+  constexpr int kEntries = K * D;
   params.validate();
   const auto nc = static_cast<Index>(contacts.size());
   const Index n_dofs = columns.size();
@@ -323,8 +324,10 @@ void solve_contacts_into(std::span<const Contact<S>> contacts,
             "contacts", "be in strictly ascending particle order (one per particle)", c.particle);
     require_positive(mass[c.particle], "contact::solve_contacts", "particle mass");
     require(c.xi >= Scalar(0) && c.xi <= Scalar(1), "contact::solve_contacts", "xi", "lie in [0, 1]", c.xi);
+    if constexpr (D == 3)
+      require(c.eta >= Scalar(0) && c.eta <= Scalar(1), "contact::solve_contacts", "eta", "lie in [0, 1]", c.eta);
     require(std::isfinite(c.gap), "contact::solve_contacts", "gap", "be finite", c.gap);
-    for (Index node : {c.node_a, c.node_b})
+    for (Index node : c.nodes())
       for (int d = 0; d < D; ++d) {
         const Index dof = dofs(node, d);
         if (!(dof >= 0 && dof < n_dofs))
@@ -364,9 +367,11 @@ void solve_contacts_into(std::span<const Contact<S>> contacts,
     const Contact<S>& c = contacts[static_cast<std::size_t>(k)];
     Dk[k] = params.particle_response * params.dt * params.dt / mass[c.particle];
     g[k] = c.gap;
-    for (int e = 0; e < 2; ++e) {
-      const Index node = e == 0 ? c.node_a : c.node_b;
-      const Scalar share = e == 0 ? Scalar(1) - c.xi : c.xi;
+    const auto nodes = c.nodes();
+    const auto shares = c.weights();
+    for (int e = 0; e < K; ++e) {
+      const Index node = nodes[static_cast<std::size_t>(e)];
+      const Scalar share = shares[static_cast<std::size_t>(e)];
       for (int d = 0; d < D; ++d) {
         const auto slot = static_cast<std::size_t>(k * kEntries + e * D + d);
         const Index dof = dofs(node, d);
@@ -597,9 +602,11 @@ void solve_contacts_into(std::span<const Contact<S>> contacts,
     if (l > Scalar(0)) ++out.n_active;
     out.acceleration.col(k) = (l / mass[c.particle]) * c.normal;
     out.force_on_fluid += l * c.normal;
-    for (int e = 0; e < 2; ++e) {
-      const Index node = e == 0 ? c.node_a : c.node_b;
-      const Scalar share = e == 0 ? Scalar(1) - c.xi : c.xi;
+    const auto nodes = c.nodes();
+    const auto shares = c.weights();
+    for (int e = 0; e < K; ++e) {
+      const Index node = nodes[static_cast<std::size_t>(e)];
+      const Scalar share = shares[static_cast<std::size_t>(e)];
       for (int d = 0; d < D; ++d) {
         const Scalar f = -share * l * c.normal[d];
         out.nodal_force[dofs(node, d)] += f;

@@ -30,7 +30,7 @@
 
 #include <sphfem/contact/contact_mechanics.hpp>
 #include <sphfem/contact/coupling.hpp>
-#include <sphfem/contact/segment_search.hpp>
+#include <sphfem/contact/boundary.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/space.hpp>
 
@@ -74,7 +74,7 @@ struct CoupledStepRecord {
 /// outlive it. `Fluid` offers the seam of `sph::Fluid` (`CoupledFluid`: `step(dt, hook)`,
 /// `particles()`, `predicted_position`, `spacing()`, ...), `Structure` that of
 /// `fem::Solver` (`CoupledStructure`: `begin_step`, `solve_step`, `compliance`,
-/// `commit`, `boundary_segments`, `node_position`, ...), both in coupling.hpp.
+/// `commit`, `boundary_segments` or `boundary_faces`, `node_position`, ...), both in coupling.hpp.
 template <CoupledFluid Fluid, CoupledStructure Structure, class C = ContactMechanics<typename Fluid::Space>>
   requires Coupling<C, Fluid, Structure>
 class CoupledSystem {
@@ -212,10 +212,8 @@ class CoupledSystem {
     const Index n_nodes = structure_.num_nodes();
     nodes_.resize(Space::dim, n_nodes);
     for (Index q = 0; q < n_nodes; ++q) nodes_.col(q) = structure_.node_position(q);
-    const auto& segments = structure_.boundary_segments();
-    segments_.resize(segments.size());
-    for (std::size_t s = 0; s < segments.size(); ++s) segments_[s] = Segment{segments[s].a, segments[s].b};
-    check_->build(nodes_, segments_);
+    boundary_facets_into<Space::dim>(structure_, facets_);
+    check_->build(nodes_, facets_);
     const auto inside = check_->find(fluid_.particles().x());
     double worst = 0;
     for (const auto& c : inside) worst = std::max(worst, -static_cast<double>(c.gap + tiny));
@@ -229,9 +227,9 @@ class CoupledSystem {
   CoupledParams params_;
   VectorX load_, f_prev_;
   double transferred_ = 0;
-  std::optional<SegmentSearch<Space>> check_;
+  std::optional<BoundarySearch<Space>> check_;
   Eigen::Matrix<Scalar, Space::dim, Eigen::Dynamic> nodes_;
-  std::vector<Segment> segments_;
+  std::vector<Facet<Space::dim>> facets_;
 };
 
 }  // namespace sphfem::contact

@@ -71,8 +71,9 @@ concept CoupledFluid = sph::FluidIntegrator<typename F::IntegratorType> &&
 /// (repeatable; the end-of-step displacement, m) → `commit()`, the end-of-step
 /// `compliance(df)` (m per N; `StructureCompliance` also uses `compliance_columns`
 /// and `compliance_block` where the structure has them), the committed displacement
-/// and velocity, the dof and node counts, `node_position(n)` (m) and the
-/// `boundary_segments()` (node indices `a`, `b`). Vectors are full dof vectors `VectorX`.
+/// and velocity, the dof and node counts, `node_position(n)` (m) and the boundary:
+/// `boundary_segments()` (2-D, node indices `a`, `b`) or `boundary_faces()` (3-D,
+/// four `nodes` each). Vectors are full dof vectors `VectorX`.
 template <class St>
 concept CoupledStructure = requires(St& s, const St& cs, double dt, Index n, const typename St::VectorX& f) {
   { cs.num_dofs() } -> std::convertible_to<Index>;
@@ -84,10 +85,14 @@ concept CoupledStructure = requires(St& s, const St& cs, double dt, Index n, con
   { cs.displacement() } -> std::convertible_to<typename St::VectorX>;
   { cs.velocity() } -> std::convertible_to<typename St::VectorX>;
   { cs.node_position(n) } -> std::convertible_to<typename St::Vector>;
+} && (requires(const St& cs) {
   { cs.boundary_segments().size() } -> std::convertible_to<std::size_t>;
   { cs.boundary_segments()[0].a } -> std::convertible_to<Index>;
   { cs.boundary_segments()[0].b } -> std::convertible_to<Index>;
-};
+} || requires(const St& cs) {
+  { cs.boundary_faces().size() } -> std::convertible_to<std::size_t>;
+  { cs.boundary_faces()[0].nodes[0] } -> std::convertible_to<Index>;
+});
 
 /// A coupling policy for fluid `F` and structure `St` (see the file comment):
 /// `accept_fluid<F>()` refuses (std::invalid_argument) a fluid it cannot couple,

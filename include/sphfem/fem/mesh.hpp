@@ -1,8 +1,9 @@
 #pragma once
 /// \file
 /// Meshes of 4-node quadrilaterals (2-D) or 8-node hexahedra (3-D): general
-/// node/element input, structured rectangle and block meshers, and (2-D) the
-/// boundary segments (with outward normals) that contact uses.
+/// node/element input, structured rectangle and block meshers, and the boundary
+/// that contact uses: segments (2-D) or quadrilateral faces (3-D), each oriented
+/// so that its normal points out of the body.
 
 #include <algorithm>
 #include <array>
@@ -27,6 +28,18 @@ struct Segment {
   Index a = 0;  ///< first node
   Index b = 0;  ///< second node
 };
+
+/// A boundary face of a hexahedral mesh (3-D): four nodes ordered so that, with
+/// the bilinear map x(ξ, η) = (1−ξ)(1−η) x₀ + ξ(1−η) x₁ + ξη x₂ + (1−ξ)η x₃ on
+/// [0, 1]², the normal ∂x/∂ξ × ∂x/∂η points out of the body.
+struct BoundaryFace {
+  std::array<Index, 4> nodes{};  ///< the face's nodes, counter-clockwise seen from outside
+};
+
+/// The six faces of a hexahedron in VTK node order, each as local node indices
+/// counter-clockwise seen from outside (the order `BoundaryFace` needs).
+inline constexpr std::array<std::array<int, 4>, 6> hex_faces{
+    {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {3, 7, 6, 2}, {0, 4, 7, 3}, {1, 2, 6, 5}}};
 
 /// Edges of a structured rectangle, in its own (unrotated) axes.
 enum class Edge { bottom, right, top, left };
@@ -74,22 +87,23 @@ class Mesh {
           require(det > Scalar(1e-12) * size * size * size, "fem::Mesh", sphfem::detail::cat("element ", e, " corner Jacobian"),
                   "be > 0 (VTK node order, not inverted, non-degenerate)", det);
         }
-        continue;
-      }
-      // Corner Jacobians of a bilinear quad are twice the corner triangle areas;
-      // all four > 0 means the element is convex and counter-clockwise.
-      for (int k = 0; k < 4; ++k) {
-        const Vector p = nodes_.col(elements_[e][k]);
-        const Vector q = nodes_.col(elements_[e][(k + 1) % 4]);
-        const Vector r = nodes_.col(elements_[e][(k + 3) % 4]);
-        const Vector d1 = q - p, d2 = r - p;
-        const Scalar twice_area = d1.x() * d2.y() - d1.y() * d2.x();
-        require(twice_area > Scalar(1e-12) * size * size, "fem::Mesh",
-                sphfem::detail::cat("element ", e, " corner area"),
-                "be > 0 (counter-clockwise, convex, non-degenerate)", twice_area / 2);
+      } else {
+        // Corner Jacobians of a bilinear quad are twice the corner triangle areas;
+        // all four > 0 means the element is convex and counter-clockwise.
+        for (int k = 0; k < 4; ++k) {
+          const Vector p = nodes_.col(elements_[e][k]);
+          const Vector q = nodes_.col(elements_[e][(k + 1) % 4]);
+          const Vector r = nodes_.col(elements_[e][(k + 3) % 4]);
+          const Vector d1 = q - p, d2 = r - p;
+          const Scalar twice_area = d1.x() * d2.y() - d1.y() * d2.x();
+          require(twice_area > Scalar(1e-12) * size * size, "fem::Mesh",
+                  sphfem::detail::cat("element ", e, " corner area"),
+                  "be > 0 (counter-clockwise, convex, non-degenerate)", twice_area / 2);
+        }
       }
     }
     if constexpr (S::dim == 2) build_boundary();
+    else build_faces();
   }
 
   /// Number of nodes.
@@ -107,6 +121,9 @@ class Mesh {
   /// Boundary edges, each loop counter-clockwise and chained (`b` of one is `a` of
   /// the next); 2-D only (empty in 3-D).
   [[nodiscard]] const std::vector<Segment>& boundary_segments() const { return boundary_; }
+  /// Boundary faces (the hexahedra's faces that no other hexahedron shares),
+  /// oriented outward, in element order; 3-D only (empty in 2-D).
+  [[nodiscard]] const std::vector<BoundaryFace>& boundary_faces() const { return faces_; }
 
   /// The node nearest to `x` in the reference configuration.
   [[nodiscard]] Index nearest_node(const Vector& x) const {
@@ -166,9 +183,26 @@ class Mesh {
     }
   }
 
+  void build_faces() {
+    // A face is on the boundary when no other hexahedron has the same four nodes.
+    auto key = [](std::array<Index, 4> n) {
+      std::sort(n.begin(), n.end());
+      return n;
+    };
+    std::map<std::array<Index, 4>, int> count;
+    for (const Cell& c : elements_)
+      for (const auto& f : hex_faces) ++count[key({c[f[0]], c[f[1]], c[f[2]], c[f[3]]})];
+    for (const Cell& c : elements_)
+      for (const auto& f : hex_faces) {
+        const std::array<Index, 4> n{c[f[0]], c[f[1]], c[f[2]], c[f[3]]};
+        if (count[key(n)] == 1) faces_.push_back({n});
+      }
+  }
+
   NodeMatrix nodes_;
   std::vector<Cell> elements_;
   std::vector<Segment> boundary_;
+  std::vector<BoundaryFace> faces_;
 };
 
 /// Parameters of a structured `nx x ny` rectangle of quads: corner `origin`,

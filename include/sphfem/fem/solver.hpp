@@ -220,6 +220,8 @@ class Solver {
   [[nodiscard]] Index nearest_node(const Vector& x) const { return structure_.mesh().nearest_node(x); }
   /// Boundary segments, counter-clockwise (outward normal of a -> b is (t_y, -t_x)).
   [[nodiscard]] const std::vector<Segment>& boundary_segments() const { return structure_.mesh().boundary_segments(); }
+  /// Boundary faces (3-D), oriented outward (`fem::BoundaryFace`).
+  [[nodiscard]] const std::vector<BoundaryFace>& boundary_faces() const { return structure_.mesh().boundary_faces(); }
   /// The `k` lowest natural angular frequencies (rad/s) of the constrained structure.
   [[nodiscard]] VectorX natural_frequencies(Index k) const { return structure_.natural_frequencies(k); }
   /// Rayleigh coefficients in use (zero for `NoDamping`, and with coefficients per

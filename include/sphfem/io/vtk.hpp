@@ -35,6 +35,9 @@ namespace sphfem::io {
 
 /// VTK cell type of a 4-node bilinear quadrilateral (VTK_QUAD).
 inline constexpr int vtk_quad = 9;
+/// VTK cell type of an 8-node trilinear hexahedron (VTK_HEXAHEDRON), in the node
+/// order of `fem::Mesh<Space3d>`.
+inline constexpr int vtk_hexahedron = 12;
 /// VTK cell type of an 8-node serendipity quadrilateral (VTK_QUADRATIC_QUAD).
 inline constexpr int vtk_quadratic_quad = 23;
 /// VTK cell type of a 9-node Lagrange quadrilateral (VTK_BIQUADRATIC_QUAD).
@@ -79,6 +82,7 @@ namespace detail {
     case vtk_line: return 2;
     case vtk_triangle: return 3;
     case vtk_quad: return 4;
+    case vtk_hexahedron: return 8;
     case 21: return 3;  // VTK_QUADRATIC_EDGE
     case 22: return 6;  // VTK_QUADRATIC_TRIANGLE
     case vtk_quadratic_quad: return 8;
@@ -250,7 +254,7 @@ inline void write_vtu_points(const std::filesystem::path& file, const Eigen::Ref
 /// 2-D padded with z = 0), `connectivity` (node indices, `nodes_per_cell` per cell,
 /// in VTK's node order for `vtk_cell_type`), point fields (`components × nodes`) and
 /// cell fields (`components × cells`). Supported cell types: 1, 3, 5, 9 (`vtk_quad`),
-/// 21, 22, 23 (`vtk_quadratic_quad`), 28 (`vtk_biquadratic_quad`); `nodes_per_cell`
+/// 12 (`vtk_hexahedron`), 21, 22, 23 (`vtk_quadratic_quad`), 28 (`vtk_biquadratic_quad`); `nodes_per_cell`
 /// must match the type. Throws `std::invalid_argument` before writing anything when
 /// a size, an index or the type is wrong; `std::runtime_error` when the file cannot
 /// be written.
@@ -260,7 +264,7 @@ inline void write_vtu_mesh(const std::filesystem::path& file, const Eigen::Ref<c
   constexpr const char* where = "io::write_vtu_mesh";
   require(x.rows() == 2 || x.rows() == 3, where, "x.rows() (dimension)", "be 2 or 3", x.rows());
   const int want_nodes = detail::vtk_nodes_per_cell(vtk_cell_type);
-  require(want_nodes > 0, where, "vtk_cell_type", "be one of 1, 3, 5, 9, 21, 22, 23, 28", vtk_cell_type);
+  require(want_nodes > 0, where, "vtk_cell_type", "be one of 1, 3, 5, 9, 12, 21, 22, 23, 28", vtk_cell_type);
   require(nodes_per_cell == want_nodes, where, "nodes_per_cell",
           sphfem::detail::cat("be ", want_nodes, " for VTK cell type ", vtk_cell_type), nodes_per_cell);
   require(connectivity.size() % static_cast<std::size_t>(nodes_per_cell) == 0, where, "connectivity.size()",
