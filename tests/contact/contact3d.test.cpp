@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <sphfem/contact.hpp>
@@ -54,7 +55,7 @@ std::vector<ct::QuadFace> faces_of(const fem::Mesh<S>& m) {
 
 TEST_CASE("3-D contact: the closest point of a planar face above it, past an edge and past a corner") {
   const auto g = one_face(unit_square());
-  auto near = [&](double x, double y, double z) { return g.feature(0, V(x, y, z)); };
+  auto near = [&](double x, double y, double z) { return g.signed_feature(0, V(x, y, z)); };
   const auto above = near(0.3, 0.6, 0.2);
   CHECK(above.distance == doctest::Approx(0.2).epsilon(1e-14));
   CHECK(above.xi == doctest::Approx(0.3).epsilon(1e-14));
@@ -108,7 +109,7 @@ TEST_CASE("3-D contact: the closest point of a warped face is never farther than
   double worst_excess = -1, worst_on_surface = 0, worst_parallel = 0;
   for (int k = 0; k < 60; ++k) {
     const V p(u(rng), u(rng), w(rng));
-    const auto f = g.feature(0, p);
+    const auto f = g.signed_feature(0, p);
     double d_ref = 1e300;
     for (const V& s : samples) d_ref = std::min(d_ref, (p - s).norm());
     worst_excess = std::max(worst_excess, std::abs(f.distance) - d_ref);
@@ -147,6 +148,84 @@ TEST_CASE("3-D contact: a block's boundary faces are its surface, oriented outwa
   CHECK(flux == doctest::Approx(3 * V0).epsilon(1e-12));
   // A 2-D mesh has no faces, a 3-D one no segments.
   CHECK(mesh.boundary_segments().empty());
+}
+
+namespace {
+// The sign of every point's nearest feature against an exact inside test: each
+// point of a cloud around `mesh` gets a contact (huge margin and depth), and its
+// distance d = gap + r_c must be < 0 exactly for the points inside.
+template <class Inside>
+void check_signs(const fem::Mesh<S>& mesh, Inside inside, const char* what) {
+  const auto faces = faces_of(mesh);
+  const ct::SearchParams<double> p{.contact_radius = 1e-12, .margin = 10, .max_depth = 10};
+  const V lo = mesh.nodes().rowwise().minCoeff(), hi = mesh.nodes().rowwise().maxCoeff();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.3, 1.3);
+  Positions x(3, 20000);
+  for (Index i = 0; i < x.cols(); ++i)
+    for (int k = 0; k < 3; ++k) x(k, i) = lo[k] + u(rng) * (hi[k] - lo[k]);
+  const auto c = ct::find_face_contacts_brute_force<S>(mesh.nodes(), faces, p, x);
+  REQUIRE(c.size() == std::size_t(x.cols()));
+  int wrong = 0, n_inside = 0, edges = 0;
+  for (const auto& k : c) {
+    const double d = k.gap + p.contact_radius;
+    const bool in = inside(V(x.col(k.particle)));
+    n_inside += in;
+    edges += k.edge;
+    wrong += (d < 0) != in;
+  }
+  MESSAGE(std::string(what), ": ", n_inside, " of ", x.cols(), " points inside, ", edges, " nearest at an edge or corner, ", wrong,
+          " with the wrong sign");
+  CHECK(wrong == 0);
+  CHECK(n_inside > 1000);
+  CHECK(edges > 1000);
+}
+}  // namespace
+
+TEST_CASE("3-D contact: the nearest feature's sign is the inside test, past acute edges and reflex ones") {
+  // One hexahedron sheared into a parallelepiped whose edges meet at 35 and 145 degrees.
+  Positions x(3, 8);
+  const V a(1, 0, 0), b(std::cos(35 * M_PI / 180), std::sin(35 * M_PI / 180), 0), c(0.3, -0.2, 0.8);
+  for (int n = 0; n < 8; ++n) {
+    const auto& k = fem::detail::hex_corners[static_cast<std::size_t>(n)];
+    x.col(n) = 0.5 * (k[0] + 1) * a + 0.5 * (k[1] + 1) * b + 0.5 * (k[2] + 1) * c;
+  }
+  const fem::Mesh<S> sheared(x, {{0, 1, 2, 3, 4, 5, 6, 7}});
+  Eigen::Matrix3d A;
+  A << a, b, c;
+  const Eigen::Matrix3d Ai = A.inverse();
+  check_signs(sheared, [&](const V& p) {
+    const V w = Ai * p;
+    return (w.array() > 0).all() && (w.array() < 1).all();
+  }, "sheared hexahedron");
+  // An L of three unit cubes: a reflex edge along z and reflex corners.
+  Positions y(3, 24);
+  std::vector<fem::Mesh<S>::Cell> cells;
+  Index next = 0;
+  std::vector<std::array<double, 3>> cubes{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  std::vector<V> points;
+  auto node_at = [&](const V& p) {
+    for (std::size_t q = 0; q < points.size(); ++q)
+      if ((points[q] - p).norm() < 1e-12) return Index(q);
+    points.push_back(p);
+    return next++;
+  };
+  for (const auto& o : cubes) {
+    fem::Mesh<S>::Cell cell{};
+    for (int n = 0; n < 8; ++n) {
+      const auto& k = fem::detail::hex_corners[static_cast<std::size_t>(n)];
+      cell[static_cast<std::size_t>(n)] = node_at(V(o[0] + 0.5 * (k[0] + 1), o[1] + 0.5 * (k[1] + 1), o[2] + 0.5 * (k[2] + 1)));
+    }
+    cells.push_back(cell);
+  }
+  y.resize(3, static_cast<Index>(points.size()));
+  for (std::size_t q = 0; q < points.size(); ++q) y.col(static_cast<Index>(q)) = points[q];
+  const fem::Mesh<S> ell(y, cells);
+  CHECK(ell.boundary_faces().size() == 14u);
+  check_signs(ell, [&](const V& p) {
+    const bool z = p.z() > 0 && p.z() < 1;
+    return z && ((p.x() > 0 && p.x() < 2 && p.y() > 0 && p.y() < 1) || (p.x() > 0 && p.x() < 1 && p.y() > 0 && p.y() < 2));
+  }, "L of three cubes");
 }
 
 TEST_CASE("3-D contact: the grid search finds exactly what the every-face search finds, on a deformed plate") {

@@ -12,13 +12,18 @@
 /// wins (smallest unsigned distance; ties to the lower face index), so a particle
 /// outside one face of a thin plate never sees the opposite face. An interior
 /// contact has the face's unit normal at (ξ, η); an edge or corner contact the
-/// radial normal ±(x_p − x_C)/|x_p − x_C|, outward when x_p lies on the outer side
-/// of the face (n·(x_p − x_C) ≥ 0: past a convex edge), inward past a concave one.
+/// radial normal ±(x_p − x_C)/|x_p − x_C|, signed by the pseudo-normal of the edge
+/// or corner (Bærentzen & Aanæs 2005): the sum of the normals of the faces that
+/// share the edge, or of those that meet at the corner weighted by their angles
+/// there. That sign is exact for any edge angle, acute or reflex; a face's own
+/// normal is not (past an acute convex edge a point can lie behind the plane of
+/// one of its faces).
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
 #include <span>
 #include <utility>
@@ -45,7 +50,10 @@ class FaceGeometry {
   using Facet = QuadFace;
   static_assert(S::dim == 3, "sphfem::contact::FaceGeometry: faces are 3-D quadrilaterals");
 
-  /// One nearest-feature evaluation: signed distance d (> 0 outside), (ξ, η), normal.
+  /// One nearest-feature evaluation: distance d, (ξ, η), normal. Signed (> 0
+  /// outside) once `resolved`; an edge or corner candidate from `feature` carries
+  /// |d| and no normal until `resolve` gives them (the search resolves only the
+  /// nearest candidate of each particle).
   struct Feature {
     Index face = -1;
     Scalar distance = std::numeric_limits<Scalar>::infinity();  ///< signed distance to the boundary, m
@@ -54,15 +62,24 @@ class FaceGeometry {
     Vector normal = Vector::Zero();
     Vector point = Vector::Zero();
     bool edge = false;
+    bool resolved = false;
     [[nodiscard]] bool found() const { return face >= 0; }
   };
 
-  /// Copies the faces' corners. `nodes` is 3 × n_nodes (m). Throws
-  /// `std::invalid_argument` for a node index out of range or a degenerate face
-  /// (zero normal at its centre).
+  /// Copies the faces' corners and finds which faces share each edge and each
+  /// corner node. `nodes` is 3 × n_nodes (m). Throws `std::invalid_argument` for a
+  /// node index out of range or a degenerate face (zero normal at its centre).
   void build(const Eigen::Ref<const Positions>& nodes, std::span<const QuadFace> faces) {
     const auto m = static_cast<Index>(faces.size());
-    faces_.assign(faces.begin(), faces.end());
+    // The adjacency depends on the faces' nodes only: a moving structure keeps it.
+    const bool same = faces_.size() == faces.size() && adjacency_nodes_ == nodes.cols() &&
+                      std::equal(faces.begin(), faces.end(), faces_.begin(),
+                                 [](const QuadFace& a, const QuadFace& b) { return a.nodes == b.nodes; });
+    if (!same) {
+      faces_.assign(faces.begin(), faces.end());
+      build_adjacency(nodes.cols());
+      adjacency_nodes_ = nodes.cols();
+    }
     x_.resize(3, 4 * m);
     for (Index f = 0; f < m; ++f) {
       const QuadFace& q = faces_[static_cast<std::size_t>(f)];
@@ -104,8 +121,16 @@ class FaceGeometry {
     return std::max((corner(f, 2) - corner(f, 0)).norm(), (corner(f, 3) - corner(f, 1)).norm());
   }
 
-  /// The closest point of face `f` to `x` (see the file comment), with its signed
+  /// The closest point of face `f` to `x` (see the file comment) with its signed
   /// distance and normal. Always found for a face that `build` accepted.
+  [[nodiscard]] Feature signed_feature(Index f, const Vector& x) const {
+    Feature c = feature(f, x);
+    resolve(c, x);
+    return c;
+  }
+
+  /// The closest point of face `f` to `x`: an interior point resolved, an edge or
+  /// corner point with its unsigned distance (`resolve` signs it).
   [[nodiscard]] Feature feature(Index f, const Vector& x) const {
     Feature best;
     Scalar best_d2 = std::numeric_limits<Scalar>::infinity();
@@ -140,6 +165,7 @@ class FaceGeometry {
         best.point = p;
         best.normal = normal(f, u, v);
         best.distance = best.normal.dot(x - p);
+        best.resolved = true;
       }
     }
     // The four edges, (0,0)→(1,0)→(1,1)→(0,1)→(0,0) in (ξ, η).
@@ -160,16 +186,57 @@ class FaceGeometry {
       best.eta = Scalar(A[1]) + t * Scalar(B[1] - A[1]);
       best.point = p;
       best.edge = true;
-    }
-    if (best.edge) {
-      const Vector n = normal(f, best.xi, best.eta);
-      const Vector r = x - best.point;
-      const Scalar rn = r.norm();
-      const Scalar sign = n.dot(r) >= Scalar(0) ? Scalar(1) : Scalar(-1);
-      best.distance = sign * rn;
-      best.normal = rn > Scalar(0) ? Vector(sign * r / rn) : n;
+      best.resolved = false;
+      best.distance = std::sqrt(d2);
     }
     return best;
+  }
+
+  /// Signs an edge or corner candidate of `feature` for the point `x` it was found
+  /// for: the radial normal, outward or inward by the pseudo-normal there.
+  void resolve(Feature& c, const Vector& x) const {
+    if (!c.found() || c.resolved) return;
+    const Vector n = pseudo_normal(c.face, c.xi, c.eta);
+    const Vector r = x - c.point;
+    const Scalar rn = r.norm();
+    const Scalar sign = n.dot(r) >= Scalar(0) ? Scalar(1) : Scalar(-1);
+    c.distance = sign * rn;
+    c.normal = rn > Scalar(0) ? Vector(sign * r / rn) : Vector(n.normalized());
+    c.resolved = true;
+  }
+
+  /// The pseudo-normal at the point (ξ, η) on the boundary of face `f` (unnormalised):
+  /// at a corner, the angle-weighted sum of the unit normals of the faces that meet
+  /// at that node; on an edge, the sum of the unit normals, at that point, of the
+  /// faces that share the edge.
+  [[nodiscard]] Vector pseudo_normal(Index f, Scalar xi, Scalar eta) const {
+    static constexpr std::array<std::array<Scalar, 2>, 4> uv{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}};
+    for (int a = 0; a < 4; ++a)
+      if (xi == uv[static_cast<std::size_t>(a)][0] && eta == uv[static_cast<std::size_t>(a)][1]) {
+        const Index node = face(f).nodes[static_cast<std::size_t>(a)];
+        Vector n = Vector::Zero();
+        for (Index k = vertex_start_[static_cast<std::size_t>(node)]; k < vertex_start_[static_cast<std::size_t>(node) + 1]; ++k) {
+          const auto [g, c] = vertex_faces_[static_cast<std::size_t>(k)];
+          const Vector e1 = corner(g, (c + 1) % 4) - corner(g, c), e2 = corner(g, (c + 3) % 4) - corner(g, c);
+          const Scalar angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+          const auto& p = uv[static_cast<std::size_t>(c)];
+          n += angle * normal(g, p[0], p[1]);
+        }
+        return n;
+      }
+    // On edge e of f: (0,0)→(1,0) is e = 0, then counter-clockwise.
+    const int e = eta == Scalar(0) ? 0 : xi == Scalar(1) ? 1 : eta == Scalar(1) ? 2 : 3;
+    const Scalar t = e == 0 ? xi : e == 1 ? eta : e == 2 ? Scalar(1) - xi : Scalar(1) - eta;  // from corner e to e + 1
+    Vector n = Vector::Zero();
+    const auto& sharing = edge_faces_[static_cast<std::size_t>(4 * f + e)];
+    for (const auto& [g, k, reversed] : sharing) {
+      // The same point on g's edge k (from its corner k to k + 1), in g's (ξ, η).
+      const Scalar s = reversed ? Scalar(1) - t : t;
+      const auto& a = uv[static_cast<std::size_t>(k)];
+      const auto& b = uv[static_cast<std::size_t>((k + 1) % 4)];
+      n += normal(g, a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]));
+    }
+    return n;
   }
 
   /// Keeps the nearer of two features (ties: the lower face index).
@@ -179,11 +246,12 @@ class FaceGeometry {
     if (!best.found() || df < db || (df == db && f.face < best.face)) best = f;
   }
 
-  /// Turns the nearest feature into a contact when it qualifies:
+  /// Turns the nearest feature of the point `x` into a contact when it qualifies:
   /// g = d − r_c < margin and d ≥ −max_depth.
-  [[nodiscard]] std::optional<Contact<S>> to_contact(const Feature& f, Index particle,
-                                                     const SearchParams<Scalar>& p) const {
+  [[nodiscard]] std::optional<Contact<S>> to_contact(Feature f, Index particle, const SearchParams<Scalar>& p,
+                                                     const Vector& x) const {
     if (!f.found()) return std::nullopt;
+    resolve(f, x);
     const Scalar g = f.distance - p.contact_radius;
     if (!(g < p.margin) || f.distance < -p.max_depth) return std::nullopt;
     Contact<S> c;
@@ -208,8 +276,51 @@ class FaceGeometry {
     return (Scalar(1) - xi) * (corner(f, 3) - corner(f, 0)) + xi * (corner(f, 2) - corner(f, 1));
   }
 
+  // For each face edge (4f + e), the faces sharing it (itself included) with
+  // their edge index and whether they run it the other way; for each node, the
+  // (face, corner) pairs that meet there.
+  void build_adjacency(Index n_nodes) {
+    const auto m = faces_.size();
+    std::map<std::pair<Index, Index>, std::vector<std::array<Index, 2>>> by_edge;
+    for (std::size_t f = 0; f < m; ++f)
+      for (int e = 0; e < 4; ++e) {
+        const Index a = faces_[f].nodes[static_cast<std::size_t>(e)], b = faces_[f].nodes[static_cast<std::size_t>((e + 1) % 4)];
+        by_edge[{std::min(a, b), std::max(a, b)}].push_back({static_cast<Index>(f), e});
+      }
+    edge_faces_.assign(4 * m, {});
+    for (std::size_t f = 0; f < m; ++f)
+      for (int e = 0; e < 4; ++e) {
+        const Index a = faces_[f].nodes[static_cast<std::size_t>(e)], b = faces_[f].nodes[static_cast<std::size_t>((e + 1) % 4)];
+        for (const auto& [g, k] : by_edge[{std::min(a, b), std::max(a, b)}])
+          edge_faces_[4 * f + static_cast<std::size_t>(e)].push_back(
+              {g, static_cast<int>(k), faces_[static_cast<std::size_t>(g)].nodes[static_cast<std::size_t>(k)] != a});
+      }
+    vertex_start_.assign(static_cast<std::size_t>(n_nodes) + 1, 0);
+    for (const QuadFace& q : faces_)
+      for (Index node : q.nodes)
+        if (node >= 0 && node < n_nodes) ++vertex_start_[static_cast<std::size_t>(node) + 1];
+    for (Index k = 0; k < n_nodes; ++k) vertex_start_[static_cast<std::size_t>(k) + 1] += vertex_start_[static_cast<std::size_t>(k)];
+    vertex_faces_.resize(static_cast<std::size_t>(vertex_start_.back()));
+    std::vector<Index> fill(vertex_start_.begin(), vertex_start_.end() - 1);
+    for (std::size_t f = 0; f < m; ++f)
+      for (int c = 0; c < 4; ++c) {
+        const Index node = faces_[f].nodes[static_cast<std::size_t>(c)];
+        if (node >= 0 && node < n_nodes)
+          vertex_faces_[static_cast<std::size_t>(fill[static_cast<std::size_t>(node)]++)] = {static_cast<Index>(f), c};
+      }
+  }
+
+  struct EdgeShare {
+    Index face;     // a face that has this edge
+    int edge;       // its edge index there
+    bool reversed;  // whether it runs the edge from the other end
+  };
   std::vector<QuadFace> faces_;
   Positions x_;  // 3 × 4m: the corners of face f in columns 4f … 4f + 3
+  std::vector<std::vector<EdgeShare>> edge_faces_;
+  std::vector<Index> vertex_start_;
+  std::vector<std::pair<Index, int>> vertex_faces_;
+  Index adjacency_nodes_ = -1;  // the node count the adjacency was built for
 };
 
 /// Grid search of particles against quadrilateral faces (3-D). Build once per

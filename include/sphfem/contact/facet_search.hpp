@@ -25,8 +25,8 @@
 namespace sphfem::contact {
 
 /// Grid search of particles against the facets of `Geometry` (`Facet`,
-/// `Feature`, `build`, `size`, `start`-to-`end` or `bounds`, `extent`, `feature`,
-/// `keep_nearest`, `to_contact`). Build once per structure configuration, then
+/// `Feature`, `build`, `size`, `bounds`, `extent`, `feature`, `keep_nearest`,
+/// `to_contact`). Build once per structure configuration, then
 /// query any number of particle sets.
 template <SpaceLike S, class Geometry>
 class FacetSearch {
@@ -107,7 +107,7 @@ class FacetSearch {
     typename Geometry::Feature best;
     for (Index k = cell_start_[static_cast<std::size_t>(cell)]; k < cell_start_[static_cast<std::size_t>(cell) + 1]; ++k)
       Geometry::keep_nearest(best, geometry_.feature(cell_facets_[static_cast<std::size_t>(k)], x));
-    return geometry_.to_contact(best, particle, params_);
+    return geometry_.to_contact(best, particle, params_, x);
   }
 
   /// Contacts of all particles (D × n positions, m): at most one per particle,
@@ -175,7 +175,7 @@ template <SpaceLike S, class Geometry>
   for (Index i = 0; i < x.cols(); ++i) {
     typename Geometry::Feature best;
     for (Index s = 0; s < geo.size(); ++s) Geometry::keep_nearest(best, geo.feature(s, x.col(i)));
-    if (auto c = geo.to_contact(best, i, params)) out.push_back(*c);
+    if (auto c = geo.to_contact(best, i, params, x.col(i))) out.push_back(*c);
   }
   return out;
 }

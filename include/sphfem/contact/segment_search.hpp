@@ -140,8 +140,8 @@ class SegmentGeometry {
 
   /// Turns the nearest feature into a contact when it qualifies:
   /// g = d − r_c < margin and d ≥ −max_depth.
-  [[nodiscard]] std::optional<Contact<S>> to_contact(const Feature& f, Index particle,
-                                                     const SearchParams<Scalar>& p) const {
+  [[nodiscard]] std::optional<Contact<S>> to_contact(const Feature& f, Index particle, const SearchParams<Scalar>& p,
+                                                     const Vector& /*x: a segment's features come signed*/) const {
     if (!f.found()) return std::nullopt;
     const Scalar g = f.distance - p.contact_radius;
     if (!(g < p.margin) || f.distance < -p.max_depth) return std::nullopt;
