@@ -146,7 +146,7 @@ TEST_CASE("3-D contact: a block's boundary faces are its surface, oriented outwa
   const double V0 = 0.3 * 0.2 * 0.1;
   CHECK(area == doctest::Approx(2 * (0.3 * 0.2 + 0.2 * 0.1 + 0.3 * 0.1)).epsilon(1e-12));
   CHECK(flux == doctest::Approx(3 * V0).epsilon(1e-12));
-  // A 2-D mesh has no faces, a 3-D one no segments.
+  // A 3-D mesh has faces and no segments.
   CHECK(mesh.boundary_segments().empty());
 }
 
