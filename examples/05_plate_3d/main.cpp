@@ -10,8 +10,11 @@
 //    side walls free-slip; the same scene is run in 2-D at the same dx and Δt and the
 //    two peak tip displacements and their times are compared.
 //
-// Usage: 05_plate_3d [--quick] [--extruded] [--out DIR] [--dx M] [--dt S] [--end-time S]
-//                    [--depth M] [--plate-width M] [--plate-E PA] [--threads N]
+// The plate's law is St Venant-Kirchhoff (the paper's) or, with --neo-hookean, the
+// compressible neo-Hookean law, which stiffens in compression.
+//
+// Usage: 05_plate_3d [--quick] [--extruded] [--neo-hookean] [--out DIR] [--dx M] [--dt S]
+//                    [--end-time S] [--depth M] [--plate-width M] [--plate-E PA] [--threads N]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,6 +52,7 @@ struct Options {
   double plate_width = 0.1;  // plate's extent in depth, m (3-D; the tank's depth when extruded)
   double plate_E = 0;        // plate's Young's modulus, Pa (0: the paper's 5 MPa)
   bool extruded = false;
+  bool neo_hookean = false;  // the plate's law: neo-Hookean, else St Venant-Kirchhoff
 };
 
 struct Result {
@@ -69,7 +73,7 @@ typename S::Vector at(double x, double y, double z) {
   else return typename S::Vector(x, y, z);
 }
 
-template <class S>
+template <class S, class Law>
 Result run(const Options& o, const std::filesystem::path& out) {
   using V = typename S::Vector;
   constexpr bool three = S::dim == 3;
@@ -87,8 +91,8 @@ Result run(const Options& o, const std::filesystem::path& out) {
                       sph::Monaghan{.alpha = 1.0, .beta = 0.2}, sph::XSPH{.eps = 0.05});
 
   // The plate: Q4-EAS in 2-D, Hex8-EAS in 3-D (one element across the depth when
-  // extruded, else one per 25 mm of width), St Venant-Kirchhoff, clamped at its base.
-  using Element = std::conditional_t<three, fem::Hex8Eas<S>, fem::Q4Eas<S>>;
+  // extruded, else one per 25 mm of width), with the law `Law`, clamped at its base.
+  using Element = std::conditional_t<three, fem::Hex8Eas<S, Law>, fem::Q4Eas<S, Law>>;
   using Plate = fem::Solver<S, Element, fem::WilsonTheta, fem::RayleighModal>;
   auto make_structure = [&] {
     if constexpr (three) {
@@ -174,6 +178,7 @@ int main(int argc, char** argv) try {
                "dx = 10 mm, dt = 5e-5 s; with --extruded to 0.32 s (the peak deflection), else to 0.25 s in a 0.1 m "
                "deep tank with a 0.05 m plate of E = 20 MPa; and check the result");
   app.add_flag("--extruded", o.extruded, "the 2-D scene extruded in depth, compared with the 2-D run");
+  app.add_flag("--neo-hookean", o.neo_hookean, "the plate's law neo-Hookean (else St Venant-Kirchhoff, the paper's)");
   app.add_option("--out", out, "output folder");
   app.add_option("--dx", o.dx, "particle spacing, m (the paper: 0.002)")->check(examples::in_range(0.001, 0.02));
   app.add_option("--dt", o.dt, "time step, s (the paper: 2e-5)")->check(examples::in_range(1e-6, 1e-3));
@@ -201,15 +206,18 @@ int main(int argc, char** argv) try {
                                 " (got " + std::to_string(o.plate_width) + ")");
   if (threads > 0) set_num_threads(threads);
 
-  std::printf("05_plate_3d: %s, dx = %g m, dt = %g s, to t = %g s, tank depth %g m\n",
+  std::printf("05_plate_3d: %s, dx = %g m, dt = %g s, to t = %g s, tank depth %g m, %s plate\n",
               o.extruded ? "the 2-D scene extruded in depth" : "a plate narrower than the tank", o.dx, o.dt, o.end_time,
-              o.depth);
-  const Result r3 = run<Space3d>(o, out);
+              o.depth, o.neo_hookean ? "neo-Hookean" : "St Venant-Kirchhoff");
+  const auto run_as = [&]<class S>() {
+    return o.neo_hookean ? run<S, fem::NeoHookeanLaw>(o, out) : run<S, fem::SvkLaw>(o, out);
+  };
+  const Result r3 = run_as.template operator()<Space3d>();
   const double width = o.extruded ? o.depth : o.plate_width;
   report("3-D", r3, o.extruded ? o.depth : 1.0);
   bool ok = r3.inside == 0 && r3.worst_balance < 1e-12 && r3.worst_residual <= 0.01 * r3.peak_plate;
   if (o.extruded) {
-    const Result r2 = run<Space2d>(o, out);
+    const Result r2 = run_as.template operator()<Space2d>();
     report("2-D", r2, 1.0);
     const double d_peak = r3.peak_tip / r2.peak_tip - 1, d_time = r3.peak_tip_t / r2.peak_tip_t - 1;
     std::printf("  3-D against 2-D: peak tip %+.2f %%, its time %+.2f %%; transferred per m of depth %+.2f %%\n",

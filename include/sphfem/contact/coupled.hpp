@@ -190,7 +190,7 @@ class CoupledSystem {
       "compression (stretch 1/√3; in plane strain it resists at most ≈ 0.24 E laterally free, 0.73 E confined), so "
       "a smaller Δt, sub-steps or more "
       "elements do not help: use a stiffer plate (E well above 4× the peak water pressure on it; docs/validation.md) "
-      "or the neo-Hookean law (fem::Q4Eas<S, fem::NeoHookeanLaw>), which stiffens in compression; a soft plate "
+      "or the neo-Hookean law (fem::Q4Eas<S, fem::NeoHookeanLaw>, in 3-D fem::Hex8Eas<S, fem::NeoHookeanLaw>), which stiffens in compression; a soft plate "
       "that the flow lays down also needs the tank's walls (fem::Structure::set_walls), or it is pressed through the floor";
 
  private:

@@ -4,8 +4,8 @@
 /// stress, and its small-strain elasticity `C`) and the stress laws an element
 /// evaluates with them: `SvkLaw` (linear `S = C : E` between the second
 /// Piola–Kirchhoff stress and the Green–Lagrange strain, the paper's) and
-/// `NeoHookeanLaw` (compressible neo-Hookean in plane strain, which stiffens
-/// without bound in compression: for very soft plates).
+/// `NeoHookeanLaw` (compressible neo-Hookean, in plane strain or in 3-D, which
+/// stiffens without bound in compression: for very soft plates).
 
 #include <cmath>
 
@@ -77,9 +77,10 @@ struct SvkLaw {
   /// Stress `S` (Pa), tangent `Ct = dS/dE` (Pa) and energy density `W` (J/m³) at
   /// Green–Lagrange strain `E` for the small-strain elasticity `C`; returns false
   /// never (the law has no inadmissible strain).
-  template <class Scalar>
-  static bool evaluate(const Eigen::Matrix<Scalar, 3, 3>& C, const Eigen::Matrix<Scalar, 3, 1>& E,
-                       Eigen::Matrix<Scalar, 3, 1>& S, Eigen::Matrix<Scalar, 3, 3>& Ct, Scalar& W) {
+  /// Either Voigt size: 3 (2-D) or 6 (3-D).
+  template <class Scalar, int N>
+  static bool evaluate(const Eigen::Matrix<Scalar, N, N>& C, const Eigen::Matrix<Scalar, N, 1>& E,
+                       Eigen::Matrix<Scalar, N, 1>& S, Eigen::Matrix<Scalar, N, N>& Ct, Scalar& W) {
     S.noalias() = C * E;
     Ct = C;
     W = Scalar(0.5) * E.dot(S);
@@ -87,13 +88,14 @@ struct SvkLaw {
   }
 };
 
-/// Compressible neo-Hookean law in plane strain (C₃₃ = 1):
-/// `W = μ/2 (tr C − 3) − μ ln J + λ/2 (ln J)²`, `S = μ (I − C⁻¹) + λ ln J C⁻¹`,
-/// with `C = I + 2E` and `J = √det C`. Lamé's λ and μ are read from the
-/// small-strain elasticity (`C(0,1)`, `C(2,2)`: plane strain), so the law equals
-/// St Venant–Kirchhoff to first order; the pressure grows like λ ln J / J as
-/// J → 0, so an element cannot be crushed flat. Plane strain only (the element
-/// refuses plane stress).
+/// Compressible neo-Hookean law, in plane strain (C₃₃ = 1, Voigt size 3) or in
+/// 3-D (Voigt size 6): `W = μ/2 (tr C − 3) − μ ln J + λ/2 (ln J)²`,
+/// `S = μ (I − C⁻¹) + λ ln J C⁻¹`, with `C = I + 2E` and `J = √det C`. Lamé's λ
+/// and μ are read from the small-strain elasticity (`C(0,1)` and the last
+/// diagonal entry, a shear modulus: the plane-strain or the 3-D C), so the law
+/// equals St Venant–Kirchhoff to first order; the pressure grows like λ ln J / J
+/// as J → 0, so an element cannot be crushed flat. In 2-D plane strain only (the
+/// element refuses plane stress).
 struct NeoHookeanLaw {
   static constexpr bool linear = false;  ///< S is nonlinear in E: enhanced modes need a local Newton
   static constexpr const char* name = "neo-Hookean";
@@ -120,6 +122,35 @@ struct NeoHookeanLaw {
     const Scalar m = mu - lambda * lnJ;
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) {
+        const int i = I[a], j = J[a], k = I[b], l = J[b];
+        Ct(a, b) = lambda * Ci(i, j) * Ci(k, l) + m * (Ci(i, k) * Ci(j, l) + Ci(i, l) * Ci(j, k));
+      }
+    return true;
+  }
+
+  /// The 3-D law (Voigt `(11, 22, 33, 23, 13, 12)`, engineering shear); as the
+  /// plane-strain one, returns false when `det C <= 0`.
+  template <class Scalar>
+  static bool evaluate(const Eigen::Matrix<Scalar, 6, 6>& C, const Eigen::Matrix<Scalar, 6, 1>& E,
+                       Eigen::Matrix<Scalar, 6, 1>& S, Eigen::Matrix<Scalar, 6, 6>& Ct, Scalar& W) {
+    const Scalar lambda = C(0, 1), mu = C(5, 5);
+    Eigen::Matrix<Scalar, 3, 3> e;  // tensor strain
+    e << E[0], E[5] / 2, E[4] / 2, E[5] / 2, E[1], E[3] / 2, E[4] / 2, E[3] / 2, E[2];
+    // det(I + 2e) − 1 = 2 tr e + 4 (sum of principal 2 x 2 minors) + 8 det e, and
+    // I − C⁻¹ = 2 C⁻¹ e: both free of cancellation as e → 0.
+    const Scalar minors = e(0, 0) * e(1, 1) - e(0, 1) * e(0, 1) + e(1, 1) * e(2, 2) - e(1, 2) * e(1, 2) +
+                          e(0, 0) * e(2, 2) - e(0, 2) * e(0, 2);
+    const Scalar det_minus_1 = 2 * e.trace() + 4 * minors + 8 * e.determinant();
+    if (!(det_minus_1 > Scalar(-1))) return false;
+    const Scalar lnJ = Scalar(0.5) * std::log1p(det_minus_1);
+    const Eigen::Matrix<Scalar, 3, 3> Ci = (Eigen::Matrix<Scalar, 3, 3>::Identity() + 2 * e).inverse();
+    const Eigen::Matrix<Scalar, 3, 3> D = 2 * Ci * e;  // I − C⁻¹
+    static constexpr int I[6] = {0, 1, 2, 1, 0, 0}, J[6] = {0, 1, 2, 2, 2, 1};
+    for (int a = 0; a < 6; ++a) S[a] = mu * Scalar(0.5) * (D(I[a], J[a]) + D(J[a], I[a])) + lambda * lnJ * Ci(I[a], J[a]);
+    W = mu * e.trace() - mu * lnJ + lambda / 2 * lnJ * lnJ;
+    const Scalar m = mu - lambda * lnJ;
+    for (int a = 0; a < 6; ++a)
+      for (int b = 0; b < 6; ++b) {
         const int i = I[a], j = J[a], k = I[b], l = J[b];
         Ct(a, b) = lambda * Ci(i, j) * Ci(k, l) + m * (Ci(i, k) * Ci(j, l) + Ci(i, l) * Ci(j, k));
       }

@@ -424,6 +424,7 @@ class Structure {
 
   /// Static equilibrium `f_int(u) = f_ext` by full Newton in `increments` equal
   /// load steps, from the prescribed state. Returns the full displacement, m.
+  /// Each Newton update is line-searched on the potential and the residual.
   /// Throws `std::runtime_error` when Newton fails or an element inverts.
   [[nodiscard]] VectorX solve_static(const VectorX& f_ext, int increments = 1, Newton newton = {}) const {
     require(increments >= 1, "fem::Structure::solve_static", "increments", "be >= 1", increments);
@@ -440,12 +441,36 @@ class Structure {
       const VectorX f = f_ext * (Scalar(inc) / Scalar(increments));
       Scalar last = std::numeric_limits<Scalar>::infinity();
       const VectorX u_start = restrict(u);
+      const VectorX f_free = restrict(f);
+      VectorX u_before, du, r;  // the last Newton update, halved by the line search
+      Scalar pi_before = 0, r_before = 0, slope = 0;
       bool done = false;
       for (int it = 0; it <= newton.max_iterations && !done; ++it) {
-        const Inversion bad = assemble<true>(u, fi, w, &K);
+        Inversion bad = assemble<true>(u, fi, w, &K);
+        r = restrict(f - fi);
+        // Line search on the update: a full Newton step from a strongly rotated
+        // state overshoots (a thin beam's predictor stretches it), into inverted
+        // elements or, for the neo-Hookean law, into a cycle. Dead loads are
+        // conservative, so the potential Π = U − f·u is a merit function and the
+        // Newton direction descends it where K is positive definite: the step is
+        // halved while an element inverts, or (up to 10 times) while it lowers
+        // neither Π (Armijo) nor the residual. Near convergence the residual
+        // falls, so a full step is taken and the rate stays quadratic.
+        Scalar step = 1;
+        for (int cut = 0; it > 0 && cut < 30; ++cut) {
+          if (!bad) {
+            const Scalar pi = w - f_free.dot(restrict(u));
+            if (cut >= 10 || r.norm() < r_before || pi <= pi_before - Scalar(1e-4) * step * slope) break;
+          }
+          du /= 2;
+          step /= 2;
+          last /= 2;
+          u = expand(u_before + du, u);
+          bad = assemble<true>(u, fi, w, &K);
+          r = restrict(f - fi);
+        }
         if (bad) run_failure("fem::Structure::solve_static", inc, 0,
                              sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F, ")"));
-        const VectorX r = restrict(f - fi);
         // Reactions (internal force on constrained dofs) count in the force scale:
         // a displacement-driven problem has no external load at all.
         const Scalar scale = std::max(restrict(f).cwiseAbs().maxCoeff(), fi.cwiseAbs().maxCoeff());
@@ -459,9 +484,13 @@ class Structure {
         ldlt.factorize(K);
         if (ldlt.info() != Eigen::Success)
           run_failure("fem::Structure::solve_static", inc, 0, "tangent stiffness is singular");
-        const VectorX du = ldlt.solve(r);
+        du = ldlt.solve(r);
         last = du.cwiseAbs().maxCoeff();
-        u = expand(restrict(u) + du, u);
+        u_before = restrict(u);
+        pi_before = w - f_free.dot(u_before);
+        r_before = r.norm();
+        slope = r.dot(du);
+        u = expand(u_before + du, u);
       }
       if (!done) run_failure("fem::Structure::solve_static", inc, 0,
                              sphfem::detail::cat("Newton did not converge in ", newton.max_iterations, " iterations"));

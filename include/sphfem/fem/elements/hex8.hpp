@@ -1,31 +1,38 @@
 #pragma once
 /// \file
-/// 3-D hexahedra, total Lagrangian, St Venant–Kirchhoff: `Hex8` (trilinear, full
-/// 2 x 2 x 2 integration; exact for constant strain but it locks in bending, the
-/// 3-D plain Q4) and `Hex8Eas` (nine enhanced assumed strain modes, the 3-D
-/// counterpart of `Q4Eas`: each normal strain enhanced along its own natural
-/// coordinate and each shear strain along the two of its plane; condensed exactly
-/// at element level, as the law is linear in the strain). Strains and stresses in
-/// Voigt order `(11, 22, 33, 23, 13, 12)`, engineering shear.
+/// 3-D hexahedra, total Lagrangian: `Hex8` (trilinear, full 2 x 2 x 2
+/// integration; exact for constant strain but it locks in bending, the 3-D plain
+/// Q4) and `Hex8Eas` (nine enhanced assumed strain modes, the 3-D counterpart of
+/// `Q4Eas`: each normal strain enhanced along its own natural coordinate and each
+/// shear strain along the two of its plane). Both take the stress law as a policy:
+/// St Venant–Kirchhoff (`SvkLaw`, the default), whose modes `Hex8Eas` condenses
+/// exactly, or neo-Hookean (`NeoHookeanLaw`), whose modes it finds by the local
+/// Newton iteration of `Q4Eas` (eas.hpp). Strains and stresses in Voigt order
+/// `(11, 22, 33, 23, 13, 12)`, engineering shear.
 
 #include <algorithm>
 #include <array>
+#include <limits>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
 
 #include <sphfem/core/space.hpp>
 #include <sphfem/fem/element.hpp>
+#include <sphfem/fem/elements/eas.hpp>
 #include <sphfem/fem/elements/hex.hpp>
+#include <sphfem/fem/material.hpp>
 
 namespace sphfem::fem {
 
-/// Hex8: the plain trilinear hexahedron (a model of `Element`, 3-D).
-template <SpaceLike S>
+/// Hex8: the plain trilinear hexahedron (a model of `Element`, 3-D); `Law` the
+/// stress law (`SvkLaw` or `NeoHookeanLaw`, material.hpp).
+template <SpaceLike S, class Law = SvkLaw>
 struct Hex8 {
   static_assert(S::dim == 3, "sphfem::fem::Hex8 is a 3-D element");
   using Space = S;
   using Scalar = typename S::Scalar;
+  using StressLaw = Law;
   static constexpr int nodes = 8;
   static constexpr int dofs = 24;
   using NodeBlock = Eigen::Matrix<Scalar, 3, 8>;
@@ -37,6 +44,8 @@ struct Hex8 {
   static Cache prepare(const NodeBlock& X, const Elasticity& /*C*/, Scalar /*thickness*/) { return detail::hex_geometry(X); }
 
   /// Internal force, energy, det F and (when `Tangent`) the material and geometric tangents at nodal displacements `u`.
+  /// An inadmissible state of a nonlinear law (det C <= 0 at a Gauss point) gives
+  /// zero force and energy and `min_det_F <= 0`: the element counts as inverted.
   template <bool Tangent>
   static void evaluate(const Cache& g, const Elasticity& C, const NodeBlock& u, bool nonlinear, Result& r) {
     r.f.setZero();
@@ -46,29 +55,56 @@ struct Hex8 {
     }
     r.energy = 0;
     r.min_det_F = 1e300;
-    Eigen::Matrix<Scalar, 6, 1> E;
+    Eigen::Matrix<Scalar, 6, 1> E, Sv;
     Eigen::Matrix<Scalar, 3, 3> F;
     Eigen::Matrix<Scalar, 6, 24> B;
+    Elasticity Ct;
     for (int q = 0; q < 8; ++q) {
       detail::hex_kinematics(g.dNdX[q], u, nonlinear, E, F, B);
       r.min_det_F = std::min(r.min_det_F, nonlinear ? F.determinant() : Scalar(1));
-      const Eigen::Matrix<Scalar, 6, 1> Sv = C * E;
+      if constexpr (Law::linear) {
+        Sv.noalias() = C * E;
+        r.energy += Scalar(0.5) * g.wJ[q] * E.dot(Sv);
+      } else {
+        Scalar w = 0;
+        if (!Law::evaluate(C, E, Sv, Ct, w)) {
+          r.f.setZero();
+          if constexpr (Tangent) {
+            r.K.setZero();
+            r.G.setZero();
+          }
+          r.energy = 0;
+          r.min_det_F = std::min(r.min_det_F, Scalar(0));
+          return;
+        }
+        r.energy += g.wJ[q] * w;
+      }
       r.f.noalias() += g.wJ[q] * (B.transpose() * Sv);
-      r.energy += Scalar(0.5) * g.wJ[q] * E.dot(Sv);
       if constexpr (Tangent) {
-        r.K.noalias() += g.wJ[q] * (B.transpose() * C * B);
+        if constexpr (Law::linear)
+          r.K.noalias() += g.wJ[q] * (B.transpose() * C * B);
+        else
+          r.K.noalias() += g.wJ[q] * (B.transpose() * Ct * B);
         if (nonlinear) detail::add_hex_geometric_stiffness(g.dNdX[q], Sv, g.wJ[q], r.G);
       }
     }
   }
 
-  /// Second Piola–Kirchhoff stress (Voigt, Pa) at Gauss point `q` (0..7).
+  /// Second Piola–Kirchhoff stress (Voigt, Pa) at Gauss point `q` (0..7); NaN for
+  /// an inadmissible state of a nonlinear law.
   static Eigen::Matrix<Scalar, 6, 1> stress(const Cache& g, const Elasticity& C, const NodeBlock& u, bool nonlinear, int q) {
-    Eigen::Matrix<Scalar, 6, 1> E;
+    Eigen::Matrix<Scalar, 6, 1> E, Sv;
     Eigen::Matrix<Scalar, 3, 3> F;
     Eigen::Matrix<Scalar, 6, 24> B;
     detail::hex_kinematics(g.dNdX[q], u, nonlinear, E, F, B);
-    return C * E;
+    if constexpr (Law::linear) {
+      return C * E;
+    } else {
+      Elasticity Ct;
+      Scalar w = 0;
+      if (!Law::evaluate(C, E, Sv, Ct, w)) return Sv.setConstant(std::numeric_limits<Scalar>::quiet_NaN());
+      return Sv;
+    }
   }
 
   /// Consistent scalar mass matrix for density `rho` (kg/m³).
@@ -77,8 +113,9 @@ struct Hex8 {
   static Scalar area(const Cache& g) { return g.volume; }
 };
 
-/// Hex8Eas: trilinear hexahedron with 9 condensed enhanced strain modes (a model of `Element`, 3-D).
-template <SpaceLike S>
+/// Hex8Eas: trilinear hexahedron with 9 condensed enhanced strain modes (a model
+/// of `Element`, 3-D); `Law` the stress law (`SvkLaw` or `NeoHookeanLaw`).
+template <SpaceLike S, class Law = SvkLaw>
 struct Hex8Eas {
   static_assert(S::dim == 3, "sphfem::fem::Hex8Eas is a 3-D element");
   using Space = S;
@@ -90,6 +127,10 @@ struct Hex8Eas {
   using Result = ElementResult<Scalar, dofs, nodes>;
   using Elasticity = Eigen::Matrix<Scalar, 6, 6>;
   using Modes = Eigen::Matrix<Scalar, modes, 1>;
+  using Vec6 = Eigen::Matrix<Scalar, 6, 1>;
+  using StressLaw = Law;
+  /// Local Newton iterations for the enhanced modes of a nonlinear law (at most).
+  static constexpr int mode_iterations = 60;
 
   /// Reference geometry plus the enhanced-strain operators `G_q` (6 x 9 per Gauss
   /// point), the weighted `G_qᵀ C` and the inverse of the enhanced stiffness `K_aa`.
@@ -141,8 +182,14 @@ struct Hex8Eas {
   }
 
   /// Internal force, energy, det F and (when `Tangent`) the condensed material and the geometric tangents at `u`.
+  /// A nonlinear law's inadmissible state (no converged modes) gives zero force and
+  /// energy and `min_det_F <= 0`: the element counts as inverted.
   template <bool Tangent>
   static void evaluate(const Cache& c, const Elasticity& C, const NodeBlock& u, bool nonlinear, Result& r) {
+    if constexpr (!Law::linear) {
+      evaluate_nonlinear<Tangent>(c, C, u, nonlinear, r);
+      return;
+    }
     const auto& g = c.hex;
     std::array<Eigen::Matrix<Scalar, 6, 1>, 8> E;
     std::array<Eigen::Matrix<Scalar, 6, 24>, 8> B;
@@ -170,8 +217,20 @@ struct Hex8Eas {
     if constexpr (Tangent) r.K.noalias() -= Kua * c.Kaa_inv * Kua.transpose();
   }
 
-  /// Second Piola–Kirchhoff stress (Voigt, Pa) at Gauss point `q` (0..7), enhanced strain included.
+  /// Second Piola–Kirchhoff stress (Voigt, Pa) at Gauss point `q` (0..7), enhanced
+  /// strain included; NaN for an inadmissible state of a nonlinear law.
   static Eigen::Matrix<Scalar, 6, 1> stress(const Cache& c, const Elasticity& C, const NodeBlock& u, bool nonlinear, int q) {
+    if constexpr (!Law::linear) {
+      std::array<Vec6, 8> E, Sq;
+      std::array<Eigen::Matrix<Scalar, 6, 24>, 8> B;
+      std::array<Elasticity, 8> Cq;
+      Modes alpha;
+      Eigen::Matrix<Scalar, modes, modes> Kaa;
+      Scalar W = 0, min_det = 0;
+      if (!solve_modes(c, C, u, nonlinear, E, B, min_det, alpha, Kaa, Sq, Cq, W))
+        return Vec6::Constant(std::numeric_limits<Scalar>::quiet_NaN());
+      return Sq[static_cast<std::size_t>(q)];
+    }
     std::array<Eigen::Matrix<Scalar, 6, 1>, 8> E;
     std::array<Eigen::Matrix<Scalar, 6, 24>, 8> B;
     Eigen::Matrix<Scalar, 3, 3> F;
@@ -180,12 +239,56 @@ struct Hex8Eas {
     return C * (E[static_cast<std::size_t>(q)] + c.G[static_cast<std::size_t>(q)] * alpha);
   }
 
+  /// Compatible strains and operators at the Gauss points, then the enhanced modes
+  /// of a nonlinear law by the local Newton iteration of `detail::solve_eas_modes`,
+  /// with the stresses, tangents and the energy at the solution. Returns false on
+  /// an inadmissible state or no convergence: the element counts as inverted.
+  static bool solve_modes(const Cache& c, const Elasticity& C, const NodeBlock& u, bool nonlinear, std::array<Vec6, 8>& E,
+                          std::array<Eigen::Matrix<Scalar, 6, 24>, 8>& B, Scalar& min_det, Modes& alpha,
+                          Eigen::Matrix<Scalar, modes, modes>& Kaa, std::array<Vec6, 8>& Sq, std::array<Elasticity, 8>& Cq,
+                          Scalar& W) {
+    Eigen::Matrix<Scalar, 3, 3> F;
+    min_det = 1e300;
+    for (int q = 0; q < 8; ++q) {
+      detail::hex_kinematics(c.hex.dNdX[q], u, nonlinear, E[q], F, B[q]);
+      min_det = std::min(min_det, nonlinear ? F.determinant() : Scalar(1));
+    }
+    return detail::solve_eas_modes<Law>(C, E, c.G, c.hex.wJ, c.GtC, c.Kaa_inv, mode_iterations, alpha, Kaa, Sq, Cq, W);
+  }
+
   /// Consistent scalar mass matrix for density `rho` (kg/m³).
   static Eigen::Matrix<Scalar, 8, 8> mass(const Cache& c, Scalar rho) { return detail::hex_mass(c.hex, rho); }
   /// Reference volume, m³.
   static Scalar area(const Cache& c) { return c.hex.volume; }
 
  private:
+  // evaluate() for a nonlinear law: the condensed tangent at the converged modes.
+  template <bool Tangent>
+  static void evaluate_nonlinear(const Cache& c, const Elasticity& C, const NodeBlock& u, bool nonlinear, Result& r) {
+    std::array<Vec6, 8> E, Sq;
+    std::array<Eigen::Matrix<Scalar, 6, 24>, 8> B;
+    std::array<Elasticity, 8> Cq;
+    Modes alpha;
+    Eigen::Matrix<Scalar, modes, modes> Kaa;
+    Scalar W = 0, min_det = 0;
+    if (!solve_modes(c, C, u, nonlinear, E, B, min_det, alpha, Kaa, Sq, Cq, W)) {
+      r.f.setZero();
+      if constexpr (Tangent) {
+        r.K.setZero();
+        r.G.setZero();
+      }
+      r.energy = 0;
+      r.min_det_F = std::min(min_det, Scalar(0));  // no admissible state: report as inverted
+      return;
+    }
+    r.min_det_F = min_det;
+    r.energy = W;
+    const auto geometric = [&](int q, const Vec6& Sv, Scalar w, auto& Gm) {
+      detail::add_hex_geometric_stiffness(c.hex.dNdX[q], Sv, w, Gm);
+    };
+    detail::assemble_eas<Tangent>(B, Sq, Cq, c.G, c.hex.wJ, Kaa, nonlinear, geometric, r);
+  }
+
   // Compatible strains and operators at the Gauss points, and the mode amplitudes
   // from the enhanced equilibrium `h + K_aa alpha = 0` (linear for this law).
   static Modes modes_at(const Cache& c, const NodeBlock& u, bool nonlinear, std::array<Eigen::Matrix<Scalar, 6, 1>, 8>& E,

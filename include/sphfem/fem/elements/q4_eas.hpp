@@ -18,6 +18,7 @@
 
 #include <sphfem/core/space.hpp>
 #include <sphfem/fem/element.hpp>
+#include <sphfem/fem/elements/eas.hpp>
 #include <sphfem/fem/elements/quad.hpp>
 #include <sphfem/fem/material.hpp>
 
@@ -172,65 +173,7 @@ struct Q4Eas {
       detail::quad_kinematics(g.dNdX[q], u, nonlinear, E[q], F, B[q]);
       min_det = std::min(min_det, nonlinear ? F.determinant() : Scalar(1));
     }
-    // alpha = 0 is the compatible strain (C = FᵀF, admissible whenever det F > 0);
-    // a Newton correction that leaves the law's admissible set is halved.
-    Scalar scale = 0;  // size of the stress terms, for the convergence test
-    auto at = [&](const Eigen::Matrix<Scalar, 4, 1>& a, Eigen::Matrix<Scalar, 4, 1>& res) {
-      res.setZero();
-      Kaa.setZero();
-      W = 0;
-      scale = 0;
-      for (int q = 0; q < 4; ++q) {
-        const Vec3 Et = E[q] + c.G[q] * a;
-        Scalar w = 0;
-        if (!Law::evaluate(C, Et, Sq[q], Cq[q], w)) return false;
-        W += g.wJt[q] * w;
-        const Eigen::Matrix<Scalar, 4, 3> GtW = g.wJt[q] * c.G[q].transpose();
-        res.noalias() += GtW * Sq[q];
-        Kaa.noalias() += GtW * Cq[q] * c.G[q];
-        scale += (GtW * Sq[q]).cwiseAbs().sum();
-      }
-      return true;
-    };
-    // The small-strain solution is the better start when it is admissible and lower
-    // in energy (it is exact at small strain); else alpha = 0. alpha = 0 is
-    // evaluated first (it decides admissibility), the small-strain solution last, so
-    // the usual choice leaves its state in place and needs no third evaluation.
-    Eigen::Matrix<Scalar, 4, 1> res, h = Eigen::Matrix<Scalar, 4, 1>::Zero();
-    alpha.setZero();
-    if (!at(alpha, res)) return false;
-    const Scalar W_zero = W;
-    for (int q = 0; q < 4; ++q) h.noalias() += c.GtC[q] * E[q];
-    const Eigen::Matrix<Scalar, 4, 1> linear = -c.Kaa_inv * h;
-    Eigen::Matrix<Scalar, 4, 1> res_linear;
-    if (at(linear, res_linear) && W < W_zero) {
-      alpha = linear;
-      res = res_linear;
-    } else {
-      (void)at(alpha, res);  // back to alpha = 0's state
-    }
-    for (int it = 0; it < mode_iterations; ++it) {
-      if (res.norm() <= Scalar(1e-10) * scale + std::numeric_limits<Scalar>::min()) return true;
-      const Eigen::Matrix<Scalar, 4, 1> d = Kaa.partialPivLu().solve(res);
-      if (!d.allFinite()) return false;
-      // alpha minimises the element energy W(alpha) (res = dW/dalpha, Kaa its
-      // positive definite Hessian for a polyconvex law): backtrack until the step is
-      // admissible and decreases W enough (Armijo) or the residual, so it cannot cycle.
-      const Scalar W0 = W, slope = res.dot(d);
-      Scalar step = 1;
-      bool moved = false;
-      for (int cut = 0; cut < 30 && !moved; ++cut, step /= 2) {
-        const Eigen::Matrix<Scalar, 4, 1> trial = alpha - step * d;
-        Eigen::Matrix<Scalar, 4, 1> rt;
-        if (at(trial, rt) && (W <= W0 - Scalar(1e-4) * step * slope || rt.norm() < res.norm())) {
-          alpha = trial;
-          res = rt;
-          moved = true;
-        }
-      }
-      if (!moved) break;  // at the round-off floor: nothing lowers energy or residual
-    }
-    return res.norm() <= Scalar(1e-6) * scale;
+    return detail::solve_eas_modes<Law>(C, E, c.G, g.wJt, c.GtC, c.Kaa_inv, mode_iterations, alpha, Kaa, Sq, Cq, W);
   }
 
   // evaluate() for a nonlinear law: the condensed tangent at the converged modes.
@@ -255,17 +198,10 @@ struct Q4Eas {
     }
     r.min_det_F = min_det;
     r.energy = W;
-    Eigen::Matrix<Scalar, 8, 4> Kua = Eigen::Matrix<Scalar, 8, 4>::Zero();
-    for (int q = 0; q < 4; ++q) {
-      r.f.noalias() += g.wJt[q] * (B[q].transpose() * Sq[q]);
-      if constexpr (Tangent) {
-        const Eigen::Matrix<Scalar, 8, 3> BtC = g.wJt[q] * (B[q].transpose() * Cq[q]);
-        r.K.noalias() += BtC * B[q];
-        Kua.noalias() += BtC * c.G[q];
-        if (nonlinear) detail::add_geometric_stiffness(g.dNdX[q], Sq[q], g.wJt[q], r.G);
-      }
-    }
-    if constexpr (Tangent) r.K.noalias() -= Kua * Kaa.partialPivLu().solve(Kua.transpose());
+    const auto geometric = [&](int q, const Vec3& Sv, Scalar w, auto& Gm) {
+      detail::add_geometric_stiffness(g.dNdX[q], Sv, w, Gm);
+    };
+    detail::assemble_eas<Tangent>(B, Sq, Cq, c.G, g.wJt, Kaa, nonlinear, geometric, r);
   }
 
   /// Consistent scalar mass matrix for density `rho` (kg/m³; thickness in the cache).
