@@ -1,7 +1,9 @@
 // 3-D structural benchmarks (docs/3d.md): one element's tangent (Hex8, Hex8Eas),
 // the assembly of a 50 x 20 x 10 block of Hex8Eas (10^4 elements, 35 343 dofs),
-// and one nonlinear Wilson-θ step of that block with Rayleigh damping (Newton,
-// sparse LDLᵀ), clamped at x = 0 under a load at the free end.
+// one nonlinear Wilson-θ step of that block with Rayleigh damping (Newton,
+// sparse LDLᵀ), clamped at x = 0 under a load at the free end; and the 8 lowest
+// natural frequencies of a clamped strip of 20 x 4 x 2 and 20 x 8 x 4 Hex8Eas
+// (900 and 2 700 free dofs), dense against subspace iteration.
 #include <benchmark/benchmark.h>
 
 #include <sphfem/fem.hpp>
@@ -77,6 +79,26 @@ void wilson_step_3d(benchmark::State& state) {
   state.counters["elements"] = double(block.nx * block.ny * block.nz);
 }
 BENCHMARK(wilson_step_3d)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// Arguments: elements across the width (the thickness has half as many), solver (0 dense, 1 subspace).
+void modal_3d(benchmark::State& state) {
+  const Index ny = state.range(0);
+  const fem::Block<S> strip{.origin = V(0, -0.05, -0.025), .size = V(1, 0.1, 0.05), .nx = 20, .ny = ny, .nz = ny / 2};
+  fem::Constraints<S> c;
+  c.clamp(strip.face_nodes(fem::Face::x_lo));
+  const fem::Structure<S, Eas> s(fem::make_block(strip), rubber, c, {.nonlinear = false});
+  const auto method = state.range(1) ? fem::Eigensolver::subspace : fem::Eigensolver::dense;
+  for (auto _ : state) benchmark::DoNotOptimize(s.natural_frequencies(8, nullptr, method).data());
+  state.counters["dofs"] = double(s.num_free());
+}
+BENCHMARK(modal_3d)
+    ->Args({4, 0})
+    ->Args({4, 1})
+    ->Args({8, 0})
+    ->Args({8, 1})
+    ->ArgNames({"across", "subspace"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace
 

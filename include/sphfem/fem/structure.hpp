@@ -29,6 +29,7 @@
 #include <sphfem/fem/material.hpp>
 #include <sphfem/fem/mesh.hpp>
 #include <sphfem/fem/newton.hpp>
+#include <sphfem/fem/subspace.hpp>
 
 namespace sphfem::fem {
 
@@ -499,11 +500,21 @@ class Structure {
   }
 
   /// The `k` lowest natural angular frequencies (rad/s) of the constrained
-  /// structure at the reference configuration: `K0 phi = omega² M phi` (dense;
-  /// meant for small meshes). With `modes`, also the mode shapes (reduced, M-normalised).
-  [[nodiscard]] VectorX natural_frequencies(Index k, Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* modes = nullptr) const {
+  /// structure at the reference configuration: `K0 phi = omega² M phi`. With
+  /// `modes`, also the mode shapes (reduced, M-normalised). `method`: dense up to
+  /// `dense_modal_limit` free dofs (or for more than 64 modes), else subspace
+  /// iteration on the sparse matrices (subspace.hpp), unless forced. Throws
+  /// `std::invalid_argument` on k outside [1, num_free()], `std::runtime_error`
+  /// when the eigensolver fails.
+  [[nodiscard]] VectorX natural_frequencies(Index k, Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>* modes = nullptr,
+                                            Eigensolver method = Eigensolver::automatic) const {
     require(k >= 1 && k <= num_free_, "fem::Structure::natural_frequencies", "k",
             sphfem::detail::cat("be in [1, ", num_free_, "]"), k);
+    if (method == Eigensolver::subspace ||
+        (method == Eigensolver::automatic && num_free_ > dense_modal_limit && k <= 64)) {
+      const auto fail = [](const std::string& why) { run_failure("fem::Structure::natural_frequencies", 0, 0, why); };
+      return detail::subspace_eigen(K0_, M_, static_cast<long>(k), modes, fail).cwiseMax(Scalar(0)).cwiseSqrt();
+    }
     const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> K(K0_), M(M_);
     Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> es(K, M);
     if (es.info() != Eigen::Success) run_failure("fem::Structure::natural_frequencies", 0, 0, "eigen solver failed");
