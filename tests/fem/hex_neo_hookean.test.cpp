@@ -16,6 +16,7 @@
 #include <sphfem/fem.hpp>
 #include <sphfem/fem/elements/hex8.hpp>
 
+#include "consistency.hpp"
 #include "elastica.hpp"
 
 using S = sphfem::Space3d;
@@ -133,33 +134,9 @@ TEST_CASE_TEMPLATE("Hexahedra with the neo-Hookean law: internal force = dU/du a
     u[3 * k + 2] = -0.015 * z + 0.0005 * std::sin(5.0 * k);
   }
   for (const Index d : st.constraints().dofs()) u[d] = 0;
-  VectorX f;
-  double U = 0;
-  auto K = st.pattern();
-  REQUIRE_FALSE(static_cast<bool>(st.template assemble<true>(u, f, U, &K)));
-  const double h = 1e-8, fscale = f.cwiseAbs().maxCoeff();
-  const Eigen::MatrixXd Kd(K);
-  const double Kscale = Kd.cwiseAbs().maxCoeff();
-  std::vector<bool> fixed(static_cast<std::size_t>(n), false);
-  for (const Index d : st.constraints().dofs()) fixed[static_cast<std::size_t>(d)] = true;
-  double worst_f = 0, worst_K = 0;
-  Index jr = -1;  // reduced index of full dof j (free dofs are numbered in order)
-  for (Index j = 0; j < n; ++j) {
-    if (fixed[static_cast<std::size_t>(j)]) continue;
-    ++jr;
-    VectorX up = u, um = u, fp, fm;
-    up[j] += h;
-    um[j] -= h;
-    double Up = 0, Um = 0;
-    REQUIRE_FALSE(static_cast<bool>(st.template assemble<false>(up, fp, Up, nullptr)));
-    REQUIRE_FALSE(static_cast<bool>(st.template assemble<false>(um, fm, Um, nullptr)));
-    worst_f = std::max(worst_f, std::abs((Up - Um) / (2 * h) - f[j]) / fscale);
-    const VectorX col = st.restrict(VectorX((fp - fm) / (2 * h)));
-    worst_K = std::max(worst_K, (col - Kd.col(jr)).cwiseAbs().maxCoeff() / Kscale);
-  }
-  MESSAGE("largest mismatch: force vs dU/du ", worst_f, ", tangent vs df/du ", worst_K, " (relative to the largest entry)");
-  CHECK(worst_f < 1e-6);
-  CHECK(worst_K < 1e-6);
+  const sphfem_test::Consistency fd = sphfem_test::consistency(st, u, 1e-8);
+  CHECK(fd.force < 1e-6);
+  CHECK(fd.tangent < 1e-6);
 }
 
 TEST_CASE_TEMPLATE("A neo-Hookean block squeezed to 40 % of its height: the exact homogeneous solution", E, NhHex,

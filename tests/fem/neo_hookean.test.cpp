@@ -11,6 +11,8 @@
 
 #include <sphfem/fem.hpp>
 
+#include "consistency.hpp"
+
 using S = sphfem::Space2d;
 using sphfem::Index;
 namespace fem = sphfem::fem;
@@ -128,34 +130,9 @@ TEST_CASE("Q4Eas with the neo-Hookean law: internal force = dU/du and tangent = 
     u[2 * k + 1] = -0.02 * y + 0.001 * std::cos(11.0 * k);
   }
   for (Index d : st.constraints().dofs()) u[d] = 0;
-  VectorX f;
-  double U = 0;
-  auto K = st.pattern();
-  REQUIRE_FALSE(static_cast<bool>(st.assemble<true>(u, f, U, &K)));
-  const double h = 1e-7;
-  double worst_f = 0, worst_K = 0;
-  const double fscale = f.cwiseAbs().maxCoeff();
-  const Eigen::MatrixXd Kd(K);
-  const double Kscale = Kd.cwiseAbs().maxCoeff();
-  std::vector<bool> fixed(static_cast<std::size_t>(n), false);
-  for (Index d : st.constraints().dofs()) fixed[static_cast<std::size_t>(d)] = true;
-  Index jr = -1;  // reduced index of full dof j (free dofs are numbered in order)
-  for (Index j = 0; j < n; ++j) {
-    if (fixed[static_cast<std::size_t>(j)]) continue;
-    ++jr;
-    VectorX up = u, um = u, fp, fm;
-    up[j] += h;
-    um[j] -= h;
-    double Up = 0, Um = 0;
-    REQUIRE_FALSE(static_cast<bool>(st.assemble<false>(up, fp, Up, nullptr)));
-    REQUIRE_FALSE(static_cast<bool>(st.assemble<false>(um, fm, Um, nullptr)));
-    worst_f = std::max(worst_f, std::abs((Up - Um) / (2 * h) - f[j]) / fscale);
-    const VectorX col = st.restrict(VectorX((fp - fm) / (2 * h)));
-    worst_K = std::max(worst_K, (col - Kd.col(jr)).cwiseAbs().maxCoeff() / Kscale);
-  }
-  MESSAGE("largest mismatch: force vs dU/du ", worst_f, ", tangent vs df/du ", worst_K, " (relative to the largest entry)");
-  CHECK(worst_f < 1e-6);
-  CHECK(worst_K < 1e-6);
+  const sphfem_test::Consistency fd = sphfem_test::consistency(st, u, 1e-7);
+  CHECK(fd.force < 1e-6);
+  CHECK(fd.tangent < 1e-6);
 }
 
 TEST_CASE("Q4Eas with the neo-Hookean law equals St Venant-Kirchhoff at small load, and refuses plane stress") {
