@@ -117,14 +117,8 @@ struct NeoHookeanLaw {
     const Scalar d00 = (2 * E[0] + 4 * detE) / det, d11 = (2 * E[1] + 4 * detE) / det, d01 = E[2] / det;  // I − C⁻¹
     S << mu * d00 + lambda * lnJ * Ci(0, 0), mu * d11 + lambda * lnJ * Ci(1, 1), mu * d01 + lambda * lnJ * Ci(0, 1);
     W = mu * (E[0] + E[1]) - mu * lnJ + lambda / 2 * lnJ * lnJ;  // μ/2 (tr C − 3) = μ tr E
-    // dS_ij/dE_kl = λ Ci_ij Ci_kl + (μ − λ ln J)(Ci_ik Ci_jl + Ci_il Ci_jk); Voigt pairs (0,0), (1,1), (0,1).
-    static constexpr int I[3] = {0, 1, 0}, J[3] = {0, 1, 1};
-    const Scalar m = mu - lambda * lnJ;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        const int i = I[a], j = J[a], k = I[b], l = J[b];
-        Ct(a, b) = lambda * Ci(i, j) * Ci(k, l) + m * (Ci(i, k) * Ci(j, l) + Ci(i, l) * Ci(j, k));
-      }
+    static constexpr int I[3] = {0, 1, 0}, J[3] = {0, 1, 1};  // Voigt pairs (0,0), (1,1), (0,1)
+    tangent(Ci, lambda, mu - lambda * lnJ, I, J, Ct);
     return true;
   }
 
@@ -148,13 +142,21 @@ struct NeoHookeanLaw {
     static constexpr int I[6] = {0, 1, 2, 1, 0, 0}, J[6] = {0, 1, 2, 2, 2, 1};
     for (int a = 0; a < 6; ++a) S[a] = mu * Scalar(0.5) * (D(I[a], J[a]) + D(J[a], I[a])) + lambda * lnJ * Ci(I[a], J[a]);
     W = mu * e.trace() - mu * lnJ + lambda / 2 * lnJ * lnJ;
-    const Scalar m = mu - lambda * lnJ;
-    for (int a = 0; a < 6; ++a)
-      for (int b = 0; b < 6; ++b) {
+    tangent(Ci, lambda, mu - lambda * lnJ, I, J, Ct);
+    return true;
+  }
+
+ private:
+  // dS_ij/dE_kl = λ Ci_ij Ci_kl + m (Ci_ik Ci_jl + Ci_il Ci_jk), m = μ − λ ln J, over
+  // the Voigt pairs (I[a], J[a]) of either dimension.
+  template <class Scalar, int D, int N>
+  static void tangent(const Eigen::Matrix<Scalar, D, D>& Ci, Scalar lambda, Scalar m, const int (&I)[N], const int (&J)[N],
+                      Eigen::Matrix<Scalar, N, N>& Ct) {
+    for (int a = 0; a < N; ++a)
+      for (int b = 0; b < N; ++b) {
         const int i = I[a], j = J[a], k = I[b], l = J[b];
         Ct(a, b) = lambda * Ci(i, j) * Ci(k, l) + m * (Ci(i, k) * Ci(j, l) + Ci(i, l) * Ci(j, k));
       }
-    return true;
   }
 };
 

@@ -474,7 +474,7 @@ class Structure {
                              sphfem::detail::cat("element ", bad.element, " inverted (det F = ", bad.det_F, ")"));
         // Reactions (internal force on constrained dofs) count in the force scale:
         // a displacement-driven problem has no external load at all.
-        const Scalar scale = std::max(restrict(f).cwiseAbs().maxCoeff(), fi.cwiseAbs().maxCoeff());
+        const Scalar scale = std::max(f_free.cwiseAbs().maxCoeff(), fi.cwiseAbs().maxCoeff());
         const Scalar inc_max = (restrict(u) - u_start).cwiseAbs().maxCoeff();
         const Scalar dtol = std::max(Scalar(newton.displacement_tol) * inc_max, Scalar(1e-15) * size_);
         if (r.cwiseAbs().maxCoeff() <= newton.force_tol * scale && last <= dtol) {
