@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -179,6 +180,30 @@ class Fluid {
     models_.integrator.advance(ops, dt);
     time_ += static_cast<double>(dt);
     ++step_;
+    finish();
+  }
+
+  /// Replaces the whole particle set between steps, keeping the scene, the walls,
+  /// the solids, the time and the step count: a domain decomposition
+  /// (sphfem/mpi/distributed_fluid.hpp) hands a rank its owned particles and their
+  /// halo this way. Every field comes from `particles` as it is (the rates `a`,
+  /// `dρ/dt` as their owners computed them; `p` is recomputed from ρ by the EOS), and
+  /// `xsph` holds each particle's XSPH correction (dim × n in particle order, m/s;
+  /// empty without XSPH). Nothing is re-evaluated, so the rates stand for the next
+  /// step as handed in. Only for integrators that keep nothing per particle
+  /// (`I::stateless`). Throws `std::invalid_argument` for an empty set or an `xsph`
+  /// of the wrong size, `std::runtime_error` for a non-finite field (as a step does).
+  void replace_particles(Particles<S> particles, std::span<const Scalar> xsph = {})
+    requires(I::stateless)
+  {
+    const Index n = particles.size();
+    require(n > 0, "sph::Fluid::replace_particles", "particles", "not be empty", n);
+    const std::size_t need = X::enabled ? static_cast<std::size_t>(n * dim) : 0;
+    require(xsph.size() == need, "sph::Fluid::replace_particles", "xsph", "hold dim x n corrections with XSPH, else none",
+            sphfem::detail::cat(xsph.size(), " values for ", n, " particles"));
+    particles_ = std::move(particles);
+    loops_.set_xsph(xsph);
+    sorted_ = false;
     finish();
   }
 

@@ -9,7 +9,10 @@
 /// what the guards and the coupling need to know of it: `viscous_guard` (the factor
 /// on the viscosity's step limit, `sph::viscous_step`) and `kicks_in_hook` (whether a
 /// velocity change made in the step hook carries into the drift, which
-/// `contact::ContactKick::before_drift` needs).
+/// `contact::ContactKick::before_drift` needs), and `stateless` (whether it keeps
+/// nothing per particle between steps, so that the particle set may be replaced
+/// between steps: `Fluid::replace_particles`, the domain decomposition of
+/// sphfem/mpi/distributed_fluid.hpp).
 
 #include <concepts>
 #include <span>
@@ -31,7 +34,7 @@ struct StepOpsArchetype {};
 }  // namespace detail
 
 /// A fluid time integrator: a name, its declared facts (`kicks_in_hook`,
-/// `viscous_guard`), parameter validation, `advance(ops, dt)` (one step) and a
+/// `viscous_guard`, `stateless`), parameter validation, `advance(ops, dt)` (one step) and a
 /// permutation hook for the per-particle state it keeps.
 template <class I>
 concept FluidIntegrator = requires(I& i, const I& ci, std::span<const Index> order, detail::StepOpsArchetype& ops,
@@ -39,6 +42,7 @@ concept FluidIntegrator = requires(I& i, const I& ci, std::span<const Index> ord
   { I::name } -> std::convertible_to<std::string_view>;
   { I::kicks_in_hook } -> std::convertible_to<bool>;
   { I::viscous_guard } -> std::convertible_to<double>;
+  { I::stateless } -> std::convertible_to<bool>;
   ci.validate();
   i.advance(ops, dt);
   i.permute(order);
@@ -59,6 +63,8 @@ struct LeapFrog {
   /// The viscous step limit holds as the viscosity states it (measured edge > h/(α c₀),
   /// docs/stability.md).
   static constexpr double viscous_guard = 1.0;
+  /// Each step starts from the particles' fields alone.
+  static constexpr bool stateless = true;
   /// Nothing to check.
   void validate() const {}
   /// No per-particle state.
@@ -106,6 +112,8 @@ struct Verlet {
   /// viscous limit carries the factor 0.1 (below every measured Verlet edge at α >= 1:
   /// 0.06-0.19 at α = 1, down to 0.016-0.031 at α = 3).
   static constexpr double viscous_guard = 0.1;
+  /// It keeps `v⁻`, `ρ⁻` per particle between steps.
+  static constexpr bool stateless = false;
   int euler_every = 40;  ///< Euler step period (>= 1)
 
   /// Throws `std::invalid_argument` unless euler_every >= 1.

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstddef>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -94,6 +95,12 @@ class PairLoops {
   /// XSPH velocity correction δv of fluid particle i from the last force pass, m/s.
   [[nodiscard]] Vector xsph(Index i) const {
     return Eigen::Map<const Vector>(xsph_.data() + static_cast<std::size_t>(i) * dim);
+  }
+
+  /// Replaces the XSPH corrections (dim × n, particle order, m/s; ignored without
+  /// XSPH): those of a particle set handed in whole (`Fluid::replace_particles`).
+  void set_xsph(std::span<const Scalar> corrections) {
+    if constexpr (X::enabled) xsph_.assign(corrections.begin(), corrections.end());
   }
 
   /// Chunks for the packed particles in the cell order of `cells`.
