@@ -31,14 +31,40 @@ target_compile_features(sphfem INTERFACE cxx_std_20)
 target_link_libraries(sphfem INTERFACE Eigen3::Eigen)
 file(GLOB_RECURSE _sphfem_headers CONFIGURE_DEPENDS
      RELATIVE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/include/sphfem/*.hpp")
+# The MPI headers belong to sphfem::mpi, below.
+list(FILTER _sphfem_headers EXCLUDE REGEX "^include/sphfem/mpi/")
 target_sources(sphfem INTERFACE
   FILE_SET HEADERS BASE_DIRS "${PROJECT_SOURCE_DIR}/include" FILES ${_sphfem_headers})
+
+# ---- optional: the fluid on MPI ranks (sphfem::mpi, include/sphfem/mpi) ------
+# Built, installed and tested only where MPI is found; nothing else depends on it.
+# The C API only (no deprecated C++ bindings); the version string tells the tests
+# whether the launcher is Open MPI's (which needs --oversubscribe beyond the cores).
+set(MPI_CXX_SKIP_MPICXX TRUE)
+set(MPI_DETERMINE_LIBRARY_VERSION TRUE)
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  add_library(sphfem_mpi INTERFACE)
+  add_library(sphfem::mpi ALIAS sphfem_mpi)
+  set_target_properties(sphfem_mpi PROPERTIES EXPORT_NAME mpi)
+  target_link_libraries(sphfem_mpi INTERFACE sphfem MPI::MPI_CXX)
+  file(GLOB _sphfem_mpi_headers CONFIGURE_DEPENDS
+       RELATIVE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/include/sphfem/mpi/*.hpp")
+  target_sources(sphfem_mpi INTERFACE
+    FILE_SET HEADERS BASE_DIRS "${PROJECT_SOURCE_DIR}/include" FILES ${_sphfem_mpi_headers})
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS sphfem EXPORT sphfemTargets FILE_SET HEADERS)
 install(EXPORT sphfemTargets NAMESPACE sphfem::
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/sphfem)
+if(TARGET sphfem_mpi)
+  # A file of its own: the package config loads it only where the consumer has MPI.
+  install(TARGETS sphfem_mpi EXPORT sphfemMpiTargets FILE_SET HEADERS)
+  install(EXPORT sphfemMpiTargets NAMESPACE sphfem::
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/sphfem)
+endif()
 configure_package_config_file(cmake/sphfemConfig.cmake.in
   "${PROJECT_BINARY_DIR}/sphfemConfig.cmake"
   INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/sphfem)
@@ -63,6 +89,9 @@ if(SPHFEM_BUILD_TESTS)
   enable_testing()
   # Every header compiles on its own (one generated TU per header).
   set_target_properties(sphfem PROPERTIES VERIFY_INTERFACE_HEADER_SETS ON)
+  if(TARGET sphfem_mpi)
+    set_target_properties(sphfem_mpi PROPERTIES VERIFY_INTERFACE_HEADER_SETS ON)
+  endif()
   add_subdirectory(tests)
 endif()
 if(SPHFEM_BUILD_EXAMPLES)

@@ -1,0 +1,816 @@
+#pragma once
+/// \file
+/// The SPH fluid on MPI ranks (optional: needs MPI, target `sphfem::mpi`). The tank is
+/// cut into slabs along one axis; each rank owns the particles in its slab and runs a
+/// `sph::Fluid` over them and their halo, the particles of other ranks within
+/// `2 κh + margin` of the slab (`3 κh + margin` with fixed wall particles or solids).
+/// Once per step the owners send every neighbour rank the current state of the
+/// particles it needs (halo copies) and the particles that have crossed into its slab
+/// (migration), in one neighbour exchange. Two support radii, not one, because a halo
+/// particle's density is advanced on the rank that holds its copy, from its own
+/// neighbour sum, before the owned particles' forces read it; a wall particle's
+/// velocity, extrapolated from the fluid around it, enters that sum, which adds the
+/// third. The margin covers the motion of both within the step. OpenMP works inside each rank as
+/// in a single process. Slabs are rebalanced by measured work (or by particle count)
+/// when the imbalance exceeds a set fraction.
+///
+/// On one rank the run is the single-process run, bit for bit. On several, every
+/// particle's sums have the same terms as in one process but not the same order: the
+/// pair loops visit each pair once and split the sums by fixed chunks of the rank's
+/// own particles, and those chunks differ from the whole set's. The results agree to
+/// round-off per step (tests/mpi/distributed_fluid.mpi.cpp: 1e-12 relative per step,
+/// measured 10⁻¹⁵–10⁻¹⁴), and a long run's chaotic free surface lets that round-off
+/// grow as in any other change of summation order (docs/distributed.md).
+
+// The C API only: the deprecated C++ bindings do not compile warning-free.
+#ifndef OMPI_SKIP_MPICXX
+#define OMPI_SKIP_MPICXX 1
+#endif
+#ifndef MPICH_SKIP_MPICXX
+#define MPICH_SKIP_MPICXX 1
+#endif
+#include <mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <limits>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <sphfem/core/error.hpp>
+#include <sphfem/core/space.hpp>
+#include <sphfem/sph/fluid.hpp>
+#include <sphfem/sph/particles.hpp>
+
+namespace sphfem::mpi {
+
+/// How the slabs are balanced.
+enum class Balance {
+  work,  ///< by the measured compute time of each rank's steps (the default)
+  count  ///< by particle count: deterministic, for tests and reproducible runs
+};
+
+/// How the ranks share the fluid.
+struct Decomposition {
+  /// The slab axis (0 … dim−1, not periodic); −1: the tank's longest non-periodic axis.
+  int axis = -1;
+  /// Halo width beyond what the sums reach (two support radii, three with fixed wall
+  /// particles or solids), in support radii (>= 0.25). It must cover
+  /// the motion of an owned and a halo particle within one step, 2 (Δt |v + δv| +
+  /// Δt²/2 |a|) at most; each step checks that and stops with an error otherwise.
+  double margin = 0.5;
+  /// Rebalance when the largest rank's work exceeds the mean by this fraction (> 0;
+  /// infinity: never).
+  double rebalance_above = 0.1;
+  /// Check the imbalance every this many steps (>= 1).
+  int rebalance_every = 50;
+  /// What "work" is.
+  Balance balance = Balance::work;
+
+  /// Throws `std::invalid_argument` naming the field for a bad value.
+  void validate(int dim) const {
+    const char* where = "mpi::Decomposition";
+    require(axis >= -1 && axis < dim, where, "axis", sphfem::detail::cat("lie in [-1, ", dim - 1, "]"), axis);
+    require(std::isfinite(margin) && margin >= 0.25, where, "margin", "be finite and >= 0.25 support radii", margin);
+    require(rebalance_above > 0, where, "rebalance_above", "be > 0 (infinity: never)", rebalance_above);
+    require(rebalance_every >= 1, where, "rebalance_every", "be >= 1", rebalance_every);
+    require(balance == Balance::work || balance == Balance::count, where, "balance", "be work or count",
+            static_cast<int>(balance));
+  }
+};
+
+/// What the exchanges cost, this rank's share.
+struct ExchangeStats {
+  Index owned = 0;                ///< particles this rank owns now
+  Index halo = 0;                 ///< halo copies it holds now
+  long long migrated = 0;         ///< particles received as owner, since construction
+  long long bytes_sent = 0;       ///< bytes sent by the per-step exchanges, since construction
+  long long exchanges = 0;        ///< per-step exchanges done
+  double exchange_s = 0;          ///< wall time in the per-step exchanges (packing, MPI, unpacking), s
+  double compute_s = 0;           ///< wall time in the fluid's steps, s
+  int rebalances = 0;             ///< slab rebalances done
+  double last_imbalance = 0;      ///< max/mean − 1 of the ranks' work at the last check
+};
+
+namespace detail {
+template <class T>
+MPI_Datatype datatype() {
+  if constexpr (std::is_same_v<T, double>) return MPI_DOUBLE;
+  else if constexpr (std::is_same_v<T, float>) return MPI_FLOAT;
+  else if constexpr (std::is_same_v<T, long long>) return MPI_LONG_LONG;
+  else if constexpr (std::is_same_v<T, long>) return MPI_LONG;
+  else if constexpr (std::is_same_v<T, int>) return MPI_INT;
+  else static_assert(sizeof(T) == 0, "sphfem::mpi: no MPI datatype for this type");
+}
+
+/// Throws `std::runtime_error` naming the MPI call when it did not succeed.
+inline void check(int rc, const char* call) {
+  if (rc == MPI_SUCCESS) return;
+  char text[MPI_MAX_ERROR_STRING];
+  int len = 0;
+  MPI_Error_string(rc, text, &len);
+  throw std::runtime_error(sphfem::detail::cat("sphfem::mpi: ", call, " failed: ", std::string(text, static_cast<std::size_t>(len))));
+}
+}  // namespace detail
+
+/// A `sph::Fluid` type `FluidT` run on the ranks of an MPI communicator (see the file
+/// comment). Every member is collective unless it says otherwise. The integrator must
+/// keep nothing per particle between steps (`I::stateless`: leap-frog).
+template <class FluidT>
+class DistributedFluid {
+ public:
+  using Space = typename FluidT::Space;
+  using Scalar = typename Space::Scalar;
+  using Vector = typename Space::Vector;
+  using Models = typename FluidT::Models;
+  static constexpr int dim = Space::dim;
+  static_assert(FluidT::IntegratorType::stateless,
+                "sphfem::mpi::DistributedFluid: the fluid's integrator keeps per-particle state between steps "
+                "(Verlet); use sph::LeapFrog");
+
+  /// Collective over `comm`. `mine` is this rank's share of the initial particles, in
+  /// any split (all on rank 0 and none elsewhere will do; the ids must be unique
+  /// across ranks and are kept). Cuts the slabs by particle count, sends each particle
+  /// to its owner, builds each rank's fluid over its particles and their halo (the
+  /// `Fluid` constructor's checks apply) and hands out the halos' rates. Throws
+  /// `std::invalid_argument` for a bad decomposition, a periodic slab axis or a rank
+  /// left without particles. Slabs narrower than the halo are allowed: a rank then
+  /// exchanges with every rank within reach, not only the adjacent ones.
+  DistributedFluid(MPI_Comm comm, sph::Particles<Space> mine, const sph::FluidParams<Space>& params,
+                   const Models& models, const Decomposition& decomposition = {})
+      : comm_(comm), params_(params), decomposition_(decomposition) {
+    int up = 0;
+    detail::check(MPI_Initialized(&up), "MPI_Initialized");
+    require(up != 0, "mpi::DistributedFluid", "MPI", "be initialised (MPI_Init) before the fluid is built", "not initialised");
+    decomposition_.validate(dim);
+    detail::check(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
+    detail::check(MPI_Comm_size(comm_, &ranks_), "MPI_Comm_size");
+    const Scalar r = sph::support_radius(models.kernel, params.h);
+    axis_ = decomposition_.axis >= 0 ? decomposition_.axis : longest_open_axis(params.tank);
+    require(!params.tank.periodic[static_cast<std::size_t>(axis_)], "mpi::DistributedFluid", "decomposition.axis",
+            "not be a periodic axis of the tank", axis_);
+    // A halo copy's density update reads its neighbours, so an owned particle's force
+    // reads state two supports out; a fixed wall particle's velocity is extrapolated
+    // from the fluid one support around it, which adds a third.
+    const bool wall_particles = params.wall_model == sph::WallModel::fixed_particles || !params.solids.empty();
+    halo_width_ = static_cast<double>(r) * ((wall_particles ? 3 : 2) + decomposition_.margin);
+    margin_ = static_cast<double>(r) * decomposition_.margin;
+    lo_ = static_cast<double>(params.tank.box.lo[axis_]);
+    hi_ = static_cast<double>(params.tank.box.hi[axis_]);
+    bin_ = static_cast<double>(r);
+    if (ranks_ == 1) {
+      // One rank: the single-process fluid itself, nothing exchanged.
+      bounds_ = {-inf(), inf()};
+      fluid_.emplace(std::move(mine), params, models.eos, models.viscosity, models.xsph, models.diffusion,
+                     models.kernel, models.integrator);
+      owned_ = fluid_->particles().size();
+      stats_.owned = owned_;
+      return;
+    }
+    // Slabs by count, then every particle to its owner.
+    std::vector<double> weight(static_cast<std::size_t>(mine.size()), 1.0);
+    cut_slabs(mine, weight);
+    redistribute(mine);
+    Index owned_count = mine.size();
+    Index total = owned_count;
+    detail::check(MPI_Allreduce(MPI_IN_PLACE, &total, 1, detail::datatype<long long>(), MPI_SUM, comm_), "MPI_Allreduce");
+    Index fewest = owned_count;
+    detail::check(MPI_Allreduce(MPI_IN_PLACE, &fewest, 1, detail::datatype<long long>(), MPI_MIN, comm_), "MPI_Allreduce");
+    require(fewest > 0, "mpi::DistributedFluid", "ranks", "leave every rank some particles",
+            sphfem::detail::cat(ranks_, " ranks for ", total, " particles"));
+    // The fluid over the owned particles and their halo (zero rates yet); its
+    // constructor reorders them and evaluates the owned particles' rates, which are
+    // complete because the halo is. Then the owners hand out the halos' rates.
+    std::vector<Index> owned_ids(mine.id().data(), mine.id().data() + mine.size());
+    std::sort(owned_ids.begin(), owned_ids.end());
+    sph::FluidParams<Space> local = params;
+    local.reorder_every = std::numeric_limits<int>::max();  // the owned-first order is ours to keep
+    std::vector<Scalar> no_xsph;
+    sph::Particles<Space> with_halo = exchange_from(mine, owned_count, no_xsph);
+    fluid_.emplace(std::move(with_halo), local, models.eos, models.viscosity, models.xsph, models.diffusion,
+                   models.kernel, models.integrator);
+    const auto ids = fluid_->particles().id();
+    std::vector<Index> order;
+    for (Index i = 0; i < fluid_->particles().size(); ++i)
+      if (std::binary_search(owned_ids.begin(), owned_ids.end(), ids[i])) order.push_back(i);
+    owned_ = static_cast<Index>(order.size());
+    sph::Particles<Space> owned = subset(fluid_->particles(), order);
+    std::vector<Scalar> xs = xsph_of(order);
+    exchange_and_replace(owned, xs);
+  }
+
+  DistributedFluid(const DistributedFluid&) = delete;
+  DistributedFluid& operator=(const DistributedFluid&) = delete;
+  /// Frees the neighbour communicator (unless MPI is finalised already).
+  ~DistributedFluid() {
+    int done = 0;
+    MPI_Finalized(&done);
+    if (!done && graph_ != MPI_COMM_NULL) MPI_Comm_free(&graph_);
+  }
+
+  /// Advances every rank by `dt` (> 0, s, the same on every rank): the fluid's step
+  /// with `hook(local_fluid, dt)`, then the exchange that brings the halo copies to
+  /// the new state. The owned particles are the first `owned()` of
+  /// `local().particles()`. A halo copy carries the `a_ext` its owner had at the last
+  /// exchange, so an `a_ext` that the hook (or the caller, between steps) writes acts
+  /// on the owned particles in this step and on their copies from the next one: for
+  /// the same answer on any rank count, set it as a function of the state on every
+  /// local particle. Throws on every rank when the step fails on any (the failing
+  /// rank's message, `std::runtime_error`), and `std::runtime_error` naming step and
+  /// time when the step would move particles further than the halo margin covers.
+  template <class Hook = sph::NoHook>
+  void step(Scalar dt, Hook&& hook = {}) {
+    require(std::isfinite(static_cast<double>(dt)) && dt > Scalar(0), "mpi::DistributedFluid::step", "dt",
+            "be finite and > 0", dt);
+    if (ranks_ > 1) {
+      check_motion(dt);
+      if (since_sort_ >= params_.reorder_every) sort_owned_ = true;
+    }
+    std::string failure;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      fluid_->step(dt, std::forward<Hook>(hook));
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+    const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats_.compute_s += spent;
+    window_s_ += spent;
+    agree_or_throw(failure);
+    if (ranks_ == 1) return;
+    ++since_check_;
+    ++since_sort_;
+    if (since_check_ >= decomposition_.rebalance_every) check_balance();
+    sph::Particles<Space> owned = subset(fluid_->particles(), first(owned_));
+    std::vector<Scalar> xs = xsph_of(first(owned_));
+    exchange_and_replace(owned, xs);
+  }
+
+  /// The global stable step, s: the least of the ranks' `Fluid::stable_dt()` (each
+  /// over its owned particles and their halo copies, all current), which is the
+  /// single-process formula on the global maxima.
+  [[nodiscard]] Scalar stable_dt() const {
+    Scalar dt = fluid_->stable_dt();
+    if (ranks_ > 1)
+      detail::check(MPI_Allreduce(MPI_IN_PLACE, &dt, 1, detail::datatype<Scalar>(), MPI_MIN, comm_), "MPI_Allreduce");
+    return dt;
+  }
+
+  /// Advances by `stable_dt()` (capped by `max_dt`); returns the step used.
+  template <class Hook = sph::NoHook>
+  Scalar step_adaptive(Hook&& hook = {}, Scalar max_dt = std::numeric_limits<Scalar>::infinity()) {
+    const Scalar dt = std::min(stable_dt(), max_dt);
+    step(dt, std::forward<Hook>(hook));
+    return dt;
+  }
+
+  /// This rank's fluid (local, not collective): its first `owned()` particles are
+  /// the rank's own, the rest halo copies whose fields hold their owners' values of
+  /// the start of the current step.
+  [[nodiscard]] const FluidT& local() const { return *fluid_; }
+  /// Particles this rank owns (local).
+  [[nodiscard]] Index owned() const { return owned_; }
+  /// A copy of the particles this rank owns, every field (local).
+  [[nodiscard]] sph::Particles<Space> owned_particles() const { return subset(fluid_->particles(), first(owned_)); }
+  /// The communicator (local).
+  [[nodiscard]] MPI_Comm communicator() const { return comm_; }
+  /// Simulated time, s (local; the same on every rank).
+  [[nodiscard]] double time() const { return fluid_->time(); }
+  /// Steps taken (local).
+  [[nodiscard]] long long step_count() const { return fluid_->step_count(); }
+  /// This rank and the rank count (local).
+  [[nodiscard]] int rank() const { return rank_; }
+  [[nodiscard]] int ranks() const { return ranks_; }
+  /// The slab axis (local).
+  [[nodiscard]] int axis() const { return axis_; }
+  /// The slab bounds along the axis, ranks + 1 values from −∞ to +∞, m (local).
+  [[nodiscard]] const std::vector<double>& bounds() const { return bounds_; }
+  /// Halo width, m (local).
+  [[nodiscard]] double halo_width() const { return halo_width_; }
+  /// The exchanges' cost on this rank (local).
+  [[nodiscard]] const ExchangeStats& stats() const { return stats_; }
+
+  /// Sum over the ranks of `value` (collective).
+  template <class T>
+  [[nodiscard]] T sum(T value) const {
+    if (ranks_ > 1) detail::check(MPI_Allreduce(MPI_IN_PLACE, &value, 1, detail::datatype<T>(), MPI_SUM, comm_), "MPI_Allreduce");
+    return value;
+  }
+  /// Largest over the ranks of `value` (collective).
+  template <class T>
+  [[nodiscard]] T max(T value) const {
+    if (ranks_ > 1) detail::check(MPI_Allreduce(MPI_IN_PLACE, &value, 1, detail::datatype<T>(), MPI_MAX, comm_), "MPI_Allreduce");
+    return value;
+  }
+  /// Total particle count.
+  [[nodiscard]] long long count() const { return sum(static_cast<long long>(owned_)); }
+  /// Total fluid mass, kg (2-D: kg per m): each rank's sum, then the sum over ranks.
+  [[nodiscard]] double total_mass() const {
+    double m = 0;
+    const auto mass = fluid_->particles().m();
+    for (Index i = 0; i < owned_; ++i) m += static_cast<double>(mass[i]);
+    return sum(m);
+  }
+  /// Kinetic energy Σ ½ m |v|², J (2-D: J per m).
+  [[nodiscard]] double kinetic_energy() const {
+    double e = 0;
+    const auto& p = fluid_->particles();
+    for (Index i = 0; i < owned_; ++i) e += 0.5 * static_cast<double>(p.m()[i]) * static_cast<double>(p.v().col(i).squaredNorm());
+    return sum(e);
+  }
+
+  /// Every rank's owned particles on rank `root`, sorted by id (empty elsewhere); for
+  /// output and comparison. Collective; O(N) memory on the root.
+  [[nodiscard]] sph::Particles<Space> gather(int root = 0) const {
+    sph::Particles<Space> own = subset(fluid_->particles(), first(owned_));
+    if (ranks_ == 1) return sorted_by_id(own);
+    std::vector<char> bytes = pack_all(own);
+    int n = static_cast<int>(bytes.size());
+    std::vector<int> counts(static_cast<std::size_t>(ranks_)), displs(static_cast<std::size_t>(ranks_));
+    detail::check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_), "MPI_Gather");
+    std::vector<char> all;
+    if (rank_ == root) {
+      int at = 0;
+      for (int q = 0; q < ranks_; ++q) displs[static_cast<std::size_t>(q)] = at, at += counts[static_cast<std::size_t>(q)];
+      all.resize(static_cast<std::size_t>(at));
+    }
+    detail::check(MPI_Gatherv(bytes.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, root, comm_),
+                  "MPI_Gatherv");
+    if (rank_ != root) return sph::Particles<Space>(0);
+    sph::Particles<Space> out(0);
+    std::vector<Scalar> ignore;
+    unpack(all.data(), static_cast<Index>(all.size() / record_bytes()), out, ignore);
+    return sorted_by_id(out);
+  }
+
+ private:
+  static constexpr bool with_xsph = FluidT::XsphType::enabled;
+  static constexpr double inf() { return std::numeric_limits<double>::infinity(); }
+
+  /// Scalars per particle record: x, v, a, a_ext (dim each), ρ, dρ/dt, p, m, and the
+  /// XSPH correction (dim) where the fluid has one; then the id.
+  static constexpr std::size_t record_scalars() { return 4 * dim + 4 + (with_xsph ? dim : 0); }
+  static constexpr std::size_t record_bytes() { return record_scalars() * sizeof(Scalar) + sizeof(Index); }
+
+  static int longest_open_axis(const sph::Tank<Space>& tank) {
+    int best = -1;
+    for (int k = 0; k < dim; ++k) {
+      if (tank.periodic[static_cast<std::size_t>(k)]) continue;
+      if (best < 0 || tank.box.size()[k] > tank.box.size()[best]) best = k;
+    }
+    require(best >= 0, "mpi::DistributedFluid", "params.tank.periodic", "leave one axis non-periodic to cut slabs along",
+            "every axis periodic");
+    return best;
+  }
+
+  [[nodiscard]] int owner(double x) const {
+    // bounds_[q] <= x < bounds_[q+1]
+    const auto it = std::upper_bound(bounds_.begin() + 1, bounds_.end() - 1, x);
+    return static_cast<int>(it - (bounds_.begin() + 1));
+  }
+  /// Whether x lies in rank q's halo zone (its slab widened by the halo width, outside the slab).
+  [[nodiscard]] bool in_halo_of(int q, double x) const {
+    const double b = bounds_[static_cast<std::size_t>(q)], e = bounds_[static_cast<std::size_t>(q) + 1];
+    return x >= b - halo_width_ && x < e + halo_width_ && !(x >= b && x < e);
+  }
+
+  static std::vector<Index> first(Index n) {
+    std::vector<Index> out(static_cast<std::size_t>(n));
+    for (Index i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = i;
+    return out;
+  }
+
+  /// The particles `order` of `from`, every field, in that order.
+  static sph::Particles<Space> subset(const sph::Particles<Space>& from, const std::vector<Index>& order) {
+    sph::Particles<Space> out(static_cast<Index>(order.size()));
+    for (std::size_t k = 0; k < order.size(); ++k) copy_particle(from, order[k], out, static_cast<Index>(k));
+    return out;
+  }
+  static void copy_particle(const sph::Particles<Space>& from, Index i, sph::Particles<Space>& to, Index k) {
+    to.x().col(k) = from.x().col(i);
+    to.v().col(k) = from.v().col(i);
+    to.a().col(k) = from.a().col(i);
+    to.a_ext().col(k) = from.a_ext().col(i);
+    to.rho()[k] = from.rho()[i];
+    to.drho()[k] = from.drho()[i];
+    to.p()[k] = from.p()[i];
+    to.m()[k] = from.m()[i];
+    to.id()[k] = from.id()[i];
+  }
+  static sph::Particles<Space> sorted_by_id(const sph::Particles<Space>& p) {
+    std::vector<Index> order = first(p.size());
+    const auto id = p.id();
+    std::sort(order.begin(), order.end(), [&](Index a, Index b) { return id[a] < id[b]; });
+    return subset(p, order);
+  }
+  [[nodiscard]] std::vector<Scalar> xsph_of(const std::vector<Index>& order) const {
+    std::vector<Scalar> out;
+    if constexpr (with_xsph) {
+      out.reserve(order.size() * dim);
+      for (const Index i : order) {
+        const Vector d = fluid_->xsph(i);
+        for (int k = 0; k < dim; ++k) out.push_back(d[k]);
+      }
+    }
+    return out;
+  }
+
+  /// Appends particle i of `p` (with its XSPH correction `xs`, dim values or none) as a record.
+  static void pack(const sph::Particles<Space>& p, Index i, const Scalar* xs, std::vector<char>& out) {
+    Scalar rec[record_scalars()];
+    std::size_t k = 0;
+    for (int c = 0; c < dim; ++c) rec[k++] = p.x()(c, i);
+    for (int c = 0; c < dim; ++c) rec[k++] = p.v()(c, i);
+    for (int c = 0; c < dim; ++c) rec[k++] = p.a()(c, i);
+    for (int c = 0; c < dim; ++c) rec[k++] = p.a_ext()(c, i);
+    rec[k++] = p.rho()[i];
+    rec[k++] = p.drho()[i];
+    rec[k++] = p.p()[i];
+    rec[k++] = p.m()[i];
+    if constexpr (with_xsph)
+      for (int c = 0; c < dim; ++c) rec[k++] = xs ? xs[c] : Scalar(0);
+    const Index id = p.id()[i];
+    const std::size_t at = out.size();
+    out.resize(at + record_bytes());
+    std::memcpy(out.data() + at, rec, sizeof(rec));
+    std::memcpy(out.data() + at + sizeof(rec), &id, sizeof(id));
+  }
+  [[nodiscard]] static std::vector<char> pack_all(const sph::Particles<Space>& p) {
+    std::vector<char> out;
+    out.reserve(static_cast<std::size_t>(p.size()) * record_bytes());
+    for (Index i = 0; i < p.size(); ++i) pack(p, i, nullptr, out);
+    return out;
+  }
+  /// Appends `count` records from `data` to `to` (and their XSPH corrections to `xs`).
+  static void unpack(const char* data, Index count, sph::Particles<Space>& to, std::vector<Scalar>& xs) {
+    const Index base = to.size();
+    to.resize(base + count);
+    for (Index r = 0; r < count; ++r) {
+      Scalar rec[record_scalars()];
+      Index id;
+      const char* at = data + static_cast<std::size_t>(r) * record_bytes();
+      std::memcpy(rec, at, sizeof(rec));
+      std::memcpy(&id, at + sizeof(rec), sizeof(id));
+      const Index i = base + r;
+      std::size_t k = 0;
+      for (int c = 0; c < dim; ++c) to.x()(c, i) = rec[k++];
+      for (int c = 0; c < dim; ++c) to.v()(c, i) = rec[k++];
+      for (int c = 0; c < dim; ++c) to.a()(c, i) = rec[k++];
+      for (int c = 0; c < dim; ++c) to.a_ext()(c, i) = rec[k++];
+      to.rho()[i] = rec[k++];
+      to.drho()[i] = rec[k++];
+      to.p()[i] = rec[k++];
+      to.m()[i] = rec[k++];
+      if constexpr (with_xsph)
+        for (int c = 0; c < dim; ++c) xs.push_back(rec[k++]);
+      to.id()[i] = id;
+    }
+  }
+
+  /// Slab bounds at the quantiles of the particles' weights along the axis, over bins
+  /// one support radius wide (so a slab edge is a cell edge), summed over the ranks.
+  /// With `now` >= 0 (the measured imbalance, max/mean − 1) the new bounds are taken
+  /// only when they predict at most half of it: a cut at bin edges cannot balance
+  /// finer than one bin, and cutting again for nothing would move particles every
+  /// check. Returns whether the bounds changed.
+  bool cut_slabs(const sph::Particles<Space>& p, const std::vector<double>& weight, double now = -1) {
+    const Index bins = std::max<Index>(1, static_cast<Index>(std::ceil((hi_ - lo_) / bin_)));
+    std::vector<double> w(static_cast<std::size_t>(bins), 0.0);
+    for (Index i = 0; i < p.size(); ++i) {
+      const double x = static_cast<double>(p.x()(axis_, i));
+      const Index b = std::clamp<Index>(static_cast<Index>(std::floor((x - lo_) / bin_)), 0, bins - 1);
+      w[static_cast<std::size_t>(b)] += weight[static_cast<std::size_t>(i)];
+    }
+    detail::check(MPI_Allreduce(MPI_IN_PLACE, w.data(), static_cast<int>(bins), MPI_DOUBLE, MPI_SUM, comm_), "MPI_Allreduce");
+    double total = 0;
+    for (const double v : w) total += v;
+    std::vector<double> cut(static_cast<std::size_t>(ranks_) + 1, 0.0);
+    cut.front() = -inf();
+    cut.back() = inf();
+    std::vector<double> load(static_cast<std::size_t>(ranks_), 0.0);
+    double acc = 0;
+    Index b = 0;
+    for (int q = 1; q < ranks_; ++q) {
+      const double target = total * q / ranks_;
+      const double before = acc;
+      while (b < bins && acc + w[static_cast<std::size_t>(b)] <= target) acc += w[static_cast<std::size_t>(b++)];
+      // Between the two edges of bin b, the one whose cumulative weight is nearer the target.
+      const bool take = b < bins && target - acc > acc + w[static_cast<std::size_t>(b)] - target;
+      if (take) acc += w[static_cast<std::size_t>(b++)];
+      cut[static_cast<std::size_t>(q)] = std::max(cut[static_cast<std::size_t>(q) - 1], lo_ + static_cast<double>(b) * bin_);
+      load[static_cast<std::size_t>(q) - 1] = acc - before;
+    }
+    load.back() = total - acc;
+    const double mean = total / ranks_;
+    const double predicted = mean > 0 ? *std::max_element(load.begin(), load.end()) / mean - 1 : 0;
+    if (now >= 0 && !(predicted <= 0.5 * now)) return false;
+    bounds_ = std::move(cut);
+    build_graph();
+    return true;
+  }
+
+  /// The neighbour ranks (slabs within two halo widths) and their graph communicator.
+  void build_graph() {
+    neighbours_.clear();
+    const double b = bounds_[static_cast<std::size_t>(rank_)], e = bounds_[static_cast<std::size_t>(rank_) + 1];
+    for (int q = 0; q < ranks_; ++q) {
+      if (q == rank_) continue;
+      const double qb = bounds_[static_cast<std::size_t>(q)], qe = bounds_[static_cast<std::size_t>(q) + 1];
+      if (qb - halo_width_ < e + halo_width_ && b - halo_width_ < qe + halo_width_) neighbours_.push_back(q);
+    }
+    if (graph_ != MPI_COMM_NULL) MPI_Comm_free(&graph_);
+    const int k = static_cast<int>(neighbours_.size());
+    detail::check(MPI_Dist_graph_create_adjacent(comm_, k, neighbours_.data(), MPI_UNWEIGHTED, k, neighbours_.data(),
+                                                 MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &graph_),
+                  "MPI_Dist_graph_create_adjacent");
+  }
+
+  /// Sends every particle of `p` to its owner over the whole communicator (the start
+  /// and a rebalance, when a particle's owner need not be a neighbour); `p` becomes
+  /// this rank's owned particles, in sender-rank order.
+  void redistribute(sph::Particles<Space>& p) {
+    std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
+    std::vector<Scalar> xs;
+    for (Index i = 0; i < p.size(); ++i) pack(p, i, nullptr, out[static_cast<std::size_t>(owner(static_cast<double>(p.x()(axis_, i))))]);
+    std::vector<char> received = all_to_all(out);
+    sph::Particles<Space> mine(0);
+    unpack(received.data(), static_cast<Index>(received.size() / record_bytes()), mine, xs);
+    p = std::move(mine);
+  }
+
+  /// Sends `out[q]` to rank q over the whole communicator and returns what arrived,
+  /// concatenated in source order.
+  std::vector<char> all_to_all(const std::vector<std::vector<char>>& out) {
+    const std::size_t k = out.size();
+    std::vector<int> sc(k), sd(k), rc(k), rd(k);
+    std::vector<char> send;
+    for (std::size_t q = 0; q < k; ++q) {
+      sd[q] = static_cast<int>(send.size());
+      sc[q] = static_cast<int>(out[q].size());
+      send.insert(send.end(), out[q].begin(), out[q].end());
+    }
+    detail::check(MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, comm_), "MPI_Alltoall");
+    int at = 0;
+    for (std::size_t q = 0; q < k; ++q) rd[q] = at, at += rc[q];
+    std::vector<char> recv(static_cast<std::size_t>(at));
+    detail::check(MPI_Alltoallv(send.data(), sc.data(), sd.data(), MPI_BYTE, recv.data(), rc.data(), rd.data(), MPI_BYTE,
+                                comm_),
+                  "MPI_Alltoallv");
+    stats_.bytes_sent += static_cast<long long>(send.size());
+    return recv;
+  }
+
+  /// The per-step exchange: the first `owned_count` particles of `p` (with their XSPH
+  /// corrections `xs`) are this rank's at the start of the step. Each goes to its
+  /// owner now, and as a halo copy to every rank whose halo zone holds it (this one
+  /// included). Returns the new local set, owned particles first (kept ones, then
+  /// arrivals by source rank), then the halo; `xs_out` gets their corrections.
+  sph::Particles<Space> exchange_from(const sph::Particles<Space>& p, Index owned_count, const std::vector<Scalar>& xs,
+                                      std::vector<Scalar>* xs_out = nullptr) {
+    const std::size_t k = neighbours_.size();
+    // Per neighbour: its owned records, then its halo records (two lists, joined below).
+    std::vector<std::vector<char>> own_out(k), halo_out(k);
+    std::vector<Index> keep, keep_halo;
+    std::vector<int> slot(static_cast<std::size_t>(ranks_), -1);
+    for (std::size_t q = 0; q < k; ++q) slot[static_cast<std::size_t>(neighbours_[q])] = static_cast<int>(q);
+    for (Index i = 0; i < owned_count; ++i) {
+      const double x = static_cast<double>(p.x()(axis_, i));
+      const int to = owner(x);
+      const Scalar* xi = with_xsph && !xs.empty() ? xs.data() + static_cast<std::size_t>(i) * dim : nullptr;
+      if (to == rank_) keep.push_back(i);
+      else {
+        const int s = slot[static_cast<std::size_t>(to)];
+        if (s < 0)
+          run_failure("mpi::DistributedFluid", fluid_ ? fluid_->step_count() : 0, fluid_ ? fluid_->time() : 0.0,
+                      sphfem::detail::cat("particle ", p.id()[i], " moved to rank ", to, "'s slab, which is not a neighbour of rank ",
+                                          rank_));
+        pack(p, i, xi, own_out[static_cast<std::size_t>(s)]);
+      }
+      if (to != rank_ && in_halo_of(rank_, x)) keep_halo.push_back(i);
+      for (std::size_t q = 0; q < k; ++q)
+        if (neighbours_[q] != to && in_halo_of(neighbours_[q], x)) pack(p, i, xi, halo_out[q]);
+    }
+    // Counts of owned records first, so the receiver can split each message.
+    std::vector<std::vector<char>> out(k);
+    for (std::size_t q = 0; q < k; ++q) {
+      const long long n_own = static_cast<long long>(own_out[q].size() / record_bytes());
+      out[q].resize(sizeof(n_own));
+      std::memcpy(out[q].data(), &n_own, sizeof(n_own));
+      out[q].insert(out[q].end(), own_out[q].begin(), own_out[q].end());
+      out[q].insert(out[q].end(), halo_out[q].begin(), halo_out[q].end());
+    }
+    // What arrives is split per source below; record the receive layout.
+    const std::vector<char> recv = all_to_all_layout(out);
+    sph::Particles<Space> local = subset(p, keep);
+    std::vector<Scalar> xl;
+    if constexpr (with_xsph)
+      for (const Index i : keep)
+        for (int c = 0; c < dim; ++c) xl.push_back(xs.empty() ? Scalar(0) : xs[static_cast<std::size_t>(i) * dim + c]);
+    // Arrivals as owner, by source rank.
+    Index arrived = 0;
+    for (std::size_t q = 0; q < k; ++q) {
+      const char* at = recv.data() + recv_at_[q];
+      long long n_own;
+      std::memcpy(&n_own, at, sizeof(n_own));
+      unpack(at + sizeof(n_own), static_cast<Index>(n_own), local, xl);
+      arrived += static_cast<Index>(n_own);
+    }
+    if (sort_owned_) sort_by_cell(local, xl, 0, local.size());
+    const Index owned_now = local.size();
+    // The halo: this rank's own former particles now in its halo zone, then the copies by source.
+    for (const Index i : keep_halo) {
+      const Index at = local.size();
+      local.resize(at + 1);
+      copy_particle(p, i, local, at);
+      if constexpr (with_xsph)
+        for (int c = 0; c < dim; ++c) xl.push_back(xs.empty() ? Scalar(0) : xs[static_cast<std::size_t>(i) * dim + c]);
+    }
+    for (std::size_t q = 0; q < k; ++q) {
+      const char* at = recv.data() + recv_at_[q];
+      long long n_own;
+      std::memcpy(&n_own, at, sizeof(n_own));
+      const std::size_t bytes = recv_size_[q] - sizeof(n_own) - static_cast<std::size_t>(n_own) * record_bytes();
+      unpack(at + sizeof(n_own) + static_cast<std::size_t>(n_own) * record_bytes(), static_cast<Index>(bytes / record_bytes()),
+             local, xl);
+    }
+    if (sort_owned_) {
+      sort_by_cell(local, xl, owned_now, local.size());
+      since_sort_ = 0;
+    }
+    sort_owned_ = false;
+    owned_ = owned_now;
+    stats_.migrated += arrived;
+    stats_.owned = owned_;
+    stats_.halo = local.size() - owned_;
+    if (xs_out) *xs_out = std::move(xl);
+    return local;
+  }
+
+  /// The neighbour exchange of `exchange_from`, keeping where each source's bytes start.
+  std::vector<char> all_to_all_layout(const std::vector<std::vector<char>>& out) {
+    const std::size_t k = out.size();
+    std::vector<int> sc(k), sd(k), rc(k), rd(k);
+    std::vector<char> send;
+    for (std::size_t q = 0; q < k; ++q) {
+      sd[q] = static_cast<int>(send.size());
+      sc[q] = static_cast<int>(out[q].size());
+      send.insert(send.end(), out[q].begin(), out[q].end());
+    }
+    detail::check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, graph_), "MPI_Neighbor_alltoall");
+    int at = 0;
+    for (std::size_t q = 0; q < k; ++q) rd[q] = at, at += rc[q];
+    std::vector<char> recv(static_cast<std::size_t>(at));
+    detail::check(MPI_Neighbor_alltoallv(send.data(), sc.data(), sd.data(), MPI_BYTE, recv.data(), rc.data(), rd.data(),
+                                         MPI_BYTE, graph_),
+                  "MPI_Neighbor_alltoallv");
+    recv_at_.assign(rd.begin(), rd.end());
+    recv_size_.assign(rc.begin(), rc.end());
+    stats_.bytes_sent += static_cast<long long>(send.size());
+    return recv;
+  }
+
+  /// Sorts particles [b, e) of `p` (and their corrections) by the fluid's cell (stable), for memory locality.
+  void sort_by_cell(sph::Particles<Space>& p, std::vector<Scalar>& xs, Index b, Index e) {
+    if (e - b < 2) return;
+    const Scalar r = fluid_ ? fluid_->support() : Scalar(bin_);
+    const Vector lo = params_.tank.box.lo - Vector::Constant(r);
+    const Vector span = params_.tank.box.size() + Vector::Constant(2 * r);
+    std::vector<Index> key(static_cast<std::size_t>(e - b)), order(static_cast<std::size_t>(e - b));
+    for (Index i = b; i < e; ++i) {
+      Index lin = 0;
+      for (int c = dim - 1; c >= 0; --c) {
+        const Index cells = std::max<Index>(1, static_cast<Index>(std::ceil(span[c] / r)));
+        const Index cc = std::clamp<Index>(static_cast<Index>(std::floor((p.x()(c, i) - lo[c]) / r)), 0, cells - 1);
+        lin = lin * cells + cc;
+      }
+      key[static_cast<std::size_t>(i - b)] = lin;
+      order[static_cast<std::size_t>(i - b)] = i;
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](Index x, Index y) { return key[static_cast<std::size_t>(x - b)] < key[static_cast<std::size_t>(y - b)]; });
+    sph::Particles<Space> part = subset(p, order);
+    std::vector<Scalar> xp;
+    if constexpr (with_xsph) {
+      xp.resize(static_cast<std::size_t>(e - b) * dim);
+      for (std::size_t k = 0; k < order.size(); ++k)
+        for (int c = 0; c < dim; ++c) xp[k * dim + static_cast<std::size_t>(c)] = xs[static_cast<std::size_t>(order[k]) * dim + static_cast<std::size_t>(c)];
+    }
+    for (Index k = 0; k < e - b; ++k) copy_particle(part, k, p, b + k);
+    if constexpr (with_xsph) std::copy(xp.begin(), xp.end(), xs.begin() + static_cast<std::ptrdiff_t>(b) * dim);
+  }
+
+  /// The per-step exchange and the hand-over to the fluid.
+  void exchange_and_replace(const sph::Particles<Space>& owned, const std::vector<Scalar>& xs) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<Scalar> xl;
+    sph::Particles<Space> local = exchange_from(owned, owned.size(), xs, &xl);
+    std::string failure;
+    try {
+      fluid_->replace_particles(std::move(local), xl);
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+    stats_.exchange_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++stats_.exchanges;
+    agree_or_throw(failure);
+  }
+
+  /// Stops every rank with the first failing rank's message when any rank failed.
+  void agree_or_throw(const std::string& failure) const {
+    if (ranks_ == 1) {
+      if (!failure.empty()) throw std::runtime_error(failure);
+      return;
+    }
+    int first_bad = failure.empty() ? ranks_ : rank_;
+    detail::check(MPI_Allreduce(MPI_IN_PLACE, &first_bad, 1, MPI_INT, MPI_MIN, comm_), "MPI_Allreduce");
+    if (first_bad == ranks_) return;
+    std::string text = failure;
+    int len = static_cast<int>(text.size());
+    detail::check(MPI_Bcast(&len, 1, MPI_INT, first_bad, comm_), "MPI_Bcast");
+    text.resize(static_cast<std::size_t>(len));
+    detail::check(MPI_Bcast(text.data(), len, MPI_CHAR, first_bad, comm_), "MPI_Bcast");
+    throw std::runtime_error(sphfem::detail::cat(text, " [rank ", first_bad, " of ", ranks_, "]"));
+  }
+
+  /// Stops the run when a step of `dt` could move two particles closer by more than
+  /// the halo margin: 2 (Δt max|v + δv| + Δt²/2 max|a + a_ext|) over every rank.
+  void check_motion(Scalar dt) const {
+    double reach = 0;
+    const auto& p = fluid_->particles();
+    for (Index i = 0; i < owned_; ++i) {
+      const double v = static_cast<double>((p.v().col(i) + fluid_->xsph(i)).norm());
+      const double a = static_cast<double>((p.a().col(i) + p.a_ext().col(i)).norm());
+      reach = std::max(reach, static_cast<double>(dt) * v + 0.5 * static_cast<double>(dt) * static_cast<double>(dt) * a);
+    }
+    reach = max(reach);
+    if (2 * reach > margin_)
+      run_failure("mpi::DistributedFluid", fluid_->step_count(), fluid_->time(),
+                  sphfem::detail::cat("a step of ", dt, " s moves particles up to ", reach, " m, more than half the halo margin (",
+                                      margin_, " m); lower the CFL number or raise Decomposition::margin"));
+  }
+
+  /// Every `rebalance_every` steps: the imbalance of the measured work, and new slabs
+  /// (weighted quantiles) when it exceeds `rebalance_above`.
+  void check_balance() {
+    since_check_ = 0;
+    const bool by_count = decomposition_.balance == Balance::count;
+    const double mine = by_count ? static_cast<double>(owned_) : window_s_;
+    window_s_ = 0;
+    const double most = max(mine), total = sum(mine);
+    const double mean = total / ranks_;
+    stats_.last_imbalance = mean > 0 ? most / mean - 1 : 0;
+    if (!(stats_.last_imbalance > decomposition_.rebalance_above)) return;
+    // Each owned particle weighs its rank's work per particle.
+    const double per = owned_ > 0 ? mine / static_cast<double>(owned_) : 0.0;
+    sph::Particles<Space> owned = subset(fluid_->particles(), first(owned_));
+    std::vector<Scalar> xs = xsph_of(first(owned_));
+    std::vector<double> weight(static_cast<std::size_t>(owned_), per);
+    if (!cut_slabs(owned, weight, stats_.last_imbalance)) return;
+    // Particles whose owner changed go over the whole communicator, with their corrections.
+    std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
+    for (Index i = 0; i < owned.size(); ++i)
+      pack(owned, i, with_xsph ? xs.data() + static_cast<std::size_t>(i) * dim : nullptr,
+           out[static_cast<std::size_t>(owner(static_cast<double>(owned.x()(axis_, i))))]);
+    std::vector<char> received = all_to_all(out);
+    sph::Particles<Space> mine_now(0);
+    std::vector<Scalar> xn;
+    unpack(received.data(), static_cast<Index>(received.size() / record_bytes()), mine_now, xn);
+    Index fewest = mine_now.size();
+    fewest = -max(-fewest);
+    require(fewest > 0, "mpi::DistributedFluid", "rebalance", "leave every rank some particles", "an empty slab");
+    owned_ = mine_now.size();
+    sort_owned_ = true;
+    ++stats_.rebalances;
+    // The caller's exchange follows: hand it these as the owned particles.
+    fluid_->replace_particles(std::move(mine_now), xn);
+  }
+
+  MPI_Comm comm_;
+  MPI_Comm graph_ = MPI_COMM_NULL;
+  int rank_ = 0, ranks_ = 1;
+  sph::FluidParams<Space> params_;
+  Decomposition decomposition_;
+  std::optional<FluidT> fluid_;
+  int axis_ = 0;
+  double halo_width_ = 0, margin_ = 0, lo_ = 0, hi_ = 0, bin_ = 0;
+  std::vector<double> bounds_;
+  std::vector<int> neighbours_;
+  std::vector<std::size_t> recv_at_, recv_size_;
+  Index owned_ = 0;
+  ExchangeStats stats_;
+  double window_s_ = 0;
+  int since_check_ = 0, since_sort_ = 0;
+  bool sort_owned_ = false;
+};
+
+}  // namespace sphfem::mpi

@@ -1,0 +1,224 @@
+// The fluid on MPI ranks against the single-process fluid (run under mpirun with 1,
+// 2 and 4 ranks: tests/mpi/tests.cmake). Rank 0 runs the single-process reference
+// and compares the gathered state with it every few steps.
+#define DOCTEST_CONFIG_IMPLEMENT
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <vector>
+
+#include <sphfem/mpi/distributed_fluid.hpp>
+#include <sphfem/sph.hpp>
+
+using namespace sphfem;
+
+namespace {
+
+int world_rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+int world_size() {
+  int r = 0;
+  MPI_Comm_size(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+/// A dam break: column `w × 1.5 w` in a `4 w × 2.5 w` tank (3-D: `depth` deep), dx = w / `per_width`.
+template <class S>
+struct Scene {
+  using V = typename S::Vector;
+  double w = 0.4, dx = 0.02, g = 9.81;
+  sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(9.81, 0.6), .gamma = 7};
+  sph::FluidParams<S> params;
+  sph::Particles<S> water;
+  explicit Scene(sph::WallModel walls = sph::WallModel::mirror, double depth = 0.08) {
+    V lo = V::Zero(), hi = V::Zero(), top = V::Zero(), g_vec = V::Zero();
+    hi[0] = w, hi[S::dim - 1] = 1.5 * w;
+    top[0] = 4 * w, top[S::dim - 1] = 2.5 * w;
+    if constexpr (S::dim == 3) hi[1] = depth, top[1] = depth;
+    g_vec[S::dim - 1] = -g;
+    params = sph::FluidParams<S>{.h = 1.33 * dx, .dx = dx, .gravity = g_vec, .tank = {.box = Box<S>{lo, top}}};
+    params.wall_model = walls;
+    water = sph::water_block(Box<S>{lo, hi}, dx, eos, g);
+  }
+};
+
+using Fluid2 = sph::Fluid<Space2d>;
+using Fluid3 = sph::Fluid<Space3d>;
+
+template <class FluidT>
+typename FluidT::Models models_of(const sph::Tait& eos) {
+  typename FluidT::Models m{};
+  m.eos = eos;
+  m.viscosity = sph::Monaghan{.alpha = 1, .beta = 0.2};
+  m.xsph = sph::XSPH{.eps = 0.05};
+  return m;
+}
+
+/// Largest deviations of a gathered state from the reference (matched by id): position
+/// over the tank's length, velocity over √(g H), density over ρ₀.
+struct Deviation {
+  double x = 0, v = 0, rho = 0;
+  [[nodiscard]] double worst() const { return std::max({x, v, rho}); }
+};
+
+template <class S>
+Deviation compare(const sph::Particles<S>& got, const sph::Particles<S>& ref, double length, double speed, double rho0) {
+  Deviation d;
+  Index unmatched = 0;
+  std::vector<Index> at(static_cast<std::size_t>(ref.size()), -1);
+  for (Index i = 0; i < ref.size(); ++i) at[static_cast<std::size_t>(ref.id()[i])] = i;
+  for (Index k = 0; k < got.size(); ++k) {
+    const Index i = at[static_cast<std::size_t>(got.id()[k])];
+    if (i < 0) {
+      ++unmatched;
+      continue;
+    }
+    d.x = std::max(d.x, (got.x().col(k) - ref.x().col(i)).norm() / length);
+    d.v = std::max(d.v, (got.v().col(k) - ref.v().col(i)).norm() / speed);
+    d.rho = std::max(d.rho, std::abs(got.rho()[k] - ref.rho()[i]) / rho0);
+  }
+  CHECK(unmatched == 0);
+  return d;
+}
+
+/// Runs the scene `steps` steps on the world's ranks and on one process (rank 0),
+/// comparing every `every` steps. Returns the largest deviation of any comparison and
+/// (through `per_step`) the largest one-step growth of the deviation.
+template <class FluidT>
+Deviation run_against_reference(Scene<typename FluidT::Space>& scene, int steps, int every,
+                                const mpi::Decomposition& dec, double& per_step, mpi::ExchangeStats& stats) {
+  using S = typename FluidT::Space;
+  const auto models = models_of<FluidT>(scene.eos);
+  const bool root = world_rank() == 0;
+  sph::Particles<S> share = root ? scene.water : sph::Particles<S>(0);
+  mpi::DistributedFluid<FluidT> dist(MPI_COMM_WORLD, share, scene.params, models, dec);
+  std::optional<FluidT> ref;
+  if (root) ref.emplace(scene.water, scene.params, models.eos, models.viscosity, models.xsph);
+  const double length = 4 * scene.w, speed = std::sqrt(scene.g * 1.5 * scene.w), rho0 = scene.eos.rho0;
+  Deviation worst;
+  double last = 0;
+  per_step = 0;
+  for (int k = 1; k <= steps; ++k) {
+    // The same step on both: the distributed global limit (the reference's own differs by round-off).
+    const double dt = dist.stable_dt();
+    dist.step(dt);
+    if (root) ref->step(dt);
+    if (k % every != 0 && k != steps) continue;
+    const sph::Particles<S> all = dist.gather(0);
+    double w = 0;
+    if (root) {
+      CHECK(all.size() == scene.water.size());
+      bool each_once = true;
+      for (Index i = 0; i < all.size(); ++i) each_once = each_once && all.id()[i] == i;
+      CHECK(each_once);  // every particle once
+      const Deviation d = compare(all, ref->particles(), length, speed, rho0);
+      worst.x = std::max(worst.x, d.x), worst.v = std::max(worst.v, d.v), worst.rho = std::max(worst.rho, d.rho);
+      w = d.worst();
+      per_step = std::max(per_step, (w - last) / every);
+      last = w;
+    }
+  }
+  stats = dist.stats();
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("2-D dam break on the ranks equals the single-process run to round-off") {
+  Scene<Space2d> scene;
+  mpi::Decomposition dec;
+  dec.balance = mpi::Balance::count;
+  dec.rebalance_every = 25;
+  dec.rebalance_above = 0.05;
+  double per_step = 0;
+  mpi::ExchangeStats st;
+  const Deviation d = run_against_reference<Fluid2>(scene, 1500, 25, dec, per_step, st);
+  const long long migrated = [&] {
+    long long m = st.migrated;
+    MPI_Allreduce(MPI_IN_PLACE, &m, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+    return m;
+  }();
+  if (world_rank() == 0) {
+    std::printf("2-D, %d rank(s), 1500 steps: max deviation x %.3g, v %.3g, rho %.3g; largest growth per step %.3g; "
+                "%lld migrations, %d rebalances on rank 0\n",
+                world_size(), d.x, d.v, d.rho, per_step, migrated, st.rebalances);
+    if (world_size() == 1) {
+      // One rank is the single-process run itself.
+      CHECK(d.worst() == 0.0);
+    } else {
+      CHECK(per_step <= 1e-12);
+      CHECK(d.worst() <= 1e-9);
+      CHECK(migrated > 0);
+    }
+  }
+}
+
+TEST_CASE("Fixed wall particles on the ranks equal the single-process run to round-off") {
+  Scene<Space2d> scene(sph::WallModel::fixed_particles);
+  mpi::Decomposition dec;
+  dec.balance = mpi::Balance::count;
+  double per_step = 0;
+  mpi::ExchangeStats st;
+  const Deviation d = run_against_reference<Fluid2>(scene, 600, 25, dec, per_step, st);
+  if (world_rank() == 0) {
+    std::printf("2-D wall particles, %d rank(s), 600 steps: max deviation %.3g, growth per step %.3g\n", world_size(),
+                d.worst(), per_step);
+    if (world_size() == 1) CHECK(d.worst() == 0.0);
+    else CHECK(per_step <= 1e-12);
+  }
+}
+
+TEST_CASE("3-D dam break on the ranks equals the single-process run to round-off") {
+  Scene<Space3d> scene(sph::WallModel::mirror, 0.08);
+  mpi::Decomposition dec;
+  dec.balance = mpi::Balance::count;
+  double per_step = 0;
+  mpi::ExchangeStats st;
+  const Deviation d = run_against_reference<Fluid3>(scene, 300, 25, dec, per_step, st);
+  if (world_rank() == 0) {
+    std::printf("3-D, %d rank(s), 300 steps: max deviation %.3g, growth per step %.3g, halo %lld on rank 0\n",
+                world_size(), d.worst(), per_step, static_cast<long long>(st.halo));
+    if (world_size() == 1) CHECK(d.worst() == 0.0);
+    else CHECK(per_step <= 1e-12);
+  }
+}
+
+TEST_CASE("Bad decompositions and runaway steps stop every rank with a clear error") {
+  Scene<Space2d> scene;
+  const auto models = models_of<Fluid2>(scene.eos);
+  const sph::Particles<Space2d> share = world_rank() == 0 ? scene.water : sph::Particles<Space2d>(0);
+  mpi::Decomposition bad;
+  bad.margin = 0.1;
+  CHECK_THROWS_WITH_AS(mpi::DistributedFluid<Fluid2>(MPI_COMM_WORLD, share, scene.params, models, bad),
+                       doctest::Contains("mpi::Decomposition: margin must be finite and >= 0.25"), std::invalid_argument);
+  sph::FluidParams<Space2d> periodic = scene.params;
+  periodic.tank.walls[0] = periodic.tank.walls[1] = false;
+  periodic.tank.periodic[0] = true;
+  mpi::Decomposition along_x;
+  along_x.axis = 0;
+  CHECK_THROWS_WITH_AS(mpi::DistributedFluid<Fluid2>(MPI_COMM_WORLD, share, periodic, models, along_x),
+                       doctest::Contains("decomposition.axis must not be a periodic axis"), std::invalid_argument);
+  if (world_size() > 1) {
+    mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, share, scene.params, models);
+    CHECK_THROWS_WITH_AS(dist.step(0.2), doctest::Contains("more than half the halo margin"), std::runtime_error);
+  }
+}
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  doctest::Context context(argc, argv);
+  // Every rank runs every test (they are collective); rank 0 reports.
+  std::ostringstream quiet;
+  if (world_rank() != 0) context.setCout(&quiet);
+  int failed = context.run();
+  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Finalize();
+  return failed;
+}
