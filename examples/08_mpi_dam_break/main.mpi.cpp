@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -84,6 +85,7 @@ int run(const Options& o, int rank, int ranks) {
   const double halo_sum = fluid.sum(static_cast<double>(st.halo)), halo_max = fluid.max(static_cast<double>(st.halo));
   const double bytes = fluid.sum(static_cast<double>(st.bytes_sent));
   const double exch = fluid.max(st.exchange_s), comp_max = fluid.max(st.compute_s), comp_sum = fluid.sum(st.compute_s);
+  const double exch_local = fluid.max(st.exchange_s - st.exchange_mpi_s);
   const int rebalances = fluid.max(st.rebalances);
   const double imbalance = comp_sum > 0 ? comp_max / (comp_sum / ranks) - 1 : 0;
   const double mass_error = std::abs(fluid.total_mass() - mass0) / mass0;
@@ -94,17 +96,19 @@ int run(const Options& o, int rank, int ranks) {
               wall, rate / 1e6);
   std::printf("  halo per rank: mean %.0f, max %.0f particles (%.1f %% of the owned mean); %.3g bytes sent per step in all\n",
               halo_sum / ranks, halo_max, 100.0 * halo_sum / static_cast<double>(n), bytes / steps);
-  std::printf("  exchange %.3g ms per step on the slowest rank (%.1f %% of the wall time); compute imbalance %.1f %%; "
-              "%d rebalance(s); mass drift %.2g\n",
-              1e3 * exch / steps, 100.0 * exch / wall, 100.0 * imbalance, rebalances, mass_error);
+  std::printf("  exchange %.3g ms per step on the slowest rank (%.1f %% of the wall time; %.3g ms of it packing and "
+              "copying, the rest in MPI: transfer and waiting); compute imbalance %.1f %%; %d rebalance(s); mass drift %.2g\n",
+              1e3 * exch / steps, 100.0 * exch / wall, 1e3 * exch_local / steps, 100.0 * imbalance, rebalances, mass_error);
   io::write_atomically(o.out / "scaling.csv", [&](std::ostream& f) {
     f << "dim,ranks,threads_per_rank,particles,steps,wall_s,particle_steps_per_s,halo_mean,halo_max,bytes_per_step,"
-         "exchange_ms_per_step,exchange_fraction,imbalance,rebalances\n";
+         "exchange_ms_per_step,exchange_local_ms_per_step,exchange_fraction,imbalance,rebalances\n";
     f << S::dim << ',' << ranks << ',' << num_threads() << ',' << n << ',' << steps << ',' << wall << ',' << rate << ','
-      << halo_sum / ranks << ',' << halo_max << ',' << bytes / steps << ',' << 1e3 * exch / steps << ',' << exch / wall
-      << ',' << imbalance << ',' << rebalances << '\n';
+      << halo_sum / ranks << ',' << halo_max << ',' << bytes / steps << ',' << 1e3 * exch / steps << ','
+      << 1e3 * exch_local / steps << ',' << exch / wall << ',' << imbalance << ',' << rebalances << '\n';
   });
-  if (n_end != n || mass_error > 1e-12) {
+  // The masses travel unchanged; only the order of the sum changes with the slabs.
+  const double sum_roundoff = 4.0 * static_cast<double>(n) * std::numeric_limits<double>::epsilon();
+  if (n_end != n || mass_error > sum_roundoff) {
     std::cerr << "08_mpi_dam_break: particles or mass not conserved (" << n_end << " of " << n << ", mass drift "
               << mass_error << ")\n";
     return 1;

@@ -48,6 +48,7 @@
 #include <vector>
 
 #include <sphfem/core/error.hpp>
+#include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
 #include <sphfem/sph/fluid.hpp>
 #include <sphfem/sph/particles.hpp>
@@ -94,9 +95,10 @@ struct ExchangeStats {
   Index owned = 0;                ///< particles this rank owns now
   Index halo = 0;                 ///< halo copies it holds now
   long long migrated = 0;         ///< particles received as owner, since construction
-  long long bytes_sent = 0;       ///< bytes sent by the per-step exchanges, since construction
+  long long bytes_sent = 0;       ///< bytes sent by the exchanges and rebalances, since construction
   long long exchanges = 0;        ///< per-step exchanges done
   double exchange_s = 0;          ///< wall time in the per-step exchanges (packing, MPI, unpacking), s
+  double exchange_mpi_s = 0;      ///< the part of it inside the MPI calls (transfer, and waiting for slower ranks), s
   double compute_s = 0;           ///< wall time in the fluid's steps, s
   int rebalances = 0;             ///< slab rebalances done
   double last_imbalance = 0;      ///< max/mean − 1 of the ranks' work at the last check
@@ -204,9 +206,8 @@ class DistributedFluid {
     for (Index i = 0; i < fluid_->particles().size(); ++i)
       if (std::binary_search(owned_ids.begin(), owned_ids.end(), ids[i])) order.push_back(i);
     owned_ = static_cast<Index>(order.size());
-    sph::Particles<Space> owned = subset(fluid_->particles(), order);
-    std::vector<Scalar> xs = xsph_of(order);
-    exchange_and_replace(owned, xs);
+    const sph::Particles<Space> owned = subset(fluid_->particles(), order);
+    exchange_and_replace(owned, owned_, xsph_of(order));
   }
 
   DistributedFluid(const DistributedFluid&) = delete;
@@ -251,9 +252,7 @@ class DistributedFluid {
     ++since_check_;
     ++since_sort_;
     if (since_check_ >= decomposition_.rebalance_every) check_balance();
-    sph::Particles<Space> owned = subset(fluid_->particles(), first(owned_));
-    std::vector<Scalar> xs = xsph_of(first(owned_));
-    exchange_and_replace(owned, xs);
+    exchange_and_replace(fluid_->particles(), owned_, xsph_of(first(owned_)));
   }
 
   /// The global stable step, s: the least of the ranks' `Fluid::stable_dt()` (each
@@ -392,8 +391,10 @@ class DistributedFluid {
 
   /// The particles `order` of `from`, every field, in that order.
   static sph::Particles<Space> subset(const sph::Particles<Space>& from, const std::vector<Index>& order) {
-    sph::Particles<Space> out(static_cast<Index>(order.size()));
-    for (std::size_t k = 0; k < order.size(); ++k) copy_particle(from, order[k], out, static_cast<Index>(k));
+    const Index n = static_cast<Index>(order.size());
+    sph::Particles<Space> out(n);
+    SPHFEM_OMP_FOR
+    for (Index k = 0; k < n; ++k) copy_particle(from, order[static_cast<std::size_t>(k)], out, k);
     return out;
   }
   static void copy_particle(const sph::Particles<Space>& from, Index i, sph::Particles<Space>& to, Index k) {
@@ -451,17 +452,25 @@ class DistributedFluid {
     for (Index i = 0; i < p.size(); ++i) pack(p, i, nullptr, out);
     return out;
   }
-  /// Appends `count` records from `data` to `to` (and their XSPH corrections to `xs`).
+  /// Appends `count` records from `data` to `to` (and their XSPH corrections to `xs`,
+  /// which holds dim values per particle of `to`, or none without XSPH).
   static void unpack(const char* data, Index count, sph::Particles<Space>& to, std::vector<Scalar>& xs) {
     const Index base = to.size();
     to.resize(base + count);
+    if constexpr (with_xsph) xs.resize(static_cast<std::size_t>(base + count) * dim);
+    unpack_into(data, count, to, base, xs);
+  }
+  /// Writes `count` records from `data` into particles [at, at + count) of `to` (sized
+  /// already) and their XSPH corrections into `xs` (sized already, or empty without XSPH).
+  static void unpack_into(const char* data, Index count, sph::Particles<Space>& to, Index at, std::vector<Scalar>& xs) {
+    SPHFEM_OMP_FOR
     for (Index r = 0; r < count; ++r) {
       Scalar rec[record_scalars()];
       Index id;
-      const char* at = data + static_cast<std::size_t>(r) * record_bytes();
-      std::memcpy(rec, at, sizeof(rec));
-      std::memcpy(&id, at + sizeof(rec), sizeof(id));
-      const Index i = base + r;
+      const char* from = data + static_cast<std::size_t>(r) * record_bytes();
+      std::memcpy(rec, from, sizeof(rec));
+      std::memcpy(&id, from + sizeof(rec), sizeof(id));
+      const Index i = at + r;
       std::size_t k = 0;
       for (int c = 0; c < dim; ++c) to.x()(c, i) = rec[k++];
       for (int c = 0; c < dim; ++c) to.v()(c, i) = rec[k++];
@@ -472,7 +481,7 @@ class DistributedFluid {
       to.p()[i] = rec[k++];
       to.m()[i] = rec[k++];
       if constexpr (with_xsph)
-        for (int c = 0; c < dim; ++c) xs.push_back(rec[k++]);
+        for (int c = 0; c < dim; ++c) xs[static_cast<std::size_t>(i) * dim + static_cast<std::size_t>(c)] = rec[k++];
       to.id()[i] = id;
     }
   }
@@ -542,32 +551,10 @@ class DistributedFluid {
     std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
     std::vector<Scalar> xs;
     for (Index i = 0; i < p.size(); ++i) pack(p, i, nullptr, out[static_cast<std::size_t>(owner(static_cast<double>(p.x()(axis_, i))))]);
-    std::vector<char> received = all_to_all(out);
+    std::vector<char> received = transfer(out, true);
     sph::Particles<Space> mine(0);
     unpack(received.data(), static_cast<Index>(received.size() / record_bytes()), mine, xs);
     p = std::move(mine);
-  }
-
-  /// Sends `out[q]` to rank q over the whole communicator and returns what arrived,
-  /// concatenated in source order.
-  std::vector<char> all_to_all(const std::vector<std::vector<char>>& out) {
-    const std::size_t k = out.size();
-    std::vector<int> sc(k), sd(k), rc(k), rd(k);
-    std::vector<char> send;
-    for (std::size_t q = 0; q < k; ++q) {
-      sd[q] = static_cast<int>(send.size());
-      sc[q] = static_cast<int>(out[q].size());
-      send.insert(send.end(), out[q].begin(), out[q].end());
-    }
-    detail::check(MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, comm_), "MPI_Alltoall");
-    int at = 0;
-    for (std::size_t q = 0; q < k; ++q) rd[q] = at, at += rc[q];
-    std::vector<char> recv(static_cast<std::size_t>(at));
-    detail::check(MPI_Alltoallv(send.data(), sc.data(), sd.data(), MPI_BYTE, recv.data(), rc.data(), rd.data(), MPI_BYTE,
-                                comm_),
-                  "MPI_Alltoallv");
-    stats_.bytes_sent += static_cast<long long>(send.size());
-    return recv;
   }
 
   /// The per-step exchange: the first `owned_count` particles of `p` (with their XSPH
@@ -610,38 +597,51 @@ class DistributedFluid {
       out[q].insert(out[q].end(), halo_out[q].begin(), halo_out[q].end());
     }
     // What arrives is split per source below; record the receive layout.
-    const std::vector<char> recv = all_to_all_layout(out);
-    sph::Particles<Space> local = subset(p, keep);
-    std::vector<Scalar> xl;
-    if constexpr (with_xsph)
-      for (const Index i : keep)
-        for (int c = 0; c < dim; ++c) xl.push_back(xs.empty() ? Scalar(0) : xs[static_cast<std::size_t>(i) * dim + c]);
-    // Arrivals as owner, by source rank.
-    Index arrived = 0;
+    const std::vector<char> recv = transfer(out);
+    // The new set, sized once: kept owned, arrivals by source, own former particles
+    // now in the halo zone, halo copies by source.
+    std::vector<Index> own_in(k), halo_in(k);
+    Index arrived = 0, halo_recv = 0;
     for (std::size_t q = 0; q < k; ++q) {
-      const char* at = recv.data() + recv_at_[q];
       long long n_own;
-      std::memcpy(&n_own, at, sizeof(n_own));
-      unpack(at + sizeof(n_own), static_cast<Index>(n_own), local, xl);
-      arrived += static_cast<Index>(n_own);
+      std::memcpy(&n_own, recv.data() + recv_at_[q], sizeof(n_own));
+      own_in[q] = static_cast<Index>(n_own);
+      halo_in[q] = static_cast<Index>((recv_size_[q] - sizeof(n_own)) / record_bytes()) - own_in[q];
+      arrived += own_in[q];
+      halo_recv += halo_in[q];
     }
-    if (sort_owned_) sort_by_cell(local, xl, 0, local.size());
-    const Index owned_now = local.size();
-    // The halo: this rank's own former particles now in its halo zone, then the copies by source.
-    for (const Index i : keep_halo) {
-      const Index at = local.size();
-      local.resize(at + 1);
-      copy_particle(p, i, local, at);
-      if constexpr (with_xsph)
-        for (int c = 0; c < dim; ++c) xl.push_back(xs.empty() ? Scalar(0) : xs[static_cast<std::size_t>(i) * dim + c]);
-    }
+    const Index n_keep = static_cast<Index>(keep.size()), owned_now = n_keep + arrived;
+    const Index total = owned_now + static_cast<Index>(keep_halo.size()) + halo_recv;
+    // Into the storage of the set before last (handed back by the fluid), so that no
+    // step allocates and clears its particle arrays afresh.
+    sph::Particles<Space> local = std::move(spare_);
+    local.resize(total);
+    std::vector<Scalar> xl(with_xsph ? static_cast<std::size_t>(total) * dim : 0);
+    const auto take = [&](const std::vector<Index>& from, Index at) {
+      const Index m = static_cast<Index>(from.size());
+      SPHFEM_OMP_FOR
+      for (Index r = 0; r < m; ++r) {
+        const Index i = from[static_cast<std::size_t>(r)];
+        copy_particle(p, i, local, at + r);
+        if constexpr (with_xsph)
+          for (int c = 0; c < dim; ++c)
+            xl[static_cast<std::size_t>(at + r) * dim + static_cast<std::size_t>(c)] =
+                xs.empty() ? Scalar(0) : xs[static_cast<std::size_t>(i) * dim + static_cast<std::size_t>(c)];
+      }
+    };
+    take(keep, 0);
+    Index at = n_keep;
     for (std::size_t q = 0; q < k; ++q) {
-      const char* at = recv.data() + recv_at_[q];
-      long long n_own;
-      std::memcpy(&n_own, at, sizeof(n_own));
-      const std::size_t bytes = recv_size_[q] - sizeof(n_own) - static_cast<std::size_t>(n_own) * record_bytes();
-      unpack(at + sizeof(n_own) + static_cast<std::size_t>(n_own) * record_bytes(), static_cast<Index>(bytes / record_bytes()),
-             local, xl);
+      unpack_into(recv.data() + recv_at_[q] + sizeof(long long), own_in[q], local, at, xl);
+      at += own_in[q];
+    }
+    if (sort_owned_) sort_by_cell(local, xl, 0, owned_now);
+    take(keep_halo, owned_now);
+    at = owned_now + static_cast<Index>(keep_halo.size());
+    for (std::size_t q = 0; q < k; ++q) {
+      const char* from = recv.data() + recv_at_[q] + sizeof(long long) + static_cast<std::size_t>(own_in[q]) * record_bytes();
+      unpack_into(from, halo_in[q], local, at, xl);
+      at += halo_in[q];
     }
     if (sort_owned_) {
       sort_by_cell(local, xl, owned_now, local.size());
@@ -656,8 +656,12 @@ class DistributedFluid {
     return local;
   }
 
-  /// The neighbour exchange of `exchange_from`, keeping where each source's bytes start.
-  std::vector<char> all_to_all_layout(const std::vector<std::vector<char>>& out) {
+  /// Sends `out[q]` to destination q and returns what arrived, concatenated in source
+  /// order (`recv_at_`, `recv_size_` say where each source's bytes lie): over the
+  /// neighbour graph (the per-step exchange, timed), or with `whole` to every rank of
+  /// the communicator (the start and a rebalance, when a particle's new owner need not
+  /// be a neighbour).
+  std::vector<char> transfer(const std::vector<std::vector<char>>& out, bool whole = false) {
     const std::size_t k = out.size();
     std::vector<int> sc(k), sd(k), rc(k), rd(k);
     std::vector<char> send;
@@ -666,13 +670,21 @@ class DistributedFluid {
       sc[q] = static_cast<int>(out[q].size());
       send.insert(send.end(), out[q].begin(), out[q].end());
     }
-    detail::check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, graph_), "MPI_Neighbor_alltoall");
+    const auto t0 = std::chrono::steady_clock::now();
+    if (whole) detail::check(MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, comm_), "MPI_Alltoall");
+    else detail::check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, graph_), "MPI_Neighbor_alltoall");
     int at = 0;
     for (std::size_t q = 0; q < k; ++q) rd[q] = at, at += rc[q];
     std::vector<char> recv(static_cast<std::size_t>(at));
-    detail::check(MPI_Neighbor_alltoallv(send.data(), sc.data(), sd.data(), MPI_BYTE, recv.data(), rc.data(), rd.data(),
-                                         MPI_BYTE, graph_),
-                  "MPI_Neighbor_alltoallv");
+    if (whole)
+      detail::check(MPI_Alltoallv(send.data(), sc.data(), sd.data(), MPI_BYTE, recv.data(), rc.data(), rd.data(), MPI_BYTE,
+                                  comm_),
+                    "MPI_Alltoallv");
+    else
+      detail::check(MPI_Neighbor_alltoallv(send.data(), sc.data(), sd.data(), MPI_BYTE, recv.data(), rc.data(), rd.data(),
+                                           MPI_BYTE, graph_),
+                    "MPI_Neighbor_alltoallv");
+    if (!whole) stats_.exchange_mpi_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     recv_at_.assign(rd.begin(), rd.end());
     recv_size_.assign(rc.begin(), rc.end());
     stats_.bytes_sent += static_cast<long long>(send.size());
@@ -710,19 +722,24 @@ class DistributedFluid {
   }
 
   /// The per-step exchange and the hand-over to the fluid.
-  void exchange_and_replace(const sph::Particles<Space>& owned, const std::vector<Scalar>& xs) {
+  /// `p`'s first `owned_count` particles are this rank's (`p` may be the fluid's own
+  /// particles: it is read before the fluid gets the new set).
+  void exchange_and_replace(const sph::Particles<Space>& p, Index owned_count, const std::vector<Scalar>& xs) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<Scalar> xl;
-    sph::Particles<Space> local = exchange_from(owned, owned.size(), xs, &xl);
+    sph::Particles<Space> local = exchange_from(p, owned_count, xs, &xl);
     std::string failure;
     try {
-      fluid_->replace_particles(std::move(local), xl);
+      spare_ = fluid_->replace_particles(std::move(local), xl);
     } catch (const std::exception& e) {
       failure = e.what();
     }
-    stats_.exchange_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++stats_.exchanges;
+    const auto t1 = std::chrono::steady_clock::now();
     agree_or_throw(failure);
+    const auto t2 = std::chrono::steady_clock::now();
+    stats_.exchange_s += std::chrono::duration<double>(t2 - t0).count();
+    stats_.exchange_mpi_s += std::chrono::duration<double>(t2 - t1).count();
+    ++stats_.exchanges;
   }
 
   /// Stops every rank with the first failing rank's message when any rank failed.
@@ -781,7 +798,7 @@ class DistributedFluid {
     for (Index i = 0; i < owned.size(); ++i)
       pack(owned, i, with_xsph ? xs.data() + static_cast<std::size_t>(i) * dim : nullptr,
            out[static_cast<std::size_t>(owner(static_cast<double>(owned.x()(axis_, i))))]);
-    std::vector<char> received = all_to_all(out);
+    std::vector<char> received = transfer(out, true);
     sph::Particles<Space> mine_now(0);
     std::vector<Scalar> xn;
     unpack(received.data(), static_cast<Index>(received.size() / record_bytes()), mine_now, xn);
@@ -792,7 +809,7 @@ class DistributedFluid {
     sort_owned_ = true;
     ++stats_.rebalances;
     // The caller's exchange follows: hand it these as the owned particles.
-    fluid_->replace_particles(std::move(mine_now), xn);
+    spare_ = fluid_->replace_particles(std::move(mine_now), xn);
   }
 
   MPI_Comm comm_;
@@ -808,6 +825,7 @@ class DistributedFluid {
   std::vector<std::size_t> recv_at_, recv_size_;
   Index owned_ = 0;
   ExchangeStats stats_;
+  sph::Particles<Space> spare_{0};  // the fluid's previous particle set, reused by the next exchange
   double window_s_ = 0;
   int since_check_ = 0, since_sort_ = 0;
   bool sort_owned_ = false;

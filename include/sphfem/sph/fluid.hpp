@@ -191,9 +191,10 @@ class Fluid {
   /// `xsph` holds each particle's XSPH correction (dim × n in particle order, m/s;
   /// empty without XSPH). Nothing is re-evaluated, so the rates stand for the next
   /// step as handed in. Only for integrators that keep nothing per particle
-  /// (`I::stateless`). Throws `std::invalid_argument` for an empty set or an `xsph`
-  /// of the wrong size, `std::runtime_error` for a non-finite field (as a step does).
-  void replace_particles(Particles<S> particles, std::span<const Scalar> xsph = {})
+  /// (`I::stateless`). Returns the previous set, whose storage the caller may reuse.
+  /// Throws `std::invalid_argument` for an empty set or an `xsph` of the wrong size,
+  /// `std::runtime_error` for a non-finite field (as a step does).
+  Particles<S> replace_particles(Particles<S> particles, std::span<const Scalar> xsph = {})
     requires(I::stateless)
   {
     const Index n = particles.size();
@@ -201,10 +202,11 @@ class Fluid {
     const std::size_t need = X::enabled ? static_cast<std::size_t>(n * dim) : 0;
     require(xsph.size() == need, "sph::Fluid::replace_particles", "xsph", "hold dim x n corrections with XSPH, else none",
             sphfem::detail::cat(xsph.size(), " values for ", n, " particles"));
-    particles_ = std::move(particles);
+    std::swap(particles_, particles);
     loops_.set_xsph(xsph);
     sorted_ = false;
     finish();
+    return particles;
   }
 
   /// Recomputes the rates of the current configuration without advancing time:

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Measures examples/08_mpi_dam_break on this machine and gathers the rows into one
+# CSV: 2-D (20 000 particles, 2 000 steps) and 3-D (125 000 particles, 100 steps),
+# each as 1 rank x 1 thread, 2 ranks x 1 thread, 1 rank x 2 threads and 4 ranks x 1
+# thread (oversubscribed beyond the cores: its halo and bytes are geometry, its times
+# are not), alternating, `REPS` times (default 3). Then scripts/project_scaling.py
+# projects the figures to a cluster.
+# usage: scripts/mpi_scaling.sh OUT_DIR [BUILD_DIR]
+set -euo pipefail
+out=${1:?usage: scripts/mpi_scaling.sh OUT_DIR [BUILD_DIR]}
+build=${2:-build}
+ex="$build/examples/08_mpi_dam_break"
+[ -x "$ex" ] || { echo "mpi_scaling.sh: $ex not found (build with MPI first)" >&2; exit 2; }
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_WAIT_POLICY=PASSIVE
+over=""; mpirun --version 2>&1 | grep -q "Open MPI" && over="--oversubscribe --bind-to none"
+mkdir -p "$out/runs"
+all="$out/scaling.csv"; rm -f "$all"
+for rep in $(seq 1 "${REPS:-3}"); do
+  for dim in 2 3; do
+    steps=2000; [ "$dim" = 3 ] && steps=100
+    for cfg in "1 1" "2 1" "1 2" "4 1"; do
+      set -- $cfg
+      run="$out/runs/${dim}d_np$1_t$2_rep$rep"
+      mpirun -np "$1" $over "$ex" --dim "$dim" --steps "$steps" --threads "$2" --out "$run" > "$run.log" 2>&1 ||
+        { echo "mpi_scaling.sh: run failed, see $run.log" >&2; exit 1; }
+      [ -f "$all" ] || head -1 "$run/scaling.csv" | sed 's/^/rep,/' > "$all"
+      tail -1 "$run/scaling.csv" | sed "s/^/$rep,/" >> "$all"
+    done
+  done
+done
+echo "mpi_scaling.sh: $(($(wc -l < "$all") - 1)) rows in $all"
