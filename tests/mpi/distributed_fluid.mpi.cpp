@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <vector>
 
+#include <sphfem/mpi/checkpoint.hpp>
 #include <sphfem/mpi/distributed_fluid.hpp>
 #include <sphfem/sph.hpp>
 
@@ -188,6 +190,59 @@ TEST_CASE("3-D dam break on the ranks equals the single-process run to round-off
     if (world_size() == 1) CHECK(d.worst() == 0.0);
     else CHECK(per_step <= 1e-12);
   }
+}
+
+TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run bit for bit") {
+  namespace fs = std::filesystem;
+  Scene<Space2d> scene;
+  const auto models = models_of<Fluid2>(scene.eos);
+  const sph::Particles<Space2d> share = world_rank() == 0 ? scene.water : sph::Particles<Space2d>(0);
+  mpi::Decomposition dec;
+  dec.balance = mpi::Balance::count;
+  dec.rebalance_every = 25;
+  dec.rebalance_above = 0.05;
+  const fs::path dir = fs::temp_directory_path() / ("sphfem_mpi_checkpoint_np" + std::to_string(world_size()));
+  if (world_rank() == 0) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  const std::uint64_t hash = 0x5eed;
+  mpi::DistributedFluid<Fluid2> a(MPI_COMM_WORLD, share, scene.params, models, dec);
+  for (int k = 0; k < 200; ++k) a.step(a.stable_dt());
+  mpi::write_checkpoints(dir / "run", a, hash);
+  for (int k = 0; k < 300; ++k) a.step(a.stable_dt());
+  const sph::Particles<Space2d> whole = a.gather(0);
+  mpi::DistributedFluid<Fluid2> b(MPI_COMM_WORLD, share, scene.params, models, dec);
+  mpi::read_checkpoints(dir / "run", b, hash);
+  CHECK(b.step_count() == 200);
+  for (int k = 0; k < 300; ++k) b.step(b.stable_dt());
+  const sph::Particles<Space2d> resumed = b.gather(0);
+  CHECK(b.time() == a.time());
+  if (world_rank() == 0) {
+    REQUIRE(resumed.size() == whole.size());
+    bool same = true;
+    for (Index i = 0; i < whole.size(); ++i)
+      same = same && resumed.id()[i] == whole.id()[i] && resumed.x().col(i) == whole.x().col(i) &&
+             resumed.v().col(i) == whole.v().col(i) && resumed.rho()[i] == whole.rho()[i] &&
+             resumed.a().col(i) == whole.a().col(i);
+    CHECK(same);
+    std::printf("checkpoint, %d rank(s): resumed at step 200, equal bit for bit at step 500: %s\n", world_size(),
+                same ? "yes" : "no");
+  }
+  // Another scene's checkpoint, and (on several ranks) another rank's, are refused on every rank.
+  mpi::DistributedFluid<Fluid2> c(MPI_COMM_WORLD, share, scene.params, models, dec);
+  CHECK_THROWS_WITH_AS(mpi::read_checkpoints(dir / "run", c, hash + 1), doctest::Contains("checkpoint"),
+                       io::CheckpointError);
+  if (world_size() > 1) {
+    fs::copy_file(mpi::checkpoint_file(dir / "run", world_rank()),
+                  mpi::checkpoint_file(dir / "shifted", (world_rank() + 1) % world_size()));
+    MPI_Barrier(MPI_COMM_WORLD);
+    CHECK_THROWS_WITH_AS(mpi::read_checkpoints(dir / "shifted", c, hash),
+                         doctest::Contains("resume on the rank count that wrote it"), io::CheckpointError);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (world_rank() == 0) fs::remove_all(dir);
 }
 
 TEST_CASE("Bad decompositions and runaway steps stop every rank with a clear error") {

@@ -102,6 +102,12 @@ struct ExchangeStats {
   double compute_s = 0;           ///< wall time in the fluid's steps, s
   int rebalances = 0;             ///< slab rebalances done
   double last_imbalance = 0;      ///< max/mean − 1 of the ranks' work at the last check
+
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) every figure.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(owned, halo, migrated, bytes_sent, exchanges, exchange_s, exchange_mpi_s, compute_s, rebalances, last_imbalance);
+  }
 };
 
 namespace detail {
@@ -234,6 +240,10 @@ class DistributedFluid {
     require(std::isfinite(static_cast<double>(dt)) && dt > Scalar(0), "mpi::DistributedFluid::step", "dt",
             "be finite and > 0", dt);
     if (ranks_ > 1) {
+      if (graph_stale_) {
+        build_graph();
+        graph_stale_ = false;
+      }
       check_motion(dt);
       if (since_sort_ >= params_.reorder_every) sort_owned_ = true;
     }
@@ -298,6 +308,27 @@ class DistributedFluid {
   [[nodiscard]] double halo_width() const { return halo_width_; }
   /// The exchanges' cost on this rank (local).
   [[nodiscard]] const ExchangeStats& stats() const { return stats_; }
+
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) this rank's share of
+  /// the run (local): the rank and rank count, the slab bounds, the owned count, the
+  /// phases of the cell sort and the balance check, the exchange figures and the
+  /// rank's fluid (its particles and their halo as of the last exchange). Read into a
+  /// fluid built from the same scene on the same rank count (another count or another
+  /// rank's state is refused through `ar.fail`); the neighbour graph is rebuilt at the
+  /// next step, where every rank takes part. With `Balance::count` a resumed run equals the uninterrupted one
+  /// bit for bit; with `Balance::work` the rebalancing follows measured times and so
+  /// differs from run to run anyway.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    int ranks = ranks_, rank = rank_;
+    ar(ranks, rank);
+    if constexpr (Ar::loading)
+      if (ranks != ranks_ || rank != rank_)
+        ar.fail(sphfem::detail::cat("it holds rank ", rank, " of ", ranks, ", read by rank ", rank_, " of ", ranks_,
+                                    " (resume on the rank count that wrote it, each rank its own file)"));
+    ar(bounds_, owned_, since_check_, since_sort_, sort_owned_, window_s_, stats_, *fluid_);
+    if constexpr (Ar::loading) graph_stale_ = ranks_ > 1;
+  }
 
   /// Sum over the ranks of `value` (collective).
   template <class T>
@@ -829,6 +860,7 @@ class DistributedFluid {
   double window_s_ = 0;
   int since_check_ = 0, since_sort_ = 0;
   bool sort_owned_ = false;
+  bool graph_stale_ = false;  // the bounds were read from a checkpoint: rebuild the graph at the next step
 };
 
 }  // namespace sphfem::mpi
