@@ -262,7 +262,7 @@ class DistributedFluid {
     ++since_check_;
     ++since_sort_;
     if (since_check_ >= decomposition_.rebalance_every) check_balance();
-    exchange_and_replace(fluid_->particles(), owned_, xsph_of(first(owned_)));
+    exchange_and_replace(fluid_->particles(), owned_, xsph_of(owned_));
   }
 
   /// The global stable step, s: the least of the ranks' `Fluid::stable_dt()` (each
@@ -445,6 +445,7 @@ class DistributedFluid {
     std::sort(order.begin(), order.end(), [&](Index a, Index b) { return id[a] < id[b]; });
     return subset(p, order);
   }
+  /// The XSPH corrections of the fluid's particles `order` (dim each; none without XSPH).
   [[nodiscard]] std::vector<Scalar> xsph_of(const std::vector<Index>& order) const {
     std::vector<Scalar> out;
     if constexpr (with_xsph) {
@@ -452,6 +453,18 @@ class DistributedFluid {
       for (const Index i : order) {
         const Vector d = fluid_->xsph(i);
         for (int k = 0; k < dim; ++k) out.push_back(d[k]);
+      }
+    }
+    return out;
+  }
+  /// The XSPH corrections of the fluid's first `n` particles, without an index list.
+  [[nodiscard]] std::vector<Scalar> xsph_of(Index n) const {
+    std::vector<Scalar> out;
+    if constexpr (with_xsph) {
+      out.resize(static_cast<std::size_t>(n) * dim);
+      for (Index i = 0; i < n; ++i) {
+        const Vector d = fluid_->xsph(i);
+        for (int k = 0; k < dim; ++k) out[static_cast<std::size_t>(i) * dim + static_cast<std::size_t>(k)] = d[k];
       }
     }
     return out;
@@ -821,7 +834,7 @@ class DistributedFluid {
     // Each owned particle weighs its rank's work per particle.
     const double per = owned_ > 0 ? mine / static_cast<double>(owned_) : 0.0;
     sph::Particles<Space> owned = subset(fluid_->particles(), first(owned_));
-    std::vector<Scalar> xs = xsph_of(first(owned_));
+    std::vector<Scalar> xs = xsph_of(owned_);
     std::vector<double> weight(static_cast<std::size_t>(owned_), per);
     if (!cut_slabs(owned, weight, stats_.last_imbalance)) return;
     // Particles whose owner changed go over the whole communicator, with their corrections.
