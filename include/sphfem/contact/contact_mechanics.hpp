@@ -145,7 +145,7 @@ class ContactMechanics {
   /// Throws `std::invalid_argument` when `ContactKick::before_drift` is asked of a fluid
   /// whose integrator does not carry a hook's velocity change into the drift and the
   /// end of the step (`kicks_in_hook`); called by `CoupledSystem` before any step.
-  template <CoupledFluid Fluid>
+  template <ContactFluid Fluid>
   void accept_fluid() const {
     if constexpr (!Fluid::IntegratorType::kicks_in_hook)
       if (params_.kick == ContactKick::before_drift)
@@ -184,7 +184,7 @@ class ContactMechanics {
   /// One exchange (see the file comment). `load` is every other end-of-step load
   /// on the structure (full dofs, N). Throws `std::invalid_argument` when `load`
   /// has the wrong size, `std::runtime_error` (from the structure) on a failed solve.
-  template <CoupledFluid Fluid, CoupledStructure Structure>
+  template <ContactFluid Fluid, CoupledStructure Structure>
   ExchangeRecord<S> exchange(Fluid& fluid, Structure& structure, Scalar dt, const VectorX& load) {
     const Index n_dofs = structure.num_dofs();
     if (load.size() != n_dofs)  // the message only on failure: this runs every step
@@ -310,7 +310,7 @@ class ContactMechanics {
   /// removes (1 − e) of each contact particle's separating normal velocity
   /// relative to the structure's contact point. Particles are found by id (the
   /// fluid may have reordered them).
-  template <CoupledFluid Fluid, CoupledStructure Structure>
+  template <ContactFluid Fluid, CoupledStructure Structure>
   void finish(Fluid& fluid, const Structure& structure) {
     if (last_.empty()) return;
     auto& pa = fluid.particles();

@@ -23,6 +23,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -69,6 +70,119 @@ struct CoupledStepRecord {
   double transferred_energy = 0;    ///< the same, summed since the start, J
 };
 
+}  // namespace sphfem::contact
+
+namespace sphfem::detail {
+
+/// What a coupled driver carries from step to step on the structure's side, and the
+/// steps it takes there around the exchange (`CoupledSystem`, and
+/// `mpi::DistributedCoupledSystem` with the structure replicated on every rank).
+template <class VectorX>
+struct StructureSide {
+  VectorX load;            ///< every other end-of-step load (full dofs), N
+  VectorX f_prev;          ///< the last step's coupling force (full dofs), N
+  double transferred = 0;  ///< work of the coupling forces on the structure since the start, J
+  double work = 0;         ///< the same, this step so far, J
+
+  /// Starts a step: the first k − 1 of k sub-steps of length h (s), each under load +
+  /// f_prev and committed (explicit coupling), their work counted.
+  template <class Structure>
+  void explicit_substeps(Structure& structure, double h, int k) {
+    work = 0;
+    for (int s = 0; s + 1 < k; ++s) {
+      const VectorX u0 = structure.displacement();
+      structure.begin_step(h);
+      const VectorX& u1 = structure.solve_step(load + f_prev);
+      work += static_cast<double>(f_prev.dot(u1 - u0));
+      structure.commit();
+    }
+  }
+  /// Ends a step after the fluid moved: commits the coupled sub-step, whose coupling
+  /// force went from f_prev to `nodal_force` (the work by the trapezoid rule).
+  template <class Structure>
+  void commit(Structure& structure, const VectorX& nodal_force) {
+    const VectorX u0 = structure.displacement();
+    structure.commit();
+    work += 0.5 * static_cast<double>((f_prev + nodal_force).dot(structure.displacement() - u0));
+    f_prev = nodal_force;
+    transferred += work;
+  }
+  /// The step's record from its exchange (the penetration fields left at 0).
+  template <SpaceLike S, class Scalar>
+  [[nodiscard]] contact::CoupledStepRecord<S> record(const contact::ExchangeRecord<S>& ex, long long step, double time, Scalar dt) const {
+    contact::CoupledStepRecord<S> r;
+    r.step = step;
+    r.time = time;
+    r.dt = static_cast<double>(dt);
+    r.contacts = ex.contacts;
+    r.candidates = ex.candidates;
+    r.passes = ex.passes;
+    r.solver_iterations = ex.solver_iterations;
+    r.converged = ex.converged;
+    r.force_on_fluid = ex.force_on_fluid;
+    r.force_on_structure = ex.force_on_structure;
+    r.predicted_min_gap = static_cast<double>(ex.predicted_min_gap);
+    r.contact_work = work;
+    r.transferred_energy = transferred;
+    return r;
+  }
+};
+
+/// The after-step check: the particles of `x` inside the committed structure (d < 0),
+/// down to `check_depth`·dx. Keeps its search and scratch between steps.
+template <SpaceLike S>
+class PenetrationCheck {
+ public:
+  using Scalar = typename S::Scalar;
+  using Positions = Eigen::Matrix<Scalar, S::dim, Eigen::Dynamic>;
+  /// The deepest penetration (m, ≥ 0) and the count of particles inside.
+  template <class Structure>
+  std::pair<double, Index> operator()(const Structure& structure, const Eigen::Ref<const Positions>& x, Scalar dx,
+                                      double check_depth) {
+    const Scalar tiny = Scalar(1e-9) * dx;
+    if (!search_)
+      search_.emplace(contact::SearchParams<Scalar>{.contact_radius = tiny, .margin = 0, .max_depth = Scalar(check_depth) * dx});
+    const Index n_nodes = structure.num_nodes();
+    nodes_.resize(S::dim, n_nodes);
+    for (Index q = 0; q < n_nodes; ++q) nodes_.col(q) = structure.node_position(q);
+    contact::boundary_facets_into<S::dim>(structure, facets_);
+    search_->build(nodes_, facets_);
+    const auto inside = search_->find(x);
+    double worst = 0;
+    for (const auto& c : inside) worst = std::max(worst, -static_cast<double>(c.gap + tiny));
+    return {worst, static_cast<Index>(inside.size())};
+  }
+
+ private:
+  std::optional<contact::BoundarySearch<S>> search_;
+  Positions nodes_;
+  std::vector<contact::Facet<S::dim>> facets_;
+};
+
+/// What a coupled step appends to a structure failure (see `CoupledSystem::structure_failure_advice`).
+inline constexpr const char* structure_failure_advice =
+    " -- in a coupled step: rerun with Δt halved, and halved again. If a smaller Δt runs, the step was too large "
+    "for the plate's Newton solve (thin or soft plates need a smaller one; keep it). If the failure stays at the "
+    "same time for every Δt, the plate is crushed: a St Venant-Kirchhoff element loses all stiffness past 42 % "
+    "compression (stretch 1/√3; in plane strain it resists at most ≈ 0.24 E laterally free, 0.73 E confined), so "
+    "a smaller Δt, sub-steps or more "
+    "elements do not help: use a stiffer plate (E well above 4× the peak water pressure on it; docs/validation.md) "
+    "or the neo-Hookean law (fem::Q4Eas<S, fem::NeoHookeanLaw>, in 3-D fem::Hex8Eas<S, fem::NeoHookeanLaw>), which stiffens in compression; a soft plate "
+    "that the flow lays down also needs the tank's walls (fem::Structure::set_walls), or it is pressed through the floor";
+
+/// Rethrows a structure failure (its run_failure messages start with "sphfem::fem::")
+/// with the advice above and the coupled Δt; anything else passes unchanged.
+template <class Scalar>
+[[noreturn]] void rethrow_with_advice(const std::runtime_error& e, Scalar dt) {
+  const std::string what = e.what();
+  if (what.rfind("sphfem::fem::", 0) != 0) throw;
+  throw std::runtime_error(cat(what, " (coupled Δt = ", dt, " s)", structure_failure_advice));
+}
+
+}  // namespace sphfem::detail
+
+namespace sphfem::contact {
+
 /// A fluid coupled to a structure by the coupling policy `C` (default: the
 /// paper's contact mechanics). Holds references: `fluid` and `structure` must
 /// outlive it. `Fluid` offers the seam of `sph::Fluid` (`CoupledFluid`: `step(dt, hook)`,
@@ -90,8 +204,8 @@ class CoupledSystem {
       : fluid_(fluid), structure_(structure), coupling_(std::move(coupling)), params_(params) {
     params_.validate();
     coupling_.template accept_fluid<Fluid>();
-    load_ = VectorX::Zero(structure_.num_dofs());
-    f_prev_ = load_;
+    side_.load = VectorX::Zero(structure_.num_dofs());
+    side_.f_prev = side_.load;
   }
 
   /// Every other end-of-step load on the structure (full dofs, N), applied each
@@ -100,10 +214,10 @@ class CoupledSystem {
   void set_structure_load(const VectorX& f) {
     require(f.size() == structure_.num_dofs(), "contact::CoupledSystem", "load.size()",
             detail::cat("equal num_dofs() = ", structure_.num_dofs()), f.size());
-    load_ = f;
+    side_.load = f;
   }
   /// The structure load set by `set_structure_load`, N.
-  [[nodiscard]] const VectorX& structure_load() const { return load_; }
+  [[nodiscard]] const VectorX& structure_load() const { return side_.load; }
 
   /// Advances both domains by `dt` (s, > 0) and reports the step. Throws
   /// `std::invalid_argument` on a bad dt, `std::runtime_error` (naming step and
@@ -113,46 +227,21 @@ class CoupledSystem {
     require(std::isfinite(static_cast<double>(dt)) && dt > Scalar(0), "contact::CoupledSystem::step", "dt",
             "be finite and > 0", dt);
     const int k = params_.structure_substeps;
-    const double h = static_cast<double>(dt) / k;
     ExchangeRecord<Space> ex;
-    double work = 0;
     fluid_.step(dt, [&](Fluid& f, Scalar dt_fluid) {
       try {
-        for (int s = 0; s + 1 < k; ++s) {
-          const VectorX u0 = structure_.displacement();
-          structure_.begin_step(h);
-          const VectorX& u1 = structure_.solve_step(load_ + f_prev_);
-          work += static_cast<double>(f_prev_.dot(u1 - u0));
-          structure_.commit();
-        }
-        structure_.begin_step(h);
-        ex = coupling_.exchange(f, structure_, dt_fluid, load_);
+        side_.explicit_substeps(structure_, static_cast<double>(dt) / k, k);
+        structure_.begin_step(static_cast<double>(dt) / k);
+        ex = coupling_.exchange(f, structure_, dt_fluid, side_.load);
       } catch (const std::runtime_error& e) {
-        rethrow_with_advice(e, dt);
+        detail::rethrow_with_advice(e, dt);
       }
     });
-    const VectorX u0 = structure_.displacement();
-    structure_.commit();
+    side_.commit(structure_, ex.nodal_force);
     coupling_.finish(fluid_, structure_);
-    work += 0.5 * static_cast<double>((f_prev_ + ex.nodal_force).dot(structure_.displacement() - u0));
-    f_prev_ = ex.nodal_force;
-    transferred_ += work;
-
-    Record r;
-    r.step = fluid_.step_count();
-    r.time = fluid_.time();
-    r.dt = static_cast<double>(dt);
-    r.contacts = ex.contacts;
-    r.candidates = ex.candidates;
-    r.passes = ex.passes;
-    r.solver_iterations = ex.solver_iterations;
-    r.converged = ex.converged;
-    r.force_on_fluid = ex.force_on_fluid;
-    r.force_on_structure = ex.force_on_structure;
-    r.predicted_min_gap = static_cast<double>(ex.predicted_min_gap);
-    r.contact_work = work;
-    r.transferred_energy = transferred_;
-    check_penetration(r);
+    Record r = side_.template record<Space>(ex, fluid_.step_count(), fluid_.time(), dt);
+    std::tie(r.max_penetration, r.particles_inside) =
+        check_(structure_, fluid_.particles().x(), fluid_.spacing(), params_.check_depth);
     return r;
   }
 
@@ -163,15 +252,15 @@ class CoupledSystem {
   /// structure: they are archived by their owners.
   template <class Ar>
   void serialize(Ar& ar) {
-    ar(load_, f_prev_, transferred_);
+    ar(side_.load, side_.f_prev, side_.transferred);
     if constexpr (requires { coupling_.serialize(ar); }) coupling_.serialize(ar);
     if constexpr (Ar::loading)
-      if (load_.size() != structure_.num_dofs() || f_prev_.size() != structure_.num_dofs())
+      if (side_.load.size() != structure_.num_dofs() || side_.f_prev.size() != structure_.num_dofs())
         ar.fail("its coupling loads do not have this structure's number of degrees of freedom");
   }
 
   /// Work of the coupling forces on the structure since the start, J.
-  [[nodiscard]] double transferred_energy() const { return transferred_; }
+  [[nodiscard]] double transferred_energy() const { return side_.transferred; }
   /// The fluid.
   [[nodiscard]] Fluid& fluid() { return fluid_; }
   /// The structure.
@@ -183,53 +272,15 @@ class CoupledSystem {
 
   /// What `step` appends to a structure failure (an inverted element, a Newton
   /// solve that did not converge, a non-finite state) inside a coupled step.
-  static constexpr const char* structure_failure_advice =
-      " -- in a coupled step: rerun with Δt halved, and halved again. If a smaller Δt runs, the step was too large "
-      "for the plate's Newton solve (thin or soft plates need a smaller one; keep it). If the failure stays at the "
-      "same time for every Δt, the plate is crushed: a St Venant-Kirchhoff element loses all stiffness past 42 % "
-      "compression (stretch 1/√3; in plane strain it resists at most ≈ 0.24 E laterally free, 0.73 E confined), so "
-      "a smaller Δt, sub-steps or more "
-      "elements do not help: use a stiffer plate (E well above 4× the peak water pressure on it; docs/validation.md) "
-      "or the neo-Hookean law (fem::Q4Eas<S, fem::NeoHookeanLaw>, in 3-D fem::Hex8Eas<S, fem::NeoHookeanLaw>), which stiffens in compression; a soft plate "
-      "that the flow lays down also needs the tank's walls (fem::Structure::set_walls), or it is pressed through the floor";
+  static constexpr const char* structure_failure_advice = detail::structure_failure_advice;
 
  private:
-  // A structure failure (its run_failure messages start with "sphfem::fem::")
-  // gets the advice above; anything else passes unchanged.
-  [[noreturn]] static void rethrow_with_advice(const std::runtime_error& e, Scalar dt) {
-    const std::string what = e.what();
-    if (what.rfind("sphfem::fem::", 0) != 0) throw;
-    throw std::runtime_error(detail::cat(what, " (coupled Δt = ", dt, " s)", structure_failure_advice));
-  }
-
-  // Particles inside the committed structure after the fluid moved (d < 0).
-  void check_penetration(Record& r) {
-    const Scalar dx = fluid_.spacing();
-    const Scalar tiny = Scalar(1e-9) * dx;
-    if (!check_)
-      check_.emplace(SearchParams<Scalar>{.contact_radius = tiny, .margin = 0,
-                                          .max_depth = Scalar(params_.check_depth) * dx});
-    const Index n_nodes = structure_.num_nodes();
-    nodes_.resize(Space::dim, n_nodes);
-    for (Index q = 0; q < n_nodes; ++q) nodes_.col(q) = structure_.node_position(q);
-    boundary_facets_into<Space::dim>(structure_, facets_);
-    check_->build(nodes_, facets_);
-    const auto inside = check_->find(fluid_.particles().x());
-    double worst = 0;
-    for (const auto& c : inside) worst = std::max(worst, -static_cast<double>(c.gap + tiny));
-    r.max_penetration = worst;
-    r.particles_inside = static_cast<Index>(inside.size());
-  }
-
   Fluid& fluid_;
   Structure& structure_;
   C coupling_;
   CoupledParams params_;
-  VectorX load_, f_prev_;
-  double transferred_ = 0;
-  std::optional<BoundarySearch<Space>> check_;
-  Eigen::Matrix<Scalar, Space::dim, Eigen::Dynamic> nodes_;
-  std::vector<Facet<Space::dim>> facets_;
+  detail::StructureSide<VectorX> side_;
+  detail::PenetrationCheck<Space> check_;
 };
 
 }  // namespace sphfem::contact

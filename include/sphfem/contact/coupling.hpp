@@ -44,19 +44,15 @@ struct ExchangeRecord {
   Scalar predicted_min_gap = 0;  ///< smallest predicted end-of-step gap g after the last pass, m (0 if no contact)
 };
 
-/// The fluid side of the seam: a space, a fluid integrator whose `kicks_in_hook`
-/// and `name` the coupling reads, `step(dt, hook)` (the hook runs before anything
-/// moves, with the accelerations of the current configuration; `CoupledSystem`
-/// passes a lambda, the check a function pointer), the step count and
-/// time after a step, the spacing dx (m), `predicted_position(i, dt)` (m), and the
-/// particles' size, x, v, a_ext, m and id.
+/// What a contact exchange reads and writes of a fluid: a space, a fluid integrator
+/// whose `kicks_in_hook` and `name` the coupling reads, the spacing dx (m),
+/// `predicted_position(i, dt)` (m), and the particles' size, x, v, a_ext, m and id.
+/// `sph::Fluid` models it, and so does a stand-in that holds only the particles near
+/// a structure (`mpi::ContactNeighbourhood`, sphfem/mpi/distributed_coupled.hpp).
 template <class F>
-concept CoupledFluid = sph::FluidIntegrator<typename F::IntegratorType> &&
-    requires(F& f, const F& cf, typename F::Scalar dt, Index i, void (*hook)(F&, typename F::Scalar)) {
+concept ContactFluid = sph::FluidIntegrator<typename F::IntegratorType> &&
+    requires(F& f, const F& cf, typename F::Scalar dt, Index i) {
       typename F::Space;
-      f.step(dt, hook);
-      { cf.step_count() } -> std::convertible_to<long long>;
-      { cf.time() } -> std::convertible_to<double>;
       { cf.spacing() } -> std::convertible_to<typename F::Scalar>;
       { cf.predicted_position(i, dt) } -> std::convertible_to<typename F::Space::Vector>;
       { f.particles().size() } -> std::convertible_to<Index>;
@@ -65,6 +61,18 @@ concept CoupledFluid = sph::FluidIntegrator<typename F::IntegratorType> &&
       f.particles().a_ext();
       f.particles().m();
       f.particles().id();
+    };
+
+/// The fluid side of the seam: a `ContactFluid` that also steps: `step(dt, hook)`
+/// (the hook runs before anything moves, with the accelerations of the current
+/// configuration; `CoupledSystem` passes a lambda, the check a function pointer) and
+/// the step count and time after a step.
+template <class F>
+concept CoupledFluid = ContactFluid<F> &&
+    requires(F& f, const F& cf, typename F::Scalar dt, void (*hook)(F&, typename F::Scalar)) {
+      f.step(dt, hook);
+      { cf.step_count() } -> std::convertible_to<long long>;
+      { cf.time() } -> std::convertible_to<double>;
     };
 
 /// The structure side of the seam: the step `begin_step(dt)` (s) → `solve_step(f)`

@@ -228,8 +228,15 @@ class Fluid {
   /// `a + a_ext` (and the XSPH correction): `x + dt (v + dt/2 (a + a_ext)) + dt δv_xsph`.
   /// Exact for both integrators here.
   [[nodiscard]] Vector predicted_position(Index i, Scalar dt) const {
-    const Vector acc = particles_.a().col(i) + particles_.a_ext().col(i);
-    return particles_.x().col(i) + dt * (particles_.v().col(i) + (dt / 2) * acc) + dt * xsph(i);
+    return predict_position(particles_.x().col(i), particles_.v().col(i), particles_.a().col(i),
+                            particles_.a_ext().col(i), xsph(i), dt);
+  }
+  /// The formula of `predicted_position` on given fields (m, m/s, m/s², m/s², m/s, s),
+  /// for a copy of the particle held elsewhere: the same operations, so the same bits.
+  [[nodiscard]] static Vector predict_position(const Vector& x, const Vector& v, const Vector& a, const Vector& a_ext,
+                                               const Vector& xsph, Scalar dt) {
+    const Vector acc = a + a_ext;
+    return x + dt * (v + (dt / 2) * acc) + dt * xsph;
   }
 
   /// XSPH velocity correction δv_i of the current configuration (zero without XSPH), m/s.
