@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <sphfem/mpi/checkpoint.hpp>
+#include <sphfem/mpi/distributed_coupled.hpp>
 #include <sphfem/mpi/distributed_fluid.hpp>
 #include <sphfem/sph.hpp>
 
@@ -53,6 +54,12 @@ struct Scene {
 
 using Fluid2 = sph::Fluid<Space2d>;
 using Fluid3 = sph::Fluid<Space3d>;
+
+// The contact exchange runs on the gathered neighbourhood of a structure: a fluid to
+// the contact (its reads and writes), not one that steps.
+static_assert(contact::ContactFluid<mpi::ContactNeighbourhood<Fluid2>> &&
+              contact::ContactFluid<mpi::ContactNeighbourhood<Fluid3>>);
+static_assert(!contact::CoupledFluid<mpi::ContactNeighbourhood<Fluid2>> && contact::CoupledFluid<Fluid2>);
 
 template <class FluidT>
 typename FluidT::Models models_of(const sph::Tait& eos) {
@@ -132,6 +139,48 @@ Deviation run_against_reference(Scene<typename FluidT::Space>& scene, int steps,
 }
 
 }  // namespace
+
+TEST_CASE("The particles in a box, gathered from the ranks, are the single-process ones in id order") {
+  using V = Space2d::Vector;
+  Scene<Space2d> scene;
+  const auto models = models_of<Fluid2>(scene.eos);
+  const bool root = world_rank() == 0;
+  mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, root ? scene.water : sph::Particles<Space2d>(0), scene.params,
+                                     models);
+  Fluid2 ref(scene.water, scene.params, models.eos, models.viscosity, models.xsph);
+  for (int k = 0; k < 20; ++k) {
+    const double dt = dist.stable_dt();
+    dist.step(dt);
+    ref.step(dt);
+  }
+  // A box across every slab boundary: the lower 0.1 m of the column's spread.
+  const Box<Space2d> box{V(0.05, 0.0), V(1.2, 0.1)};
+  std::vector<double> xs;
+  const sph::Particles<Space2d> everywhere = dist.gather_in(box, -1, &xs);
+  const sph::Particles<Space2d> on_root = dist.gather_in(box, 0);
+  CHECK(on_root.size() == (root ? everywhere.size() : 0));
+  // The reference's particles in the box, by id, and their XSPH corrections.
+  std::vector<Index> want;
+  for (Index i = 0; i < ref.particles().size(); ++i)
+    if (box.contains(ref.particles().x().col(i))) want.push_back(i);
+  std::sort(want.begin(), want.end(), [&](Index a, Index b) { return ref.particles().id()[a] < ref.particles().id()[b]; });
+  REQUIRE(everywhere.size() == static_cast<Index>(want.size()));
+  REQUIRE(xs.size() == 2 * want.size());
+  CHECK(everywhere.size() > 50);
+  double dev = 0;
+  bool ids = true;
+  for (std::size_t k = 0; k < want.size(); ++k) {
+    const Index i = want[k], j = static_cast<Index>(k);
+    ids = ids && everywhere.id()[j] == ref.particles().id()[i];
+    dev = std::max({dev, (everywhere.x().col(j) - ref.particles().x().col(i)).norm(),
+                    (everywhere.v().col(j) - ref.particles().v().col(i)).norm(),
+                    (Eigen::Map<const V>(xs.data() + 2 * k) - ref.xsph(i)).norm()});
+  }
+  CHECK(ids);
+  // 20 steps on one rank are the single process's bits; on more, the fluid's round-off.
+  if (world_size() == 1) CHECK(dev == 0);
+  else CHECK(dev < 1e-12);
+}
 
 TEST_CASE("2-D dam break on the ranks equals the single-process run to round-off") {
   Scene<Space2d> scene;

@@ -47,6 +47,7 @@
 #include <utility>
 #include <vector>
 
+#include <sphfem/core/box.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
@@ -287,6 +288,11 @@ class DistributedFluid {
   /// the rank's own, the rest halo copies whose fields hold their owners' values of
   /// the start of the current step.
   [[nodiscard]] const FluidT& local() const { return *fluid_; }
+  /// The same, to edit between steps (local). An edit of an owned particle reaches its
+  /// halo copies at the next exchange; for the same answer on any rank count make the
+  /// same edit on the copies (they have the owner's fields, so the same rule gives the
+  /// same bits).
+  [[nodiscard]] FluidT& local() { return *fluid_; }
   /// Particles this rank owns (local).
   [[nodiscard]] Index owned() const { return owned_; }
   /// A copy of the particles this rank owns, every field (local).
@@ -362,25 +368,21 @@ class DistributedFluid {
   /// Every rank's owned particles on rank `root`, sorted by id (empty elsewhere); for
   /// output and comparison. Collective; O(N) memory on the root.
   [[nodiscard]] sph::Particles<Space> gather(int root = 0) const {
-    sph::Particles<Space> own = subset(fluid_->particles(), first(owned_));
-    if (ranks_ == 1) return sorted_by_id(own);
-    std::vector<char> bytes = pack_all(own);
-    int n = static_cast<int>(bytes.size());
-    std::vector<int> counts(static_cast<std::size_t>(ranks_)), displs(static_cast<std::size_t>(ranks_));
-    detail::check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_), "MPI_Gather");
-    std::vector<char> all;
-    if (rank_ == root) {
-      int at = 0;
-      for (int q = 0; q < ranks_; ++q) displs[static_cast<std::size_t>(q)] = at, at += counts[static_cast<std::size_t>(q)];
-      all.resize(static_cast<std::size_t>(at));
-    }
-    detail::check(MPI_Gatherv(bytes.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, root, comm_),
-                  "MPI_Gatherv");
-    if (rank_ != root) return sph::Particles<Space>(0);
-    sph::Particles<Space> out(0);
-    std::vector<Scalar> ignore;
-    unpack(all.data(), static_cast<Index>(all.size() / record_bytes()), out, ignore);
-    return sorted_by_id(out);
+    std::vector<char> bytes = pack_all(fluid_->particles(), owned_, nullptr, nullptr);
+    return unpack_sorted(gather_bytes(bytes, root), root, nullptr);
+  }
+
+  /// Every rank's owned particles inside `box` (the closed box, m), sorted by id, on
+  /// rank `root`, or on every rank when `root` < 0 (empty elsewhere); with their XSPH
+  /// corrections in `xsph` (dim per particle, in the same order; none without XSPH)
+  /// where it is given. For what reads the particles near a place: pressure sensors
+  /// and probes, and the contact with a structure (distributed_coupled.hpp). The order
+  /// by id makes what is read there the same on any rank count. Collective.
+  [[nodiscard]] sph::Particles<Space> gather_in(const Box<Space>& box, int root = 0,
+                                                std::vector<Scalar>* xsph = nullptr) const {
+    std::vector<Scalar> scratch;
+    std::vector<char> bytes = pack_all(fluid_->particles(), owned_, &box, with_xsph ? &scratch : nullptr);
+    return unpack_sorted(gather_bytes(bytes, root), root, xsph);
   }
 
  private:
@@ -439,12 +441,6 @@ class DistributedFluid {
     to.m()[k] = from.m()[i];
     to.id()[k] = from.id()[i];
   }
-  static sph::Particles<Space> sorted_by_id(const sph::Particles<Space>& p) {
-    std::vector<Index> order = first(p.size());
-    const auto id = p.id();
-    std::sort(order.begin(), order.end(), [&](Index a, Index b) { return id[a] < id[b]; });
-    return subset(p, order);
-  }
   /// The XSPH corrections of the fluid's particles `order` (dim each; none without XSPH).
   [[nodiscard]] std::vector<Scalar> xsph_of(const std::vector<Index>& order) const {
     std::vector<Scalar> out;
@@ -490,11 +486,66 @@ class DistributedFluid {
     std::memcpy(out.data() + at, rec, sizeof(rec));
     std::memcpy(out.data() + at + sizeof(rec), &id, sizeof(id));
   }
-  [[nodiscard]] static std::vector<char> pack_all(const sph::Particles<Space>& p) {
+  /// The records of the first `n` particles of `p` (those inside `box` where it is
+  /// given); with `xs`, their XSPH corrections from the fluid (a scratch it fills).
+  [[nodiscard]] std::vector<char> pack_all(const sph::Particles<Space>& p, Index n, const Box<Space>* box,
+                                           std::vector<Scalar>* xs) const {
     std::vector<char> out;
-    out.reserve(static_cast<std::size_t>(p.size()) * record_bytes());
-    for (Index i = 0; i < p.size(); ++i) pack(p, i, nullptr, out);
+    if (!box) out.reserve(static_cast<std::size_t>(n) * record_bytes());
+    for (Index i = 0; i < n; ++i) {
+      if (box && !box->contains(p.x().col(i))) continue;
+      const Scalar* xi = nullptr;
+      if (xs) {
+        const Vector d = fluid_->xsph(i);
+        xs->assign(d.data(), d.data() + dim);
+        xi = xs->data();
+      }
+      pack(p, i, xi, out);
+    }
     return out;
+  }
+  /// `mine` from every rank, in rank order, on `root` (every rank when `root` < 0).
+  [[nodiscard]] std::vector<char> gather_bytes(const std::vector<char>& mine, int root) const {
+    if (ranks_ == 1) return mine;
+    const int n = static_cast<int>(mine.size());
+    std::vector<int> counts(static_cast<std::size_t>(ranks_)), displs(static_cast<std::size_t>(ranks_));
+    if (root < 0)
+      detail::check(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_), "MPI_Allgather");
+    else
+      detail::check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_), "MPI_Gather");
+    std::vector<char> all;
+    if (root < 0 || rank_ == root) {
+      int at = 0;
+      for (int q = 0; q < ranks_; ++q) displs[static_cast<std::size_t>(q)] = at, at += counts[static_cast<std::size_t>(q)];
+      all.resize(static_cast<std::size_t>(at));
+    }
+    if (root < 0)
+      detail::check(MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, comm_),
+                    "MPI_Allgatherv");
+    else
+      detail::check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, root, comm_),
+                    "MPI_Gatherv");
+    return all;
+  }
+  /// The particles of `bytes`, sorted by id (none on a rank other than `root` ≥ 0),
+  /// and their XSPH corrections in `xsph` where it is given.
+  [[nodiscard]] sph::Particles<Space> unpack_sorted(const std::vector<char>& bytes, int root,
+                                                    std::vector<Scalar>* xsph) const {
+    if (xsph) xsph->clear();
+    if (root >= 0 && rank_ != root) return sph::Particles<Space>(0);
+    sph::Particles<Space> all(0);
+    std::vector<Scalar> xs;
+    unpack(bytes.data(), static_cast<Index>(bytes.size() / record_bytes()), all, xs);
+    std::vector<Index> order = first(all.size());
+    const auto id = all.id();
+    std::sort(order.begin(), order.end(), [&](Index a, Index b) { return id[a] < id[b]; });
+    if (xsph && with_xsph) {
+      xsph->resize(xs.size());
+      for (std::size_t k = 0; k < order.size(); ++k)
+        for (int c = 0; c < dim; ++c)
+          (*xsph)[k * dim + static_cast<std::size_t>(c)] = xs[static_cast<std::size_t>(order[k]) * dim + static_cast<std::size_t>(c)];
+    }
+    return subset(all, order);
   }
   /// Appends `count` records from `data` to `to` (and their XSPH corrections to `xs`,
   /// which holds dim values per particle of `to`, or none without XSPH).

@@ -1,0 +1,144 @@
+// The coupled system on MPI ranks against the single-process one (run under mpirun
+// with 1, 2 and 4 ranks: tests/mpi/tests.cmake). A water layer at rest on an elastic
+// plate that spans the tank floor, the slabs cut across the plate: every rank holds
+// contact particles, and those beside a cut are halo copies on the next rank, so the
+// contact impulse must reach owned particles and copies alike. Rank 0 runs the
+// single-process system and compares every few steps.
+#define DOCTEST_CONFIG_IMPLEMENT
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <sstream>
+#include <vector>
+
+#include <sphfem/contact.hpp>
+#include <sphfem/fem.hpp>
+#include <sphfem/mpi/distributed_coupled.hpp>
+#include <sphfem/sph.hpp>
+
+using namespace sphfem;
+using S = Space2d;
+using V = S::Vector;
+using FluidT = sph::Fluid<S>;
+using Plate = fem::Solver<S, fem::Q4Eas<S>, fem::WilsonTheta, fem::RayleighModal>;
+
+namespace {
+
+int world_rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+// Water W × H at rest on a plate W × t clamped at both ends (the floor of the tank).
+struct Scene {
+  double g = 9.81, W = 1.0, H = 0.5, t = 0.05, dx = 0.025;
+  sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(9.81, 0.5), .gamma = 7};
+  sph::FluidParams<S> params{.h = 1.33 * 0.025, .dx = 0.025, .gravity = V(0, -9.81),
+                             .tank = {.box = Box<S>{V(0, -0.15), V(1.0, 1.0)}}};
+  FluidT::Models models{};
+  Scene() {
+    models.eos = eos;
+    models.viscosity = sph::Monaghan{.alpha = 1, .beta = 0.2};
+    models.xsph = sph::XSPH{.eps = 0.05};
+  }
+  [[nodiscard]] sph::Particles<S> water() const { return sph::water_block(Box<S>{V(0, 0), V(W, H)}, dx, eos, g); }
+  // A soft plate (E = 50 MPa), so that it sags and rings under the water within the run.
+  [[nodiscard]] Plate plate() const {
+    const fem::Rectangle<S> r{.origin = V(0, -t), .width = W, .height = t, .nx = 20, .ny = 2};
+    fem::Constraints<S> c;
+    c.clamp(r.edge_nodes(fem::Edge::left)).clamp(r.edge_nodes(fem::Edge::right));
+    fem::Structure<S, fem::Q4Eas<S>> st(fem::make_rectangle(r), {.E = 50e6, .nu = 0.3, .rho = 1200}, c);
+    return Plate(std::move(st), fem::WilsonTheta{}, fem::RayleighModal{.zeta = 0.05});
+  }
+};
+
+struct Deviation {
+  double x = 0, v = 0, plate = 0;
+  [[nodiscard]] double worst() const { return std::max({x, v, plate}); }
+};
+
+}  // namespace
+
+TEST_CASE("A plate under water, cut across by the slabs: the coupled system on the ranks equals one process") {
+  const Scene scene;
+  const bool root = world_rank() == 0;
+  mpi::Decomposition dec;
+  dec.axis = 0;  // across the plate
+  dec.balance = mpi::Balance::count;
+  mpi::DistributedFluid<FluidT> fluid(MPI_COMM_WORLD, root ? scene.water() : sph::Particles<S>(0), scene.params,
+                                      scene.models, dec);
+  Plate plate = scene.plate();
+  mpi::DistributedCoupledSystem<FluidT, Plate> sys(fluid, plate);
+  sys.set_structure_load(plate.structure().body_force(V(0, -scene.g)));
+  const Index mid = plate.nearest_node(V(0.5, -0.5 * scene.t));
+
+  // The single process, stepped on rank 0 only (the plate is built everywhere: it is small).
+  std::optional<FluidT> ref_fluid;
+  Plate ref_plate = scene.plate();
+  std::optional<contact::CoupledSystem<FluidT, Plate>> ref;
+  if (root) {
+    const auto& m = scene.models;
+    ref_fluid.emplace(scene.water(), scene.params, m.eos, m.viscosity, m.xsph);
+    ref.emplace(*ref_fluid, ref_plate);
+    ref->set_structure_load(ref_plate.structure().body_force(V(0, -scene.g)));
+  }
+  const double dt = 0.25 * scene.params.h / scene.eos.c0;
+  const double speed = std::sqrt(scene.g * scene.H);
+  Deviation worst;
+  double per_step = 0, last = 0, peak_sag = 0;
+  long long contact_steps = 0;
+  const int steps = 600, every = 20;
+  for (int k = 1; k <= steps; ++k) {
+    const auto rec = sys.step(dt);
+    contact_steps += rec.contacts > 0;
+    CHECK(rec.particles_inside == 0);
+    if (root) {
+      const auto r = ref->step(dt);
+      // The same contact set size, step by step: a missed candidate changes it first.
+      CHECK(r.contacts == rec.contacts);
+      peak_sag = std::max(peak_sag, -ref_plate.node_displacement(mid).y());
+    }
+    if (k % every != 0) continue;
+    const sph::Particles<S> all = fluid.gather(0);
+    if (!root) continue;
+    const auto& rp = ref_fluid->particles();
+    std::vector<Index> at(static_cast<std::size_t>(rp.size()), -1);
+    for (Index i = 0; i < rp.size(); ++i) at[static_cast<std::size_t>(rp.id()[i])] = i;
+    REQUIRE(all.size() == rp.size());
+    Deviation d;
+    for (Index j = 0; j < all.size(); ++j) {
+      const Index i = at[static_cast<std::size_t>(all.id()[j])];
+      d.x = std::max(d.x, (all.x().col(j) - rp.x().col(i)).norm() / scene.dx);
+      d.v = std::max(d.v, (all.v().col(j) - rp.v().col(i)).norm() / speed);
+    }
+    d.plate = (plate.displacement() - ref_plate.displacement()).cwiseAbs().maxCoeff() / scene.t;
+    worst.x = std::max(worst.x, d.x), worst.v = std::max(worst.v, d.v), worst.plate = std::max(worst.plate, d.plate);
+    per_step = std::max(per_step, (d.worst() - last) / every);
+    last = d.worst();
+  }
+  if (root) {
+    std::printf("immersed plate, %d steps (%lld with contact), peak mid-span sag %.3g m: largest deviation x %.3g dx, "
+                "v %.3g sqrt(gH), plate %.3g t; largest growth per step %.3g\n",
+                steps, contact_steps, peak_sag, worst.x, worst.v, worst.plate, per_step);
+    CHECK(contact_steps == steps);
+    CHECK(peak_sag > 1e-4);
+    // The fluid's own bound: round-off per step, not a missed impulse.
+    CHECK(per_step < 1e-12);
+  }
+}
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  doctest::Context context(argc, argv);
+  // Every rank runs every test (they are collective); rank 0 reports.
+  std::ostringstream quiet;
+  if (world_rank() != 0) context.setCout(&quiet);
+  int failed = context.run();
+  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Finalize();
+  return failed;
+}
