@@ -101,6 +101,7 @@ struct Outputs {
   io::CsvSeries energy{{"t_s", "fluid_kinetic_J", "plate_kinetic_J", "plate_strain_J", "rayleigh_J", "algorithmic_J",
                         "transferred_J"}};
   double peak_tip = 0, peak_tip_t = 0;
+  double wall_s = 0;  // the steps' wall time, s
   static std::vector<std::string> pressure_columns(std::size_t n) {
     std::vector<std::string> c{"t_s"};
     for (std::size_t k = 0; k < n; ++k) c.push_back("p" + std::to_string(k + 1) + "_Pa");
@@ -162,6 +163,7 @@ Outputs run_single(const Options& o, const Scene& scene, const fs::path& state) 
   Sensors sensors = scene.sensors();
   Outputs out(sensors.size());
   long long first_contact = -1;
+  const auto t0 = std::chrono::steady_clock::now();
   run_steps(o.end_time,
             [&](double dt) {
               const auto rec = sys.step(dt);
@@ -173,6 +175,7 @@ Outputs run_single(const Options& o, const Scene& scene, const fs::path& state) 
               out.add(fluid.time(), plate.node_displacement(tip), sensors.read(fluid.particles()),
                       sph::fluid_energy(fluid).kinetic, plate.energy(), sys.transferred_energy());
             });
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 
@@ -246,9 +249,10 @@ int run(const Options& o, int rank, int ranks) {
     moved.perturb = 1e-15;
     const Outputs pert = run_single(o, moved, {});
     pert.write(o.out, "perturbed_");
-    std::printf("  the single-process run: peak tip %.3f mm at t = %.4f s; from a start perturbed by 1e-15: %.3f mm "
-                "at t = %.4f s; wrote reference_*.csv, perturbed_*.csv\n",
-                1e3 * ref.peak_tip, ref.peak_tip_t, 1e3 * pert.peak_tip, pert.peak_tip_t);
+    std::printf("  the single-process run: wall %.2f s (%.3g ms per step), peak tip %.3f mm at t = %.4f s; from a start "
+                "perturbed by 1e-15: %.3f mm at t = %.4f s; wrote reference_*.csv, perturbed_*.csv\n",
+                ref.wall_s, 1e3 * ref.wall_s / static_cast<double>(steps), 1e3 * ref.peak_tip, ref.peak_tip_t,
+                1e3 * pert.peak_tip, pert.peak_tip_t);
   }
   return 0;
 }

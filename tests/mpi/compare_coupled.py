@@ -18,6 +18,9 @@ Fails (exit 1) unless:
    solve turns a position's round-off into a force difference (the gap is a small
    difference of positions), and the run carries it on; a rank count may do that no
    worse than a 1e-15 change of the start does.
+
+It also reports, with no bound, the largest difference of the whole fluid 50 steps
+after the first contact (contact_state.csv, every digit).
 """
 import sys
 
@@ -70,6 +73,14 @@ def main(np1, np2, np4):
             print(f"{name}: {label} vs one rank: before contact {d_before:.3g} {c_before} (bound 1e-9), "
                   f"after {d_after:.3g} {c_after} (bound {10 * d_pert:.3g}){'' if good else '  FAILED'}")
             ok &= good
+    # Reported, not bounded: the whole fluid 50 steps after the first contact, every digit.
+    state = {f: np.genfromtxt(f"{f}/contact_state.csv", delimiter=",", skip_header=2) for f in (np1, np2, np4)}
+    state["ref"] = np.genfromtxt(f"{np1}/reference_contact_state.csv", delimiter=",", skip_header=2)
+    for label, key in (("one process", "ref"), ("2 ranks", np2), ("4 ranks", np4)):
+        a, b = state[key], state[np1]
+        if a.shape == b.shape and (a[:, 0] == b[:, 0]).all():
+            print(f"fluid 50 steps after the first contact, {label} vs one rank: largest |dx| {np.abs(a[:, 1:3] - b[:, 1:3]).max():.3g} m,"
+                  f" |dv| {np.abs(a[:, 3:5] - b[:, 3:5]).max():.3g} m/s")
     print("compare_coupled:", "passed" if ok else "FAILED")
     return 0 if ok else 1
 
