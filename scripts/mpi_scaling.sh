@@ -11,7 +11,11 @@ out=${1:?usage: scripts/mpi_scaling.sh OUT_DIR [BUILD_DIR]}
 build=${2:-build}
 ex="$build/examples/08_mpi_dam_break"
 [ -x "$ex" ] || { echo "mpi_scaling.sh: $ex not found (build with MPI first)" >&2; exit 2; }
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_WAIT_POLICY=PASSIVE
+# OpenMP's default wait policy: PASSIVE puts the threads to sleep at every barrier,
+# which cost the 1-rank x 2-thread runs 1.2-1.4x here.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+unset OMP_WAIT_POLICY
+# Unbound: Open MPI would otherwise bind a rank, and all its threads, to one core.
 over=""; mpirun --version 2>&1 | grep -q "Open MPI" && over="--oversubscribe --bind-to none"
 mkdir -p "$out/runs"
 all="$out/scaling.csv"; rm -f "$all"
