@@ -52,6 +52,11 @@ if(MPI_CXX_FOUND)
        RELATIVE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/include/sphfem/mpi/*.hpp")
   target_sources(sphfem_mpi INTERFACE
     FILE_SET HEADERS BASE_DIRS "${PROJECT_SOURCE_DIR}/include" FILES ${_sphfem_mpi_headers})
+  # What the tests pass mpirun to start more ranks than cores.
+  set(SPHFEM_MPIEXEC_OVERSUBSCRIBE "")
+  if(MPI_CXX_LIBRARY_VERSION_STRING MATCHES "Open MPI")
+    set(SPHFEM_MPIEXEC_OVERSUBSCRIBE "--oversubscribe")
+  endif()
 endif()
 
 include(GNUInstallDirs)

@@ -22,6 +22,7 @@
 #include <sphfem/sph.hpp>
 
 #include "../common/cli.hpp"
+#include "../common/mpi_main.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphfem;
@@ -119,10 +120,6 @@ int run(const Options& o, int rank, int ranks) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  int rank = 0, ranks = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   Options o;
   CLI::App app{"The dam break on MPI ranks: column 1 x 2 m in a 4 x 3 m tank (3-D: 0.5 m deep)."};
   app.option_defaults()->always_capture_default();
@@ -136,17 +133,8 @@ int main(int argc, char** argv) {
       ->check(examples::in_range(0, 1e6));
   app.add_option("--balance", o.balance, "rebalance slabs by measured work or by particle count")
       ->check(CLI::IsMember({"work", "count"}));
-  int status = 0;
-  try {
-    app.parse(argc, argv);
+  return examples::mpi_main(argc, argv, app, [&](int rank, int ranks) {
     if (o.threads > 0) set_num_threads(o.threads);
-    status = o.dim == 2 ? run<Space2d>(o, rank, ranks) : run<Space3d>(o, rank, ranks);
-  } catch (const CLI::ParseError& e) {
-    status = rank == 0 ? app.exit(e) : (e.get_exit_code() != 0 ? 1 : 0);
-  } catch (const std::exception& e) {
-    std::cerr << e.what() << '\n';
-    status = 1;
-  }
-  MPI_Finalize();
-  return status;
+    return o.dim == 2 ? run<Space2d>(o, rank, ranks) : run<Space3d>(o, rank, ranks);
+  });
 }

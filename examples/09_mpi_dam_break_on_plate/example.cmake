@@ -7,10 +7,6 @@ if(TARGET sphfem::mpi)
   add_executable(09_mpi_dam_break_on_plate "${CMAKE_CURRENT_LIST_DIR}/main.mpi.cpp")
   target_link_libraries(09_mpi_dam_break_on_plate PRIVATE sphfem_dev sphfem::mpi CLI11::CLI11)
   if(SPHFEM_BUILD_TESTS)
-    set(_sphfem_mpi_over "")
-    if(MPI_CXX_LIBRARY_VERSION_STRING MATCHES "Open MPI")
-      set(_sphfem_mpi_over "--oversubscribe")
-    endif()
     set(_sphfem_09_out "${CMAKE_CURRENT_BINARY_DIR}/quick/09_mpi_dam_break_on_plate")
     set(_sphfem_09_env "OMPI_ALLOW_RUN_AS_ROOT=set:1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=set:1;OMP_NUM_THREADS=set:1")
     foreach(_run IN ITEMS "np1;1;--reference" "np2;2;" "np4;4;")
@@ -18,7 +14,7 @@ if(TARGET sphfem::mpi)
       list(GET _run 1 _np)
       list(SUBLIST _run 2 -1 _extra)
       add_test(NAME example.09_mpi_dam_break_on_plate.${_name}
-               COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${_np} ${_sphfem_mpi_over} ${MPIEXEC_PREFLAGS}
+               COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${_np} ${SPHFEM_MPIEXEC_OVERSUBSCRIBE} ${MPIEXEC_PREFLAGS}
                        $<TARGET_FILE:09_mpi_dam_break_on_plate> ${MPIEXEC_POSTFLAGS} --quick --threads 1 ${_extra}
                        --out "${_sphfem_09_out}/${_name}")
       set_tests_properties(example.09_mpi_dam_break_on_plate.${_name} PROPERTIES LABELS "example;mpi" TIMEOUT 300

@@ -30,6 +30,7 @@
 #include <sphfem/sph/stability.hpp>
 
 #include "../common/cli.hpp"
+#include "../common/mpi_main.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphfem;
@@ -260,10 +261,6 @@ int run(const Options& o, int rank, int ranks) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  int rank = 0, ranks = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   Options o;
   CLI::App app{"The paper's dam break on a 10 mm rubber plate on MPI ranks (SPH + FEM + contact)."};
   app.option_defaults()->always_capture_default();
@@ -275,21 +272,12 @@ int main(int argc, char** argv) {
   app.add_option("--dx", o.dx, "particle spacing, m (the paper: 0.002)")->check(examples::in_range(0.001, 0.02));
   app.add_option("--end-time", o.end_time, "simulated time, s")->check(examples::in_range(1e-3, 10.0));
   app.add_option("--threads", o.threads, "OpenMP threads per rank (0: default)")->check(CLI::Range(0, 1024));
-  int status = 0;
-  try {
-    app.parse(argc, argv);
+  return examples::mpi_main(argc, argv, app, [&](int rank, int ranks) {
     if (o.quick) {
       if (app.count("--dx") == 0) o.dx = 0.01;
       if (app.count("--end-time") == 0) o.end_time = 0.32;
     }
     if (o.threads > 0) set_num_threads(o.threads);
-    status = run(o, rank, ranks);
-  } catch (const CLI::ParseError& e) {
-    status = rank == 0 ? app.exit(e) : (e.get_exit_code() != 0 ? 1 : 0);
-  } catch (const std::exception& e) {
-    std::cerr << e.what() << '\n';
-    status = 1;
-  }
-  MPI_Finalize();
-  return status;
+    return run(o, rank, ranks);
+  });
 }

@@ -11,13 +11,14 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
-#include <sstream>
 #include <vector>
 
 #include <sphfem/contact.hpp>
 #include <sphfem/fem.hpp>
 #include <sphfem/mpi/distributed_coupled.hpp>
 #include <sphfem/sph.hpp>
+
+#include "doctest_mpi_main.hpp"
 
 using namespace sphfem;
 using S = Space2d;
@@ -129,16 +130,4 @@ TEST_CASE("A plate under water, cut across by the slabs: the coupled system on t
     // The fluid's own bound: round-off per step, not a missed impulse.
     CHECK(per_step < 1e-12);
   }
-}
-
-int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  doctest::Context context(argc, argv);
-  // Every rank runs every test (they are collective); rank 0 reports.
-  std::ostringstream quiet;
-  if (world_rank() != 0) context.setCout(&quiet);
-  int failed = context.run();
-  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  MPI_Finalize();
-  return failed;
 }

@@ -9,13 +9,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 #include <vector>
 
 #include <sphfem/mpi/checkpoint.hpp>
 #include <sphfem/mpi/distributed_coupled.hpp>
 #include <sphfem/mpi/distributed_fluid.hpp>
 #include <sphfem/sph.hpp>
+
+#include "doctest_mpi_main.hpp"
 
 using namespace sphfem;
 
@@ -313,16 +314,4 @@ TEST_CASE("Bad decompositions and runaway steps stop every rank with a clear err
     mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, share, scene.params, models);
     CHECK_THROWS_WITH_AS(dist.step(0.2), doctest::Contains("more than half the halo margin"), std::runtime_error);
   }
-}
-
-int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  doctest::Context context(argc, argv);
-  // Every rank runs every test (they are collective); rank 0 reports.
-  std::ostringstream quiet;
-  if (world_rank() != 0) context.setCout(&quiet);
-  int failed = context.run();
-  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  MPI_Finalize();
-  return failed;
 }

@@ -107,6 +107,17 @@ struct StructureSide {
     f_prev = nodal_force;
     transferred += work;
   }
+  /// Writes or reads (`Ar::loading`) the loads and the transferred energy, then the
+  /// coupling policy's state when it has a `serialize`; a read refuses (`ar.fail`)
+  /// loads of another size than `n_dofs`.
+  template <class Ar, class CouplingT>
+  void serialize(Ar& ar, CouplingT& coupling, Index n_dofs) {
+    ar(load, f_prev, transferred);
+    if constexpr (requires { coupling.serialize(ar); }) coupling.serialize(ar);
+    if constexpr (Ar::loading)
+      if (load.size() != n_dofs || f_prev.size() != n_dofs)
+        ar.fail("its coupling loads do not have this structure's number of degrees of freedom");
+  }
   /// The step's record from its exchange (the penetration fields left at 0).
   template <SpaceLike S, class Scalar>
   [[nodiscard]] contact::CoupledStepRecord<S> record(const contact::ExchangeRecord<S>& ex, long long step, double time, Scalar dt) const {
@@ -252,11 +263,7 @@ class CoupledSystem {
   /// structure: they are archived by their owners.
   template <class Ar>
   void serialize(Ar& ar) {
-    ar(side_.load, side_.f_prev, side_.transferred);
-    if constexpr (requires { coupling_.serialize(ar); }) coupling_.serialize(ar);
-    if constexpr (Ar::loading)
-      if (side_.load.size() != structure_.num_dofs() || side_.f_prev.size() != structure_.num_dofs())
-        ar.fail("its coupling loads do not have this structure's number of degrees of freedom");
+    side_.serialize(ar, coupling_, structure_.num_dofs());
   }
 
   /// Work of the coupling forces on the structure since the start, J.

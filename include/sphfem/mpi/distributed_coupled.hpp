@@ -194,11 +194,7 @@ class DistributedCoupledSystem {
   /// its copy, the same on every rank).
   template <class Ar>
   void serialize(Ar& ar) {
-    ar(side_.load, side_.f_prev, side_.transferred);
-    if constexpr (requires { coupling_.serialize(ar); }) coupling_.serialize(ar);
-    if constexpr (Ar::loading)
-      if (side_.load.size() != structure_.num_dofs() || side_.f_prev.size() != structure_.num_dofs())
-        ar.fail("its coupling loads do not have this structure's number of degrees of freedom");
+    side_.serialize(ar, coupling_, structure_.num_dofs());
   }
 
   /// Work of the coupling forces on the structure since the start, J (local; the same on every rank).

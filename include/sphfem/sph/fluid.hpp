@@ -233,8 +233,9 @@ class Fluid {
   }
   /// The formula of `predicted_position` on given fields (m, m/s, m/s², m/s², m/s, s),
   /// for a copy of the particle held elsewhere: the same operations, so the same bits.
-  [[nodiscard]] static Vector predict_position(const Vector& x, const Vector& v, const Vector& a, const Vector& a_ext,
-                                               const Vector& xsph, Scalar dt) {
+  template <class Pos, class Vel, class Acc, class AccExt, class Xsph>
+  [[nodiscard]] static Vector predict_position(const Pos& x, const Vel& v, const Acc& a, const AccExt& a_ext,
+                                               const Xsph& xsph, Scalar dt) {
     const Vector acc = a + a_ext;
     return x + dt * (v + (dt / 2) * acc) + dt * xsph;
   }
