@@ -27,7 +27,7 @@
 #include <sphfem/scenes/scene.hpp>
 
 #include "budget.hpp"
-#include "configurations.hpp"
+#include "registry.hpp"
 #include "scene_json.hpp"
 
 namespace fs = std::filesystem;
