@@ -5,10 +5,14 @@
 // orders of magnitude, float scalars, empty or unconstrained structures).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <string>
+
+#include <Eigen/Eigenvalues>
 
 #include <sphfem/fem.hpp>
 #include <sphfem/fem/stability.hpp>
@@ -141,6 +145,75 @@ TEST_CASE("check_fixed_dt refuses central difference above 2/omega_max unless ov
   CHECK(lb.omega_is_bound);
   CHECK(lb.limit <= limit);
   CHECK_THROWS_AS(fem::check_fixed_dt(s, 0), std::invalid_argument);
+}
+
+namespace {
+// The reference: Eigen's general eigensolver (Hessenberg reduction and Schur form).
+double eigen_radius(const Eigen::Matrix3d& A) {
+  return Eigen::EigenSolver<Eigen::Matrix3d>(A, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+}  // namespace
+
+TEST_CASE("The 3x3 spectral radius from the characteristic cubic equals Eigen's eigensolver to round-off") {
+  // Random matrices with entries in [-1, 1], and ones built with a chosen spectrum:
+  // three real roots, a complex pair outside and inside the real root, repeated roots.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double worst = 0;
+  for (int n = 0; n < 20000; ++n) {
+    Eigen::Matrix3d A;
+    for (int k = 0; k < 9; ++k) A(k / 3, k % 3) = u(rng);
+    const double ref = eigen_radius(A);
+    worst = std::max(worst, std::abs(fem::detail::spectral_radius3(A) - ref) / std::max(ref, A.norm()));
+  }
+  MESSAGE("random 3x3 matrices: largest |difference| / max(radius, ||A||) = ", worst);
+  CHECK(worst < 1e-13);
+  Eigen::Matrix3d T;
+  T << 0.3, 0.8, -0.2, 0.1, -0.5, 0.7, 0.4, 0.2, 0.9;  // a fixed similarity
+  const auto with_spectrum = [&](double r, double re, double im) {
+    Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+    J(0, 0) = r;
+    J(1, 1) = re, J(1, 2) = im, J(2, 1) = -im, J(2, 2) = re;
+    return Eigen::Matrix3d(T * J * T.inverse());
+  };
+  CHECK(fem::detail::spectral_radius3(with_spectrum(0.5, 0.6, 0.8)) == doctest::Approx(1.0).epsilon(1e-13));
+  CHECK(fem::detail::spectral_radius3(with_spectrum(-1.0, 0.3, 0.4)) == doctest::Approx(1.0).epsilon(1e-13));
+  // A Jordan block (the Wilson-theta matrices where the principal pair meets on the
+  // real axis) is at round-off; a repeated root with independent eigenvectors is not:
+  // the cubic's coefficients carry it only to eps^(1/m) for multiplicity m.
+  Eigen::Matrix3d jordan;
+  jordan << -1, 1, 0, 0, -1, 0, 0, 0, 0.5;
+  CHECK(fem::detail::spectral_radius3(Eigen::Matrix3d(T * jordan * T.inverse())) ==
+        doctest::Approx(1.0).epsilon(1e-13));
+  CHECK(fem::detail::spectral_radius3(with_spectrum(0.2, -0.9, 0.0)) == doctest::Approx(0.9).epsilon(1e-7));
+  CHECK(fem::detail::spectral_radius3(Eigen::Matrix3d::Identity() * -0.7) == doctest::Approx(0.7).epsilon(1e-5));
+  CHECK(fem::detail::spectral_radius3(Eigen::Matrix3d::Zero()) == 0);
+  Eigen::Matrix3d nil = Eigen::Matrix3d::Zero();
+  nil(0, 1) = nil(1, 2) = 1;  // nilpotent: every eigenvalue is 0
+  CHECK(fem::detail::spectral_radius3(nil) == 0);
+}
+
+TEST_CASE("Wilson-theta's spectral radius equals Eigen's on the amplification matrix over omega dt 1e-2 .. 1e6") {
+  double worst = 0;
+  for (double theta : {1.0, 1.2, 1.35, 1.366, 1.37, 1.4, 1.42, 2.0})
+    for (int k = 0; k <= 160; ++k) {
+      const double w = std::pow(10.0, -2.0 + k * 8.0 / 160);
+      // The same matrix as wilson_spectral_radius builds, in the scaled state.
+      const fem::ImplicitCoefficients c = fem::WilsonTheta{.theta = theta}.coefficients(w);
+      Eigen::Matrix3d A;
+      const double scale[3] = {1, w, w * w};
+      for (int j = 0; j < 3; ++j) {
+        Eigen::Vector3d s = Eigen::Vector3d::Zero();
+        s[j] = 1 / scale[j];
+        const double du = -(s[0] + c.a_v * s[1] + c.a_a * s[2]) / (1 + c.a_u);
+        const double da = (c.a_u * du + c.a_v * s[1] + c.a_a * s[2] - s[2]) / theta;
+        A.col(j) << s[0] + w * s[1] + w * w / 2 * s[2] + w * w / 6 * da, w * (s[1] + w * s[2] + w / 2 * da),
+            w * w * (s[2] + da);
+      }
+      worst = std::max(worst, std::abs(fem::wilson_spectral_radius(theta, w) - eigen_radius(A)));
+    }
+  MESSAGE("Wilson-theta amplification matrices: largest |difference| in the spectral radius = ", worst);
+  CHECK(worst < 1e-12);
 }
 
 TEST_CASE("Wilson-theta: the critical omega dt is infinite for theta >= 1.366 and finite below") {
