@@ -9,12 +9,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <vector>
 
 #include <sphfem/contact.hpp>
 #include <sphfem/fem.hpp>
+#include <sphfem/io/checkpoint.hpp>
+#include <sphfem/mpi/checkpoint.hpp>
 #include <sphfem/mpi/distributed_coupled.hpp>
 #include <sphfem/sph.hpp>
 
@@ -32,6 +36,11 @@ int world_rank() {
   int r = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &r);
   return r;
+}
+int world_size() {
+  int n = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &n);
+  return n;
 }
 
 // Water W × H at rest on a plate W × t clamped at both ends (the floor of the tank).
@@ -130,4 +139,74 @@ TEST_CASE("A plate under water, cut across by the slabs: the coupled system on t
     // The fluid's own bound: round-off per step, not a missed impulse.
     CHECK(per_step < 1e-12);
   }
+}
+
+TEST_CASE("A coupled run resumed from per-rank checkpoints (fluid, plate, driver) equals the uninterrupted run bit for bit") {
+  namespace fs = std::filesystem;
+  const Scene scene;
+  const bool root = world_rank() == 0;
+  mpi::Decomposition dec;
+  dec.axis = 0;
+  dec.balance = mpi::Balance::count;
+  const fs::path dir = fs::temp_directory_path() / ("sphfem_mpi_coupled_checkpoint_np" + std::to_string(world_size()));
+  if (root) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  const std::uint64_t hash = 0xc0de;
+  const double dt = 0.25 * scene.params.h / scene.eos.c0;
+  const sph::Particles<S> share = root ? scene.water() : sph::Particles<S>(0);
+  // A system as a run builds it: the fluid's share, the plate, the driver and its load.
+  struct Run {
+    mpi::DistributedFluid<FluidT> fluid;
+    Plate plate;
+    mpi::DistributedCoupledSystem<FluidT, Plate> sys;
+    Run(const Scene& sc, const sph::Particles<S>& p, const mpi::Decomposition& d)
+        : fluid(MPI_COMM_WORLD, p, sc.params, sc.models, d), plate(sc.plate()), sys(fluid, plate) {
+      sys.set_structure_load(plate.structure().body_force(V(0, -sc.g)));
+    }
+  };
+  // 150 steps, a checkpoint, 150 more; then a second system resumed from the checkpoint.
+  // Both halves have contact on every step (the water rests on the plate throughout).
+  Run a(scene, share, dec);
+  for (int k = 0; k < 150; ++k) a.sys.step(dt);
+  mpi::write_checkpoints(dir / "coupled", a.fluid, hash, a.plate, a.sys);
+  long long contacts = 0;
+  for (int k = 0; k < 150; ++k) contacts += a.sys.step(dt).contacts > 0;
+  const sph::Particles<S> whole = a.fluid.gather(0);
+
+  Run b(scene, share, dec);
+  mpi::read_checkpoints(dir / "coupled", b.fluid, hash, b.plate, b.sys);
+  CHECK(b.fluid.step_count() == 150);
+  for (int k = 0; k < 150; ++k) b.sys.step(dt);
+  const sph::Particles<S> resumed = b.fluid.gather(0);
+  CHECK(contacts == 150);
+  CHECK(b.fluid.time() == a.fluid.time());
+  // The plate is replicated: every rank's copy must match.
+  CHECK(b.plate.displacement() == a.plate.displacement());
+  CHECK(b.plate.velocity() == a.plate.velocity());
+  CHECK(b.sys.transferred_energy() == a.sys.transferred_energy());
+  if (root) {
+    REQUIRE(resumed.size() == whole.size());
+    bool same = true;
+    for (Index i = 0; i < whole.size(); ++i)
+      same = same && resumed.id()[i] == whole.id()[i] && resumed.x().col(i) == whole.x().col(i) &&
+             resumed.v().col(i) == whole.v().col(i) && resumed.rho()[i] == whole.rho()[i] &&
+             resumed.a().col(i) == whole.a().col(i);
+    CHECK(same);
+    std::printf("coupled checkpoint, %d rank(s): resumed at step 150, fluid and plate equal bit for bit at step 300: "
+                "%s\n",
+                world_size(), same && b.plate.displacement() == a.plate.displacement() ? "yes" : "no");
+  }
+  // A checkpoint of the fluid alone is refused when the plate and driver are asked for,
+  // and one with them is refused when only the fluid is: on every rank, before a step.
+  mpi::write_checkpoints(dir / "fluid_only", a.fluid, hash);
+  Run c(scene, share, dec);
+  CHECK_THROWS_AS(mpi::read_checkpoints(dir / "fluid_only", c.fluid, hash, c.plate, c.sys), io::CheckpointError);
+  Run d(scene, share, dec);
+  CHECK_THROWS_WITH_AS(mpi::read_checkpoints(dir / "coupled", d.fluid, hash), doctest::Contains("left unread"),
+                       io::CheckpointError);
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (root) fs::remove_all(dir);
 }

@@ -2,8 +2,10 @@
 /// \file
 /// Checkpoints of a fluid on MPI ranks: one file per rank, `STEM.rRRRRRR.ckpt`
 /// (sphfem/io/checkpoint.hpp's format, written atomically), holding that rank's share
-/// (`DistributedFluid::serialize`). Resumed on the same rank count, each rank reading
-/// its own file.
+/// (`DistributedFluid::serialize`) and, after it, the rank's copies of whatever else
+/// the run carries (for the coupled system on ranks: the structure's solver, then
+/// `DistributedCoupledSystem`). Resumed on the same rank count, each rank reading its
+/// own file.
 
 #include <cstdint>
 #include <filesystem>
@@ -22,15 +24,17 @@ namespace sphfem::mpi {
   return std::filesystem::path(stem.string() + ".r" + r + ".ckpt");
 }
 
-/// Every rank writes its share of `fluid` to `checkpoint_file(stem, rank)` for the
-/// scene with hash `scene_hash` (collective). Throws `std::runtime_error` on every rank
-/// when any rank's file could not be written (the previous checkpoints then stay).
-template <class D>
-void write_checkpoints(const std::filesystem::path& stem, D& fluid, std::uint64_t scene_hash) {
+/// Every rank writes its share of `fluid`, then its copy of each of `parts` (classes
+/// with `serialize(Ar&)`, in the order given; for a coupled run `sys.structure(), sys`),
+/// to `checkpoint_file(stem, rank)` for the scene with hash `scene_hash` (collective).
+/// Throws `std::runtime_error` on every rank when any rank's file could not be written
+/// (the previous checkpoints then stay).
+template <class D, class... Parts>
+void write_checkpoints(const std::filesystem::path& stem, D& fluid, std::uint64_t scene_hash, Parts&... parts) {
   std::string failure;
   try {
     io::CheckpointWriter ar;
-    fluid.serialize(ar);
+    ar(fluid, parts...);
     io::write_checkpoint(checkpoint_file(stem, fluid.rank()), scene_hash, ar.bytes());
   } catch (const std::exception& e) {
     failure = e.what();
@@ -42,12 +46,14 @@ void write_checkpoints(const std::filesystem::path& stem, D& fluid, std::uint64_
                                              : failure);
 }
 
-/// Every rank reads its share of `fluid` back from `checkpoint_file(stem, rank)`
-/// (collective; `fluid` built from the same scene on the same rank count). Throws
+/// Every rank reads its share of `fluid` and its copies of `parts` back from
+/// `checkpoint_file(stem, rank)` (collective; `fluid` and `parts` built from the same
+/// scene on the same rank count, `parts` in the order they were written). Throws
 /// `io::CheckpointError` on every rank (the failing rank's message) when any rank's
-/// file is missing, corrupt, of another scene or version, or of another rank.
-template <class D>
-void read_checkpoints(const std::filesystem::path& stem, D& fluid, std::uint64_t scene_hash) {
+/// file is missing, corrupt, of another scene or version, of another rank, or holds
+/// other parts than those given.
+template <class D, class... Parts>
+void read_checkpoints(const std::filesystem::path& stem, D& fluid, std::uint64_t scene_hash, Parts&... parts) {
   std::string failure;
   std::string bytes;
   try {
@@ -61,7 +67,7 @@ void read_checkpoints(const std::filesystem::path& stem, D& fluid, std::uint64_t
   if (first_bad == fluid.ranks()) {
     io::CheckpointReader ar(bytes, checkpoint_file(stem, fluid.rank()));
     try {
-      fluid.serialize(ar);
+      ar(fluid, parts...);
       ar.finish();
     } catch (const std::exception& e) {
       failure = e.what();
