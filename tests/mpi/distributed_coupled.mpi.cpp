@@ -23,6 +23,7 @@
 #include <sphfem/sph.hpp>
 
 #include "doctest_mpi_main.hpp"
+#include "same_bits.hpp"
 
 using namespace sphfem;
 using S = Space2d;
@@ -189,11 +190,7 @@ TEST_CASE("A coupled run resumed from per-rank checkpoints (fluid, plate, driver
   CHECK(b.sys.transferred_energy() == a.sys.transferred_energy());
   if (root) {
     REQUIRE(resumed.size() == whole.size());
-    bool same = true;
-    for (Index i = 0; i < whole.size(); ++i)
-      same = same && resumed.id()[i] == whole.id()[i] && resumed.x().col(i) == whole.x().col(i) &&
-             resumed.v().col(i) == whole.v().col(i) && resumed.rho()[i] == whole.rho()[i] &&
-             resumed.a().col(i) == whole.a().col(i);
+    const bool same = same_bits(resumed, whole);
     CHECK(same);
     std::printf("coupled checkpoint, %d rank(s): resumed at step 150, fluid and plate equal bit for bit at step 300: "
                 "%s\n",

@@ -17,6 +17,7 @@
 #include <sphfem/sph.hpp>
 
 #include "doctest_mpi_main.hpp"
+#include "same_bits.hpp"
 
 using namespace sphfem;
 
@@ -271,11 +272,7 @@ TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run 
   CHECK(b.time() == a.time());
   if (world_rank() == 0) {
     REQUIRE(resumed.size() == whole.size());
-    bool same = true;
-    for (Index i = 0; i < whole.size(); ++i)
-      same = same && resumed.id()[i] == whole.id()[i] && resumed.x().col(i) == whole.x().col(i) &&
-             resumed.v().col(i) == whole.v().col(i) && resumed.rho()[i] == whole.rho()[i] &&
-             resumed.a().col(i) == whole.a().col(i);
+    const bool same = same_bits(resumed, whole);
     CHECK(same);
     std::printf("checkpoint, %d rank(s): resumed at step 200, equal bit for bit at step 500: %s\n", world_size(),
                 same ? "yes" : "no");
