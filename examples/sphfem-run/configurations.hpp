@@ -5,7 +5,8 @@
 /// the matching of a scene, `--help` and `--list-configurations` are derived, and
 /// the refusal of a scene whose combination is not compiled (naming the nearest
 /// configurations and the line to add; those run-time parts are in registry.hpp). The program's CMake code reads the names
-/// from the list to give each configuration its own translation unit and its ctest.
+/// from the list to instantiate every configuration (one generated translation unit)
+/// and to give each its ctest.
 /// See docs/scenes.md, "Configurations".
 
 #include <algorithm>
@@ -302,7 +303,7 @@ using Compiled = std::tuple<
 /// result also when the run went unstable (`completed = false`, `error` set; the
 /// series up to then are written). Throws `std::invalid_argument` before anything
 /// is written when the scene cannot be built. Instantiated once per configuration,
-/// each in its own generated translation unit.
+/// all in one generated translation unit.
 template <class C>
 RunResult run(const sc::Scene& s, const RunOptions& o);
 
@@ -333,7 +334,7 @@ std::string description_of(TypeList<P...>) {
   return s;
 }
 
-/// Compile-time lookup of a configuration type by name (for the generated units).
+/// Compile-time lookup of a configuration type by name (for the generated unit).
 template <Name N, class Tuple>
 struct Named;
 template <Name N, class... C>

@@ -1,8 +1,11 @@
 # sphfem-run reads JSON scenes (scene_json.hpp) with nlohmann-json, which the
 # library itself never needs. The program target comes from examples/CMakeLists.txt
 # (examples/sphfem-run/main.cpp). The compiled configurations are the lines of the
-# list `Compiled` in configurations.hpp; each gets a generated translation unit
-# (configuration.cpp.in), so they compile in parallel, and a ctest below.
+# list `Compiled` in configurations.hpp. All of them are instantiated in one
+# generated translation unit (configuration.cpp.in): most of a configuration's
+# compile time is code every configuration shares (g++ -O3 here: one configuration
+# alone 88 s, all twelve in one unit 141 s, against about 130 s each in units of
+# their own). Each gets a ctest below.
 if(TARGET sphfem-run)
   find_package(nlohmann_json 3 REQUIRED)
   set(_list "${CMAKE_CURRENT_LIST_DIR}/configurations.hpp")
@@ -17,12 +20,15 @@ if(TARGET sphfem-run)
   if(_count EQUAL 0)
     message(FATAL_ERROR "sphfem-run: no configuration line found in ${_list}")
   endif()
+  set(_instantiations "")
   foreach(_name IN LISTS _configs)
-    # Not in a folder named sphfem-run: that is the program's own path.
-    set(_unit "${CMAKE_CURRENT_BINARY_DIR}/sphfem-run-configurations/configuration_${_name}.cpp")
-    configure_file("${CMAKE_CURRENT_LIST_DIR}/configuration.cpp.in" "${_unit}" @ONLY)
-    target_sources(sphfem-run PRIVATE "${_unit}")
+    string(APPEND _instantiations
+           "template RunResult run<ConfigurationNamed<\"${_name}\">>(const sc::Scene&, const RunOptions&);\n")
   endforeach()
+  # Not in a folder named sphfem-run: that is the program's own path.
+  set(_unit "${CMAKE_CURRENT_BINARY_DIR}/sphfem-run-configurations/configurations.cpp")
+  configure_file("${CMAKE_CURRENT_LIST_DIR}/configuration.cpp.in" "${_unit}" @ONLY)
+  target_sources(sphfem-run PRIVATE "${_unit}")
   # main.cpp checks that the list has as many configurations as CMake found lines
   # (a configuration written over two lines would be missed here).
   target_compile_definitions(sphfem-run PRIVATE SPHFEM_RUN_CONFIGURATION_LINES=${_count})

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// The scene runner, generic in a configuration `C` (configurations.hpp); each
-/// configuration's generated translation unit instantiates `run<C>` once. Builds the fluid (and the plates'
+/// The scene runner, generic in a configuration `C` (configurations.hpp); one
+/// generated translation unit instantiates `run<C>` for every configuration. Builds the fluid (and the plates'
 /// structure and the coupling), marches to the end time with the probes, frames
 /// and progress lines, and writes the CSV series (appended atomically at every
 /// frame, at least every `RunOptions::flush_s` of wall time and every
