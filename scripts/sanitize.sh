@@ -8,7 +8,7 @@
 #   scripts/sanitize.sh --thread   ThreadSanitizer (clang, libomp): the tests labelled
 #                                  with the OpenMP paths (threads, pair sums, fluid, contact)
 #   -R REGEX                       only the ctest names matching REGEX
-#   --targets "T..."               build only these targets (e.g. test_sph_fluid); default all
+#   --targets "T..."               build only these targets (e.g. test_sph: one program per test module); default all
 # Time limits are scaled by 10 (SPHFEM_TEST_TIMEOUT_SCALE); SPHFEM_SANITIZE_BUILD_DIR
 # picks the build folder.
 set -euo pipefail
