@@ -1,12 +1,14 @@
-// Memory per particle and wall time against N (issue 5 item 3): the 2-D dam break
-// (paper policies, h = 1.33 dx, fixed dt = 2e-5 s) at N from 10^4 to 10^6
-// particles. Each N runs in its own child process, so the peak resident set
+// Memory per particle and wall time against N: the dam break (paper policies,
+// h = 1.33 dx unless --h-factor, fixed dt = 2e-5 s) at N from 10^4 to 10^6
+// particles, in 2-D (column 1 x 2 m in a 4 x 3 m tank) or with --dim 3 in 3-D
+// (DualSPHysics' 3-D dam break without its obstacle: water 0.4 x 0.67 x 0.3 m in a
+// 1.6 x 0.67 x 0.4 m tank, free-slip walls). Each N runs in its own child process, so the peak resident set
 // (VmHWM of /proc/self/status) belongs to that N alone. Prints one CSV row per N
 // and, with --json FILE, writes the rows and the log-log slope of time per step
 // against N (1 = linear).
 //
 //   bench_memory_scaling [--threads T] [--json FILE] [--sizes N1,N2,...] [--work PS]
-//                        [--scalar float|double]
+//                        [--scalar float|double] [--dim 2|3] [--h-factor K]
 // `--sizes 20000 --threads 2 --scalar float` is the peer comparison's case.
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -48,20 +50,30 @@ struct Row {
   double wall_per_step = 0, cpu_per_step = 0, rss = 0, rss_before = 0, ghosts = 0;
 };
 
-/// One N: column 1 × 2 m (dx = √(2/N)) in the 4 × 3 m tank, scalars of `S`.
+/// One N, scalars and dimension of `S`: in 2-D the column 1 × 2 m (dx = √(2/N)) in
+/// the 4 × 3 m tank; in 3-D the block 0.4 × 0.67 × 0.3 m (dx = ∛(V/N)) in the
+/// 1.6 × 0.67 × 0.4 m tank, gravity along z. h = `h_factor` dx.
 template <class S>
-Row run_case(long target, double work, int threads) {
+Row run_case(long target, double work, int threads, double h_factor) {
   using V = typename S::Vector;
   using T = typename S::Scalar;
+  constexpr bool three = S::dim == 3;
   set_num_threads(threads);
   Row row;
   row.rss_before = peak_rss_bytes();
-  const double dx = std::sqrt(2.0 / static_cast<double>(target)), g = 9.81;
-  const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, 2.0), .gamma = 7};
-  sph::FluidParams<S> params{.h = T(1.33 * dx), .dx = T(dx), .gravity = V(0, T(-g)),
-                             .tank = {.box = Box<S>{V(0, 0), V(4, 3)}}};
-  sph::Fluid<S> fluid(sph::water_block(Box<S>{V(0, 0), V(1, 2)}, T(dx), eos, g), params, eos,
-                      sph::Monaghan{.alpha = 1, .beta = 0.2}, sph::XSPH{.eps = 0.05});
+  const double g = 9.81, depth = three ? 0.3 : 2.0;
+  const double dx = three ? std::cbrt(0.4 * 0.67 * 0.3 / static_cast<double>(target))
+                          : std::sqrt(2.0 / static_cast<double>(target));
+  const auto at = [](double x, double y, double z) {
+    if constexpr (three) return V(T(x), T(y), T(z));
+    else return V(T(x), T(z));
+  };
+  const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, depth), .gamma = 7};
+  sph::FluidParams<S> params{.h = T(h_factor * dx), .dx = T(dx), .gravity = at(0, 0, -g),
+                             .tank = {.box = three ? Box<S>{at(0, 0, 0), at(1.6, 0.67, 0.4)} : Box<S>{at(0, 0, 0), at(4, 0, 3)}}};
+  const Box<S> water = three ? Box<S>{at(0, 0, 0), at(0.4, 0.67, 0.3)} : Box<S>{at(0, 0, 0), at(1, 0, 2)};
+  sph::Fluid<S> fluid(sph::water_block(water, T(dx), eos, g), params, eos, sph::Monaghan{.alpha = 1, .beta = 0.2},
+                      sph::XSPH{.eps = 0.05});
   row.n = static_cast<long>(fluid.particles().size());
   for (int i = 0; i < 2; ++i) fluid.step(T(2e-5));  // first touch of every buffer
   row.steps = std::max(5L, static_cast<long>(work / static_cast<double>(row.n)));
@@ -91,7 +103,9 @@ double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) 
 
 int main(int argc, char** argv) try {
   int threads = 1;
-  bool single = false;  // float scalars (Space<2, float>) instead of double
+  bool single = false;  // float scalars instead of double
+  int dim = 2;
+  double h_factor = 1.33;
   std::string json;
   std::vector<long> sizes{10000, 31623, 100000, 316228, 1000000};
   double work = 4e6;  // particle-steps timed per N
@@ -104,6 +118,14 @@ int main(int argc, char** argv) try {
     if (a == "--threads") threads = std::stoi(next());
     else if (a == "--json") json = next();
     else if (a == "--work") work = std::stod(next());
+    else if (a == "--dim") {
+      const std::string v = next();
+      if (v != "2" && v != "3") invalid("bench_memory_scaling", "--dim", "be 2 or 3", v);
+      dim = std::stoi(v);
+    } else if (a == "--h-factor") {
+      h_factor = std::stod(next());
+      if (!(h_factor >= 1 && h_factor <= 2.5)) invalid("bench_memory_scaling", "--h-factor", "be in [1, 2.5]", h_factor);
+    }
     else if (a == "--scalar") {
       const std::string v = next();
       if (v != "float" && v != "double") invalid("bench_memory_scaling", "--scalar", "be float or double", v);
@@ -128,7 +150,8 @@ int main(int argc, char** argv) try {
       close(fd[0]);
       Row r{};
       try {
-        r = single ? run_case<Space2f>(n, work, threads) : run_case<Space2d>(n, work, threads);
+        if (dim == 3) r = single ? run_case<Space3f>(n, work, threads, h_factor) : run_case<Space3d>(n, work, threads, h_factor);
+        else r = single ? run_case<Space2f>(n, work, threads, h_factor) : run_case<Space2d>(n, work, threads, h_factor);
       } catch (const std::exception& e) {
         std::cerr << e.what() << '\n';
         _exit(1);
@@ -153,11 +176,12 @@ int main(int argc, char** argv) try {
   std::vector<double> xn, yw, yc;
   for (const Row& r : rows) xn.push_back(static_cast<double>(r.n)), yw.push_back(r.wall_per_step), yc.push_back(r.cpu_per_step);
   const double sw = rows.size() > 1 ? loglog_slope(xn, yw) : 0, sc = rows.size() > 1 ? loglog_slope(xn, yc) : 0;
-  std::printf("log-log slope of time per step against N: wall %.3f, cpu %.3f (1 = linear); %d thread(s), %s\n", sw, sc,
-              threads, single ? "float" : "double");
+  std::printf("log-log slope of time per step against N: wall %.3f, cpu %.3f (1 = linear); %d-D, h = %.3g dx, %d thread(s), %s\n",
+              sw, sc, dim, h_factor, threads, single ? "float" : "double");
   if (!json.empty()) {
     io::write_atomically(json, [&](std::ostream& os) {
-      os << "{\n  \"scalar\": \"" << (single ? "float" : "double") << "\",\n  \"threads\": " << threads << ",\n  \"slope_wall\": " << sw << ",\n  \"slope_cpu\": " << sc
+      os << "{\n  \"scalar\": \"" << (single ? "float" : "double") << "\",\n  \"dim\": " << dim << ",\n  \"h_factor\": " << h_factor
+         << ",\n  \"threads\": " << threads << ",\n  \"slope_wall\": " << sw << ",\n  \"slope_cpu\": " << sc
          << ",\n  \"rows\": [\n";
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
