@@ -198,18 +198,7 @@ TEST_CASE("Wilson-theta's spectral radius equals Eigen's on the amplification ma
   for (double theta : {1.0, 1.2, 1.35, 1.366, 1.37, 1.4, 1.42, 2.0})
     for (int k = 0; k <= 160; ++k) {
       const double w = std::pow(10.0, -2.0 + k * 8.0 / 160);
-      // The same matrix as wilson_spectral_radius builds, in the scaled state.
-      const fem::ImplicitCoefficients c = fem::WilsonTheta{.theta = theta}.coefficients(w);
-      Eigen::Matrix3d A;
-      const double scale[3] = {1, w, w * w};
-      for (int j = 0; j < 3; ++j) {
-        Eigen::Vector3d s = Eigen::Vector3d::Zero();
-        s[j] = 1 / scale[j];
-        const double du = -(s[0] + c.a_v * s[1] + c.a_a * s[2]) / (1 + c.a_u);
-        const double da = (c.a_u * du + c.a_v * s[1] + c.a_a * s[2] - s[2]) / theta;
-        A.col(j) << s[0] + w * s[1] + w * w / 2 * s[2] + w * w / 6 * da, w * (s[1] + w * s[2] + w / 2 * da),
-            w * w * (s[2] + da);
-      }
+      const Eigen::Matrix3d A = fem::detail::wilson_amplification(theta, w);
       worst = std::max(worst, std::abs(fem::wilson_spectral_radius(theta, w) - eigen_radius(A)));
     }
   MESSAGE("Wilson-theta amplification matrices: largest |difference| in the spectral radius = ", worst);

@@ -105,19 +105,17 @@ namespace detail {
   return rho;
 }
 
-}  // namespace detail
-
-/// Spectral radius of the linear, undamped Wilson-θ amplification matrix for
-/// `omega_dt` = ωΔt (>= 0), in the state (u, Δt u̇, Δt² ü), whose entries stay of
-/// order one up to ωΔt = 10⁶ (the matrix of (u, u̇, ü) is similar to it).
-[[nodiscard]] inline double wilson_spectral_radius(double theta, double omega_dt) {
+/// The linear, undamped Wilson-θ amplification matrix for `omega_dt` = ωΔt (>= 0)
+/// in the state (u, Δt u̇, Δt² ü), whose entries stay of order one up to
+/// ωΔt = 10⁶ (the matrix of (u, u̇, ü) is similar to it): column j is one step
+/// from the unit scaled state e_j, scaled back.
+[[nodiscard]] inline Eigen::Matrix3d wilson_amplification(double theta, double omega_dt) {
   const double dt = omega_dt, k = 1;  // ω = 1, so Δt = ωΔt
   const ImplicitCoefficients c = WilsonTheta{.theta = theta}.coefficients(dt);
   const double d = dt > 0 ? dt : 1;  // any d > 0 gives a similar matrix
   const double scale[3] = {1, d, d * d};
   Eigen::Matrix3d A;
   for (int j = 0; j < 3; ++j) {
-    // Column j: one step from the unit scaled state e_j, scaled back.
     Eigen::Vector3d s = Eigen::Vector3d::Zero();
     s[j] = 1 / scale[j];
     const double u = s[0], v = s[1], a = s[2];
@@ -126,7 +124,15 @@ namespace detail {
     const double da = (as - a) / theta;
     A.col(j) << u + dt * v + dt * dt / 2 * a + dt * dt / 6 * da, d * (v + dt * a + dt / 2 * da), d * d * (a + da);
   }
-  return detail::spectral_radius3(A);
+  return A;
+}
+}  // namespace detail
+
+/// Spectral radius of the linear, undamped Wilson-θ amplification matrix for
+/// `omega_dt` = ωΔt (>= 0), from its characteristic cubic
+/// (`detail::wilson_amplification`, `detail::spectral_radius3`).
+[[nodiscard]] inline double wilson_spectral_radius(double theta, double omega_dt) {
+  return detail::spectral_radius3(detail::wilson_amplification(theta, omega_dt));
 }
 
 /// The critical ωΔt of linear Wilson-θ: the smallest ωΔt where the spectral radius
