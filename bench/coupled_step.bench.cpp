@@ -61,26 +61,26 @@ struct Case {
                                    sph::Monaghan{.alpha = 1, .beta = 0.2}, sph::XSPH{.eps = 0.05});
   }
 
-  /// The paper's plate against the column's face.
+  /// The paper's plate against the column's face (in 3-D a block across part of the depth).
   static std::unique_ptr<Plate> make_plate() {
     sphfem::scenes::Plate spec = sphfem::scenes::paper_plate();
     spec.shape.x0 = w;
-    if constexpr (three) {
-      const fem::Block<S> blk{.origin = V(w, 0.5 * (depth - plate_width), 0),
-                              .size = V(spec.shape.width, plate_width, spec.shape.height),
-                              .nx = spec.nx, .ny = 2, .nz = spec.ny};
-      fem::Constraints<S> c;
-      c.clamp(blk.face_nodes(fem::Face::z_lo));
-      const fem::StVenantKirchhoff<S> mat{.E = spec.material.E, .nu = spec.material.nu, .rho = spec.material.rho};
-      fem::Structure<S, Element> st(fem::make_block(blk), mat, c);
-      return std::make_unique<Plate>(std::move(st), fem::WilsonTheta{}, sphfem::scenes::plate_damping(spec));
-    } else {
-      const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
-      fem::Constraints<S> c;
-      c.clamp(r.edge_nodes(fem::Edge::bottom));
-      fem::Structure<S, Element> st(fem::make_rectangle(r), sphfem::scenes::plate_material<S>(spec), c);
-      return std::make_unique<Plate>(std::move(st), fem::WilsonTheta{}, sphfem::scenes::plate_damping(spec));
-    }
+    fem::Constraints<S> c;
+    const auto mesh = [&] {
+      if constexpr (three) {
+        const fem::Block<S> blk{.origin = V(w, 0.5 * (depth - plate_width), 0),
+                                .size = V(spec.shape.width, plate_width, spec.shape.height),
+                                .nx = spec.nx, .ny = 2, .nz = spec.ny};
+        c.clamp(blk.face_nodes(fem::Face::z_lo));
+        return fem::make_block(blk);
+      } else {
+        const fem::Rectangle<S> r = sphfem::scenes::plate_rectangle<S>(spec);
+        c.clamp(r.edge_nodes(fem::Edge::bottom));
+        return fem::make_rectangle(r);
+      }
+    }();
+    fem::Structure<S, Element> st(mesh, sphfem::scenes::plate_material<S>(spec), c);
+    return std::make_unique<Plate>(std::move(st), fem::WilsonTheta{}, sphfem::scenes::plate_damping(spec));
   }
 
   // The paper's coupling with a stopwatch on its exchange (the structure's solves,
