@@ -128,6 +128,12 @@ struct RunResult {
   long long checkpoints = 0;              ///< checkpoints written (this run and the runs it resumes)
   double resumed_at_s = -1;               ///< simulated time this run resumed at, s (-1: started at t = 0)
   long long solid_crossings = 0;          ///< particles put back out of a rigid solid (sph::Fluid::solid_crossings)
+  int ranks = 1;                          ///< MPI ranks the fluid was split over (1: one process)
+  double halo_bytes_per_step = 0;         ///< bytes the ranks sent per step, all ranks together (exchanges and rebalances)
+  double exchange_s_per_step = 0;         ///< wall time of a step's exchange, s, mean over the ranks
+  double load_imbalance = 0;              ///< the ranks' compute time, max / mean − 1
+  long long halo_particles_max = 0;       ///< largest halo a rank held at the end
+  int rebalances = 0;                     ///< slab rebalances done
 
   /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) every field, so a
   /// resumed run's summary carries the maxima and counts of the run before it.
@@ -142,7 +148,8 @@ struct RunResult {
        max_penetration_over_dx, max_penetration_time_s, max_particles_inside, crossings, inside_by_id,
        first_crossing_time_s, first_crossing_id, max_action_reaction_N, max_action_reaction_rel, max_contacts,
        unconverged_steps, newton_stalled_steps, max_energy_excess, max_structure_excess, energy_scale_J,
-       peak_contact_force_N, flushes, flush_wall_s, checkpoints, resumed_at_s, solid_crossings);
+       peak_contact_force_N, flushes, flush_wall_s, checkpoints, resumed_at_s, solid_crossings, ranks,
+       halo_bytes_per_step, exchange_s_per_step, load_imbalance, halo_particles_max, rebalances);
   }
 };
 
@@ -307,7 +314,14 @@ using Compiled = std::tuple<
 template <class C>
 RunResult run(const sc::Scene& s, const RunOptions& o);
 
-/// A run function (an instantiation of `run`).
+/// `run` with the fluid on the ranks of MPI_COMM_WORLD (runner_mpi.hpp; built where
+/// MPI is found): collective, every rank with the same scene and options; the root
+/// writes the files. Throws `std::invalid_argument` on every rank, before any work,
+/// for what is not distributed (runner_mpi.hpp says what).
+template <class C>
+RunResult run_distributed(const sc::Scene& s, const RunOptions& o);
+
+/// A run function (an instantiation of `run` or `run_distributed`).
 using RunFunction = RunResult (*)(const sc::Scene&, const RunOptions&);
 
 /// The choices of a scene or of a configuration, one integer per `Family`.
@@ -319,6 +333,7 @@ struct ConfigurationInfo {
   std::string description;  ///< its policies, in words
   Choice choice;            ///< what it fixes
   RunFunction run;          ///< its instantiation
+  RunFunction run_distributed = nullptr;  ///< its instantiation on MPI ranks (null: built without MPI)
 };
 
 namespace detail {

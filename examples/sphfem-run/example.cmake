@@ -20,15 +20,32 @@ if(TARGET sphfem-run)
   if(_count EQUAL 0)
     message(FATAL_ERROR "sphfem-run: no configuration line found in ${_list}")
   endif()
-  set(_instantiations "")
-  foreach(_name IN LISTS _configs)
-    string(APPEND _instantiations
-           "template RunResult run<ConfigurationNamed<\"${_name}\">>(const sc::Scene&, const RunOptions&);\n")
+  # One unit per run function: `run` (runner.hpp) and, where MPI is found,
+  # `run_distributed` (runner_mpi.hpp), which the two cores compile side by side.
+  set(_functions run)
+  if(TARGET sphfem::mpi)
+    list(APPEND _functions run_distributed)
+    target_link_libraries(sphfem-run PRIVATE sphfem::mpi)
+    target_compile_definitions(sphfem-run PRIVATE SPHFEM_RUN_MPI=1)
+  endif()
+  foreach(_function IN LISTS _functions)
+    set(_instantiations "")
+    foreach(_name IN LISTS _configs)
+      string(APPEND _instantiations "template RunResult ${_function}<ConfigurationNamed<\"${_name}\">>(const sc::Scene&, "
+                                    "const RunOptions&);\n")
+    endforeach()
+    if(_function STREQUAL "run")
+      set(_header runner.hpp)
+      set(_unit_name configurations.cpp)
+    else()
+      set(_header runner_mpi.hpp)
+      set(_unit_name configurations_mpi.cpp)
+    endif()
+    # Not in a folder named sphfem-run: that is the program's own path.
+    set(_unit "${CMAKE_CURRENT_BINARY_DIR}/sphfem-run-configurations/${_unit_name}")
+    configure_file("${CMAKE_CURRENT_LIST_DIR}/configuration.cpp.in" "${_unit}" @ONLY)
+    target_sources(sphfem-run PRIVATE "${_unit}")
   endforeach()
-  # Not in a folder named sphfem-run: that is the program's own path.
-  set(_unit "${CMAKE_CURRENT_BINARY_DIR}/sphfem-run-configurations/configurations.cpp")
-  configure_file("${CMAKE_CURRENT_LIST_DIR}/configuration.cpp.in" "${_unit}" @ONLY)
-  target_sources(sphfem-run PRIVATE "${_unit}")
   # main.cpp checks that the list has as many configurations as CMake found lines
   # (a configuration written over two lines would be missed here).
   target_compile_definitions(sphfem-run PRIVATE SPHFEM_RUN_CONFIGURATION_LINES=${_count})
@@ -130,5 +147,48 @@ if(TARGET sphfem-run)
                      -DDATA=${SPHFEM_DATA_DIR}/lobovsky_2014_h300_pressure.csv
                      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/lobovsky_quick -P "${CMAKE_CURRENT_LIST_DIR}/lobovsky_test.cmake")
     set_tests_properties(example.sphfem-run.lobovsky_2014_h300.quick PROPERTIES LABELS example TIMEOUT 600)
+    if(TARGET sphfem::mpi)
+      # sphfem-run under mpirun (one thread per rank): a coupled scene (quick_plate,
+      # dx = 10 mm, through the first contact to 0.25 s) and a fluid-only one (the
+      # Lobovsky dam break to 0.6 s, past the wall impact), each in one process, in one
+      # process from a start moved by 1e-13 dx, and on 1, 2 and 4 ranks; then
+      # mpi_check.py compares them (its bounds are in its header).
+      set(_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=set:1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=set:1;OMP_NUM_THREADS=set:1")
+      foreach(_scene IN ITEMS "quick_plate;0.25" "lobovsky_2014_h300;0.6")
+        list(GET _scene 0 _name)
+        list(GET _scene 1 _end)
+        set(_dir "${CMAKE_CURRENT_BINARY_DIR}/mpi/${_name}")
+        set(_args "${PROJECT_SOURCE_DIR}/examples/scenes/${_name}.json" --quick --end-time ${_end} --no-plots)
+        add_test(NAME example.sphfem-run.mpi.${_name}.single COMMAND sphfem-run ${_args} --threads 1 --out "${_dir}/single")
+        add_test(NAME example.sphfem-run.mpi.${_name}.perturbed
+                 COMMAND sphfem-run ${_args} --threads 1 --perturb 1e-13 --out "${_dir}/perturbed")
+        set(_runs example.sphfem-run.mpi.${_name}.single example.sphfem-run.mpi.${_name}.perturbed)
+        foreach(_np 1 2 4)
+          add_test(NAME example.sphfem-run.mpi.${_name}.np${_np}
+                   COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${_np} ${SPHFEM_MPIEXEC_OVERSUBSCRIBE}
+                           ${MPIEXEC_PREFLAGS} $<TARGET_FILE:sphfem-run> ${MPIEXEC_POSTFLAGS} ${_args} --out "${_dir}/np${_np}")
+          set_tests_properties(example.sphfem-run.mpi.${_name}.np${_np} PROPERTIES PROCESSORS ${_np})
+          list(APPEND _runs example.sphfem-run.mpi.${_name}.np${_np})
+        endforeach()
+        set_tests_properties(${_runs} PROPERTIES LABELS "example;mpi" TIMEOUT 300 FIXTURES_SETUP sphfem_run_mpi_${_name}
+                             ENVIRONMENT_MODIFICATION "${_mpi_env}")
+        add_test(NAME example.sphfem-run.mpi.${_name}.compare
+                 COMMAND /usr/bin/python3 "${CMAKE_CURRENT_LIST_DIR}/mpi_check.py" "${_dir}/single" "${_dir}/perturbed"
+                         "${_dir}/np1" "${_dir}/np2" "${_dir}/np4")
+        set_tests_properties(example.sphfem-run.mpi.${_name}.compare PROPERTIES LABELS "example;mpi" TIMEOUT 120
+                             FIXTURES_REQUIRED sphfem_run_mpi_${_name})
+      endforeach()
+      # What is not distributed is refused on ranks before any work (mpi_refused_test.cmake).
+      foreach(_case solids moving_tank checkpoint)
+        add_test(NAME example.sphfem-run.mpi.refused.${_case}
+                 COMMAND ${CMAKE_COMMAND} -DMPIEXEC=${MPIEXEC_EXECUTABLE}
+                         "-DMPIFLAGS=${MPIEXEC_NUMPROC_FLAG};2;${SPHFEM_MPIEXEC_OVERSUBSCRIBE};${MPIEXEC_PREFLAGS}"
+                         -DPROG=$<TARGET_FILE:sphfem-run> -DSOURCE=${PROJECT_SOURCE_DIR} -DCASE=${_case}
+                         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mpi/refused/${_case}
+                         -P "${CMAKE_CURRENT_LIST_DIR}/mpi_refused_test.cmake")
+        set_tests_properties(example.sphfem-run.mpi.refused.${_case} PROPERTIES LABELS "example;mpi" TIMEOUT 60
+                             PROCESSORS 2 ENVIRONMENT_MODIFICATION "${_mpi_env}")
+      endforeach()
+    endif()
   endif()
 endif()

@@ -1,6 +1,8 @@
 // sphfem-run: runs a JSON scene (docs/scenes.md) — water, tank, elastic plates —
 // with the contact-mechanics coupling, and writes summary.json, CSV series,
 // ParaView frames and PNG plots into --out. `sphfem-run --help` for the options.
+// Started by an MPI launcher (mpirun) in a build with MPI, it splits the fluid over
+// the ranks (runner_mpi.hpp); rank 0 writes and prints.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -26,6 +28,10 @@
 #include <sphfem/io/checkpoint.hpp>
 #include <sphfem/scenes/scene.hpp>
 
+#ifdef SPHFEM_RUN_MPI
+#include <sphfem/mpi/distributed_fluid.hpp>  // <mpi.h>, C API only
+#endif
+
 #include "budget.hpp"
 #include "registry.hpp"
 #include "scene_json.hpp"
@@ -39,6 +45,51 @@ static_assert(std::tuple_size_v<sphfem_run::Compiled> == SPHFEM_RUN_CONFIGURATIO
               "the list `Compiled` holds: write each configuration on one line");
 
 namespace {
+
+/// This process's MPI rank and the rank count (0 and 1 unless started by an MPI launcher).
+int mpi_rank = 0, mpi_ranks = 1;
+
+/// The process count an MPI launcher started (its environment: Open MPI, PMI, PMIx),
+/// 0 when none did.
+int launched_ranks() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"})
+    if (const char* n = std::getenv(v)) return std::max(1, std::atoi(n));
+  return std::getenv("PMIX_RANK") || std::getenv("PMI_RANK") ? 1 : 0;
+}
+
+/// MPI for the life of `main` when an MPI launcher started the program (and the
+/// build has MPI); a launch of several processes without MPI built in is refused.
+class MpiSession {
+ public:
+  MpiSession(int& argc, char**& argv) {
+    const int launched = launched_ranks();
+#ifdef SPHFEM_RUN_MPI
+    if (launched == 0) return;
+    MPI_Init(&argc, &argv);
+    active_ = true;
+    MPI_Comm_rank(MPI_COMM_WORLD, &mpi_rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &mpi_ranks);
+#else
+    (void)argc, (void)argv;
+    if (launched > 1)
+      throw std::invalid_argument(cat("sphfem-run: started by an MPI launcher as ", launched,
+                                      " processes, but built without MPI (CMake found none): install libopenmpi-dev "
+                                      "openmpi-bin and rebuild, or run it without mpirun"));
+#endif
+  }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  ~MpiSession() {
+#ifdef SPHFEM_RUN_MPI
+    if (active_) MPI_Finalize();
+#endif
+  }
+  /// Whether the run goes on MPI ranks (a launcher started it, one rank or more).
+  [[nodiscard]] bool active() const { return active_; }
+
+ private:
+  bool active_ = false;
+};
 
 /// The signal that asked the run to stop (SIGINT, SIGTERM), 0 while none has.
 volatile std::sig_atomic_t stop_signal = 0;
@@ -182,11 +233,13 @@ std::optional<int> parse(int argc, char** argv, Cli& c) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
+    // On MPI ranks rank 0 alone prints the help or the error.
+    const int rc = mpi_rank == 0 ? app.exit(e) : e.get_exit_code();
     return rc == 0 ? 0 : 1;
   }
   c.plots = !no_plots;
   if (app.count("--list-configurations") > 0) {
+    if (mpi_rank != 0) return 0;
     if (c.list.empty()) c.list = "text";
     if (c.list == "json")
       std::cout << configurations_json().dump(2) << '\n';
@@ -290,13 +343,36 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["perturb_over_dx"] = cli.perturb;
   j["checkpoints_written"] = r.checkpoints;
   j["resumed_at_s"] = r.resumed_at_s >= 0 ? nlohmann::ordered_json(r.resumed_at_s) : nlohmann::ordered_json(nullptr);
+  j["ranks"] = r.ranks;
+  j["halo_bytes_per_step"] = r.halo_bytes_per_step;
+  j["exchange_wall_s_per_step"] = r.exchange_s_per_step;
+  j["load_imbalance"] = r.load_imbalance;
+  j["halo_particles_max"] = r.halo_particles_max;
+  j["rebalances"] = r.rebalances;
   j["scene"] = nlohmann::ordered_json::parse(sphfem::scenes::to_json(s).dump());
   return j;
 }
 
 }  // namespace
 
+/// What the fluid on MPI ranks cannot do yet, refused on every rank before any work.
+void refuse_on_ranks(const sc::Scene& scene, const Cli& cli) {
+  if (cli.checkpoint_every > 0 || !cli.checkpoint_at.empty() || !cli.resume.empty())
+    throw std::invalid_argument(
+        "sphfem-run: --checkpoint-every, --checkpoint-at and --resume are not available on MPI ranks (this run was "
+        "started by an MPI launcher): run without them, or in one process");
+  if (scene.tank.moves())
+    throw std::invalid_argument(cat("sphfem-run: scene \"", scene.name,
+                                    "\": a moving tank (tank.motion) is not distributed (the fluid's gravity cannot "
+                                    "change on ranks): run it in one process"));
+  if (!scene.solids.empty())
+    throw std::invalid_argument(cat("sphfem-run: scene \"", scene.name, "\": rigid solids (", scene.solids.size(),
+                                    " in \"solids\") are not distributed (their loads are not summed over the ranks): "
+                                    "run it in one process"));
+}
+
 int main(int argc, char** argv) try {
+  MpiSession mpi(argc, argv);
   Cli cli;
   if (const std::optional<int> stop = parse(argc, argv, cli)) return *stop;
   // Everything is read, validated and chosen before anything is built or written.
@@ -312,6 +388,8 @@ int main(int argc, char** argv) try {
                                       scene.numerics.end_time, " s (numerics.end_time, --end-time)"));
   std::sort(cli.checkpoint_at.begin(), cli.checkpoint_at.end());
   const sphfem_run::ConfigurationInfo& config = sphfem_run::select_configuration(scene);
+  if (mpi.active()) refuse_on_ranks(scene, cli);
+  const bool root = mpi_rank == 0;  // writes summary.json and the plots, and prints
   const fs::path out_dir = !cli.out.empty() ? cli.out : !cli.resume.empty() ? cli.resume : fs::path("out") / scene.name;
   // A checkpoint to resume from is read and checked (format, scene, checksum) before any work.
   const std::uint64_t hash = scene_hash(scene, cli.perturb);
@@ -345,18 +423,22 @@ int main(int argc, char** argv) try {
                              .checkpoint_every_s = cli.checkpoint_every, .checkpoint_at = cli.checkpoint_at,
                              .scene_hash = hash, .resume = std::move(resume_state), .resume_file = resume_file};
 
-  std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, %d thread(s) -> %s\n",
-              scene.name.c_str(), cli.quick ? " (quick)" : "", std::string(config.name).c_str(), scene.dx, scene.numerics.end_time,
-              sphfem::num_threads(), o.out.string().c_str());
-  if (scene.tank.structure_walls && !scene.plates.empty())
-    std::printf("  structure walls: the tank's solid walls hold the plates' nodes (penalty 1000 E)\n");
-  std::fflush(stdout);
+  if (root) {
+    std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, ", scene.name.c_str(),
+                cli.quick ? " (quick)" : "", std::string(config.name).c_str(), scene.dx, scene.numerics.end_time);
+    if (mpi.active()) std::printf("%d MPI rank(s) x ", mpi_ranks);
+    std::printf("%d thread(s) -> %s\n", sphfem::num_threads(), o.out.string().c_str());
+    if (scene.tank.structure_walls && !scene.plates.empty())
+      std::printf("  structure walls: the tank's solid walls hold the plates' nodes (penalty 1000 E)\n");
+    std::fflush(stdout);
+  }
   sphfem_run::RunResult r;
   try {
-    r = config.run(scene, o);
+    r = mpi.active() ? config.run_distributed(scene, o) : config.run(scene, o);
   } catch (const sphfem::io::CheckpointError& e) {
     throw std::runtime_error(cat("sphfem-run: ", e.what()));
   }
+  if (!root) return r.completed ? 0 : r.stopped_by_signal != 0 ? 128 + r.stopped_by_signal : 1;
 
   const double written = bytes_under(o.out);
   try {
@@ -373,6 +455,11 @@ int main(int argc, char** argv) try {
               r.particle_steps_per_second, r.threads);
   std::printf("  CSVs flushed %lld times during the run, %.3f s wall in all (%.2f %% of the run)\n", r.flushes,
               r.flush_wall_s, r.wall_time_s > 0 ? 100 * r.flush_wall_s / r.wall_time_s : 0.0);
+  if (mpi.active())
+    std::printf("  %d MPI rank(s) x %d thread(s): %.3g bytes sent per step (all ranks), exchange %.3g ms per step, compute "
+                "imbalance %.1f %% (max/mean - 1), largest halo %lld particles, %d rebalance(s)\n",
+                r.ranks, r.threads, r.halo_bytes_per_step, 1e3 * r.exchange_s_per_step, 100 * r.load_imbalance,
+                r.halo_particles_max, r.rebalances);
   if (!scene.plates.empty()) {
     std::printf("  natural frequencies (dry):");
     for (double f : r.natural_frequencies_hz) std::printf(" %.2f", f);
@@ -432,6 +519,12 @@ int main(int argc, char** argv) try {
   }
   return 0;
 } catch (const std::exception& e) {
-  std::cerr << e.what() << '\n';
+  // On MPI ranks the bad input and the failures the ranks agree on are the same on
+  // every rank: rank 0 prints them; another rank prints what only it met.
+  const bool shared = dynamic_cast<const std::invalid_argument*>(&e) || dynamic_cast<const std::runtime_error*>(&e);
+  if (mpi_rank == 0)
+    std::cerr << e.what() << '\n';
+  else if (!shared)
+    std::cerr << "sphfem-run [rank " << mpi_rank << "]: " << e.what() << '\n';
   return 1;
 }

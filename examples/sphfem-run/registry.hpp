@@ -25,7 +25,11 @@ namespace detail {
 /// The run-time entry of configuration `C`.
 template <class C>
 ConfigurationInfo info() {
+#ifdef SPHFEM_RUN_MPI
+  return {C::name, description_of(typename C::Policies{}), choice_of(typename C::Policies{}), &run<C>, &run_distributed<C>};
+#else
   return {C::name, description_of(typename C::Policies{}), choice_of(typename C::Policies{}), &run<C>};
+#endif
 }
 
 }  // namespace detail

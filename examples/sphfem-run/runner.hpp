@@ -10,6 +10,11 @@
 /// Checkpoints (`RunOptions::checkpoint_every_s`, `checkpoint_at`, and a stop by
 /// signal) hold the whole state at a step boundary: `march`'s `state` lists it once
 /// for writing and for resuming.
+/// How the fluid is held is a launch policy `L`: `Local` here (one process), or
+/// `Distributed` (runner_mpi.hpp: the fluid on MPI ranks, the structure replicated).
+/// `march` reaches the fluid through it where the two differ: the particles a probe
+/// reads, the frames, the crossing detector, and the agreement of the ranks on a
+/// failed write or a stop.
 
 #include <algorithm>
 #include <chrono>
@@ -20,6 +25,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -32,6 +38,7 @@
 #include <sphfem/contact/coupled.hpp>
 #include <sphfem/contact/crossing.hpp>
 #include <sphfem/contact/stability.hpp>
+#include <sphfem/core/box.hpp>
 #include <sphfem/core/error.hpp>
 #include <sphfem/core/parallel.hpp>
 #include <sphfem/core/space.hpp>
@@ -70,14 +77,13 @@ using sphfem::Index;
 using S = sphfem::Space2d;
 using V = S::Vector;
 
-/// The library types of configuration `C`: the fluid (XSPH in every configuration),
-/// the structure's solver, and the two coupled.
+/// The library types of configuration `C`: the fluid (XSPH in every configuration)
+/// and the structure's solver (the launch policy couples them).
 template <class C>
 struct Types {
   using Fluid = sph::Fluid<S, typename C::Kernel, typename C::Eos, typename C::Viscosity, sph::XSPH,
                            typename C::Diffusion, typename C::FluidIntegrator>;
   using Solver = fem::Solver<S, typename C::Element, typename C::StructureIntegrator, typename C::Damping>;
-  using Coupled = ct::CoupledSystem<Fluid, Solver>;
 };
 
 namespace detail {
@@ -141,13 +147,113 @@ V mean_displacement(const Solver& p, const std::vector<Index>& nodes) {
   return u / static_cast<double>(nodes.size());
 }
 
-/// Marches fluid (and structure, when `sys` is a `CoupledSystem`) to the end time.
-template <class Fluid, class Sys>
+/// The fluid frames of one process: `DIR/LEAF_NNNNNN.vtu` with velocity, pressure,
+/// density and id, listed in the `.pvd` series.
+class LocalFrames {
+ public:
+  LocalFrames(fs::path dir, std::string leaf, fs::path pvd) : dir_(std::move(dir)), leaf_(std::move(leaf)), pvd_(std::move(pvd)) {}
+  /// Writes frame `frame` of `fluid` and adds it to the series.
+  template <class Fluid>
+  void write(const Fluid& fluid, long long frame) {
+    char name[64];
+    std::snprintf(name, sizeof name, "_%06lld.vtu", frame);
+    const auto& pa = fluid.particles();
+    const fs::path file = dir_ / (leaf_ + name);
+    sphfem::io::write_vtu_points(file, pa.x().template cast<double>(),
+                                 {sphfem::io::make_field("velocity", pa.v()), sphfem::io::make_field("pressure", pa.p().transpose()),
+                                  sphfem::io::make_field("density", pa.rho().transpose()),
+                                  sphfem::io::make_field("id", pa.id().transpose())});
+    pvd_.add(fluid.time(), file);
+  }
+  /// Writes or reads (`Ar::loading`) the series.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(pvd_);
+  }
+
+ private:
+  fs::path dir_;
+  std::string leaf_;
+  sphfem::io::PvdSeries pvd_;
+};
+
+}  // namespace detail
+
+/// The launch policy of one process: the fluid is an `sph::Fluid`, every probe reads
+/// all of it, and a failure is this process's own.
+struct Local {
+  static constexpr bool distributed = false;
+  template <class Fluid>
+  using Handle = Fluid;
+  /// The coupled system of an `sph::Fluid` type and a structure's solver.
+  template <class Fluid, class Solver>
+  using Coupled = ct::CoupledSystem<Fluid, Solver>;
+  using Frames = detail::LocalFrames;
+
+  /// The fluid over `water`.
+  template <class Fluid>
+  static Fluid make(sph::Particles<S> water, const sph::FluidParams<S>& params, const typename Fluid::Models& m) {
+    return Fluid(std::move(water), params, m.eos, m.viscosity, m.xsph, m.diffusion, m.kernel, m.integrator);
+  }
+  /// Whether this process writes the files and prints (always).
+  template <class Fluid>
+  static bool root(const Fluid&) { return true; }
+  /// The `sph::Fluid`.
+  template <class Fluid>
+  static const Fluid& local(const Fluid& f) { return f; }
+  /// Particles in the whole fluid.
+  template <class Fluid>
+  static long long count(const Fluid& f) { return f.particles().size(); }
+  /// The particles a probe inside `boxes` reads: all of them.
+  template <class Fluid>
+  static const sph::Particles<S>& near(const Fluid& f, std::span<const sphfem::Box<S>>) { return f.particles(); }
+  /// Throws `failure` unless it is empty.
+  template <class Fluid>
+  static void agree(const Fluid&, const std::string& failure) {
+    if (!failure.empty()) throw std::runtime_error(failure);
+  }
+  /// `flag` (one process: nothing to agree on).
+  template <class Fluid>
+  static bool any(const Fluid&, bool flag) { return flag; }
+  static Frames frames(const fs::path& dir, const std::string& leaf, const fs::path& pvd) { return Frames(dir, leaf, pvd); }
+  /// `crossing.observe` on the whole fluid.
+  template <class Fluid, class Structure>
+  static auto observe(ct::CrossingDetector<S>& crossing, const Fluid& fluid, const Structure& structure, double) {
+    return crossing.observe(fluid, structure);
+  }
+  /// The figures of a distributed run (none here).
+  template <class Fluid>
+  static void finish(const Fluid&, RunResult&) {}
+};
+
+namespace detail {
+
+/// The boxes a probe reads particles from, m: each pressure sensor's reach (and the
+/// kernel support around its centre for the point value), the band above the floor
+/// (the surge front) and each water gauge's column.
+template <class Sensors>
+std::vector<sphfem::Box<S>> probe_boxes(const sc::Scene& s, const Sensors& sensors, double support, bool with_sensors) {
+  std::vector<sphfem::Box<S>> b;
+  const double big = 1e300;
+  if (with_sensors)
+    for (std::size_t k = 0; k < sensors.size(); ++k) {
+      const double r = std::max(static_cast<double>(sensors.sensor(k).reach()), support);
+      b.push_back({sensors.sensor(k).centre() - V::Constant(r), sensors.sensor(k).centre() + V::Constant(r)});
+    }
+  if (s.probes.surge_front) b.push_back({V(-big, -big), V(big, 2 * s.dx)});
+  for (double x : s.probes.water_gauges) b.push_back({V(x - s.dx, -big), V(x + s.dx, big)});
+  return b;
+}
+
+/// Marches fluid (and structure, when `sys` is a coupled system) to the end time,
+/// with the fluid held as launch policy `L` says.
+template <class L, class Fluid, class Sys>
 void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std::vector<Index> tip, RunResult& r) {
   constexpr bool coupled = !std::is_same_v<Sys, NoStructure>;
   const double end = s.numerics.end_time;
   const double dx = s.dx;
-  const Index n = fluid.particles().size();
+  const long long n = L::count(fluid);
+  const bool root = L::root(fluid);  // writes the files and prints
   r.particles = n;
   r.threads = sphfem::num_threads();
 
@@ -173,13 +279,20 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   const bool point_series = sensor_spec != sc::PressureSensor{};
   std::vector<V> sensor_centres;
   for (const auto& q : s.probes.pressure) sensor_centres.push_back(V(q[0], q[1]));
-  sph::SensorArray<S, typename Fluid::KernelType> sensors(
+  const auto& single = L::local(fluid);  // this process's sph::Fluid (all of it, or a rank's share)
+  using Kernel = typename std::remove_cvref_t<decltype(single)>::KernelType;
+  sph::SensorArray<S, Kernel> sensors(
       sc::tank<S>(s), sensor_centres,
       sph::SensorParams{.diameter = sensor_spec.diameter,
                         .face_points = sensor_spec.face_points,
                         .min_support = sensor_spec.min_support,
                         .tension = sensor_spec.tension == sc::Tension::clip ? sph::Tension::clip : sph::Tension::report},
-      fluid.smoothing_length(), fluid.kernel());
+      single.smoothing_length(), single.kernel());
+  const double support = sph::support_radius(single.kernel(), single.smoothing_length());
+  const std::vector<sphfem::Box<S>> sensor_boxes = probe_boxes(s, sensors, support, true);
+  const std::vector<sphfem::Box<S>> sample_boxes = probe_boxes(s, sensors, support, !s.probes.pressure.empty());
+  const std::vector<sphfem::Box<S>> no_boxes;
+  const bool probing = !s.probes.pressure.empty() || s.probes.surge_front || !s.probes.water_gauges.empty();
   // Each series is a log appended to its file at every flush (every frame, every
   // o.flush_s of wall time, every csv_flush_rows samples): memory holds only the rows
   // since the last flush, and every append is atomic, so an interrupted run leaves
@@ -210,20 +323,26 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
 
   // Frames.
   const fs::path fluid_dir = o.out / s.output.fluid_folder, structure_dir = o.out / s.output.structure_folder;
-  sphfem::io::PvdSeries fluid_pvd(o.out / (s.output.fluid_folder + ".pvd"));
+  typename L::Frames fluid_frames = L::frames(fluid_dir, s.output.fluid_folder.substr(s.output.fluid_folder.rfind('/') + 1),
+                                              o.out / (s.output.fluid_folder + ".pvd"));
   sphfem::io::PvdSeries structure_pvd(o.out / (s.output.structure_folder + ".pvd"));
   long long frame_count = 0;
+  // A write that only the root makes (a structure frame, a CSV flush) records its
+  // failure here; the ranks agree on it at the step boundary (L::agree).
+  std::string failure;
+  auto root_only = [&](auto&& write) {
+    if (!root || !failure.empty()) return;
+    try {
+      write();
+    } catch (const std::runtime_error& e) {
+      failure = e.what();
+    }
+  };
   auto write_frame = [&] {
     char name[64];
     std::snprintf(name, sizeof name, "_%06lld.vtu", frame_count);
-    const auto& pa = fluid.particles();
-    const fs::path ff = fluid_dir / (s.output.fluid_folder.substr(s.output.fluid_folder.rfind('/') + 1) + name);
-    sphfem::io::write_vtu_points(ff, pa.x().template cast<double>(),
-                                 {sphfem::io::make_field("velocity", pa.v()), sphfem::io::make_field("pressure", pa.p().transpose()),
-                                  sphfem::io::make_field("density", pa.rho().transpose()),
-                                  sphfem::io::make_field("id", pa.id().transpose())});
-    fluid_pvd.add(fluid.time(), ff);
-    if constexpr (coupled) {
+    fluid_frames.write(fluid, frame_count);
+    if constexpr (coupled) root_only([&] {
       const auto& p = sys->structure();
       const Index nn = p.num_nodes();
       Eigen::MatrixXd x(2, nn), u(2, nn);
@@ -247,7 +366,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
                                  {sphfem::io::make_field("displacement", u), sphfem::io::make_field("velocity", vel)},
                                  {sphfem::io::make_field("stress_PK2_xx_yy_xy", stress)});
       structure_pvd.add(fluid.time(), sf);
-    }
+    });
     ++frame_count;
   };
 
@@ -262,18 +381,23 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     const double t = fluid.time();
     last_sample_t = t;
     ++samples_since_flush;
-    if (!s.probes.pressure.empty() || s.probes.surge_front || !s.probes.water_gauges.empty()) {
-      const sph::Probes probes(fluid);
+    // The particles the probes read (collective on ranks: gathered to the root).
+    const auto& near = L::near(fluid, probing ? std::span(sample_boxes) : std::span(no_boxes));
+    if (!root) return;
+    if (probing) {
+      // Probes bin their particles: none (dry probes on ranks) reads as nothing there.
+      std::optional<sph::Probes<S, Kernel>> probes;
+      if (near.size() > 0) probes.emplace(near, single.smoothing_length(), single.kernel());
+      const double lowest = -std::numeric_limits<double>::infinity();
       if (!s.probes.pressure.empty()) {
         // A time-averaged sample is the mean over the interval that ends now.
-        const auto readings = sensor_spec.time_average ? sensors.take_average(fluid.particles())
-                                                       : sensors.read(fluid.particles());
+        const auto readings = sensor_spec.time_average ? sensors.take_average(near) : sensors.read(near);
         std::vector<double> row{t}, point_row{t};
         for (std::size_t k = 0; k < readings.size(); ++k) {
           const auto& q = s.probes.pressure[k];
           const double pv = readings[k].pressure;
           row.push_back(pv);
-          if (point_series) point_row.push_back(probes.pressure_at(V(q[0], q[1])));
+          if (point_series) point_row.push_back(probes ? probes->pressure_at(V(q[0], q[1])) : 0.0);
           if (!r.has_pressure || pv > r.peak_pressure_Pa) {
             r.has_pressure = true;
             r.peak_pressure_Pa = pv;
@@ -285,25 +409,26 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         pressure.add_row(row);
         if (point_series) pressure_point.add_row(point_row);
       }
-      if (s.probes.surge_front) front.add_row({t, probes.surge_front(0.0, 2 * dx)});
+      if (s.probes.surge_front) front.add_row({t, probes ? probes->surge_front(0.0, 2 * dx) : lowest});
       if (!s.probes.water_gauges.empty()) {
         std::vector<double> row{t};
         for (double x : s.probes.water_gauges) {
-          const double h = probes.water_height_at(V(x, 0), dx);
+          const double h = probes ? probes->water_height_at(V(x, 0), dx) : lowest;
           row.push_back(std::isfinite(h) ? h : 0.0);
         }
         gauges.add_row(row);
       }
     }
-    if (!s.solids.empty()) {
-      std::vector<double> row{t};
-      for (const auto& load : fluid.solid_loads()) {
-        row.push_back(load.force.x());
-        row.push_back(load.force.y());
-        row.push_back(load.moment);
+    if constexpr (!L::distributed)
+      if (!s.solids.empty()) {
+        std::vector<double> row{t};
+        for (const auto& load : fluid.solid_loads()) {
+          row.push_back(load.force.x());
+          row.push_back(load.force.y());
+          row.push_back(load.moment);
+        }
+        solid_csv.add_row(row);
       }
-      solid_csv.add_row(row);
-    }
     if constexpr (coupled) {
       const auto& p = sys->structure();
       if (want_tip) {
@@ -341,7 +466,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   // plate, step to step (the nearest-face depth cannot see a particle that went
   // right through).
   ct::CrossingDetector<S> crossing;
-  if constexpr (coupled) (void)crossing.observe(fluid, sys->structure());
+  if constexpr (coupled) (void)L::observe(crossing, fluid, sys->structure(), dx);
 
   // The whole state at a step boundary, in one list for writing and for reading: the
   // fluid, the structure's solver, the coupling driver and its policy, the energy
@@ -352,32 +477,38 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   auto state = [&](auto& ar) {
     ar(fluid);
     if constexpr (coupled) ar(sys->structure(), *sys, *monitor);
-    ar(crossing, sensors, pressure_point, pressure, gauges, front, tip_csv, energy, contact, solid_csv, fluid_pvd,
+    ar(crossing, sensors, pressure_point, pressure, gauges, front, tip_csv, energy, contact, solid_csv, fluid_frames,
        structure_pvd);
     ar(frame_count, last_sample_t, k_sample, k_frame, last_contacts, r);
   };
   const fs::path checkpoint_file = o.out / "checkpoint.bin";
+  // Checkpoints are one process's (main.cpp refuses the options on ranks).
   auto write_checkpoint = [&] {
-    r.wall_time_s = wall_before + wall();
-    ++r.checkpoints;
-    sphfem::io::CheckpointWriter ar;
-    state(ar);
-    sphfem::io::write_checkpoint(checkpoint_file, o.scene_hash, ar.bytes());
-    std::printf("  checkpoint at step %lld, t = %.6g s -> %s\n", fluid.step_count(), fluid.time(),
-                checkpoint_file.string().c_str());
-    std::fflush(stdout);
+    if constexpr (!L::distributed) {
+      r.wall_time_s = wall_before + wall();
+      ++r.checkpoints;
+      sphfem::io::CheckpointWriter ar;
+      state(ar);
+      sphfem::io::write_checkpoint(checkpoint_file, o.scene_hash, ar.bytes());
+      std::printf("  checkpoint at step %lld, t = %.6g s -> %s\n", fluid.step_count(), fluid.time(),
+                  checkpoint_file.string().c_str());
+      std::fflush(stdout);
+    }
   };
-  if (o.resume) {
-    sphfem::io::CheckpointReader ar(*o.resume, o.resume_file);
-    state(ar);
-    ar.finish();
-    wall_before = r.wall_time_s;
-    r.threads = sphfem::num_threads();
-    r.resumed_at_s = fluid.time();
-    std::printf("  resumed from %s at step %lld, t = %.6g s\n", o.resume_file.string().c_str(), fluid.step_count(),
-                fluid.time());
-    std::fflush(stdout);
+  if constexpr (!L::distributed) {
+    if (o.resume) {
+      sphfem::io::CheckpointReader ar(*o.resume, o.resume_file);
+      state(ar);
+      ar.finish();
+      wall_before = r.wall_time_s;
+      r.threads = sphfem::num_threads();
+      r.resumed_at_s = fluid.time();
+      std::printf("  resumed from %s at step %lld, t = %.6g s\n", o.resume_file.string().c_str(), fluid.step_count(),
+                  fluid.time());
+      std::fflush(stdout);
+    }
   }
+
   // The next --checkpoint-at time still ahead (a resumed run has passed the earlier ones).
   std::size_t next_at = 0;
   while (next_at < o.checkpoint_at.size() && fluid.time() >= o.checkpoint_at[next_at]) ++next_at;
@@ -397,13 +528,14 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       }
       if (flush_now || wall() - last_flush >= o.flush_s || samples_since_flush >= csv_flush_rows) {
         const auto f0 = std::chrono::steady_clock::now();
-        flush();
+        root_only(flush);
         r.flushes += 1;
         r.flush_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
         last_flush = wall();
         flush_now = false;
         samples_since_flush = 0;
       }
+      L::agree(fluid, failure);
       const double left = end - t;
       double dt = s.numerics.dt ? *s.numerics.dt : static_cast<double>(fluid.stable_dt());
       // The summed step times drift from the end time by round-off (4e-10 s after
@@ -413,12 +545,13 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       dt = std::min(dt, left);
       r.dt_min_s = std::min(r.dt_min_s, dt);
       r.dt_max_s = std::max(r.dt_max_s, dt);
-      if (s.tank.moves()) {
-        // The tank's frame: g − a at the end of the step, where the forces are evaluated.
-        const V g = sc::frame_gravity<S>(s, t + dt);
-        fluid.set_gravity(g);
-        if constexpr (coupled) sys->set_structure_load(sys->structure().structure().body_force(g));
-      }
+      if constexpr (!L::distributed)
+        if (s.tank.moves()) {
+          // The tank's frame: g − a at the end of the step, where the forces are evaluated.
+          const V g = sc::frame_gravity<S>(s, t + dt);
+          fluid.set_gravity(g);
+          if constexpr (coupled) sys->set_structure_load(sys->structure().structure().body_force(g));
+        }
       if constexpr (coupled) {
         const auto rec = monitor->step(*sys, dt);
         r.max_energy_excess = monitor->max_excess();
@@ -433,7 +566,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
           r.max_penetration_time_s = rec.time;
         }
         r.max_particles_inside = std::max<long long>(r.max_particles_inside, rec.particles_inside);
-        const auto seen = crossing.observe(fluid, sys->structure());
+        const auto seen = L::observe(crossing, fluid, sys->structure(), dx);
         r.crossings = crossing.total_crossings();
         r.inside_by_id = crossing.total_inside();
         if (!seen.crossings.empty() && r.first_crossing_time_s < 0) {
@@ -453,17 +586,21 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
             r.peak_tip_uy_m = u.y();
           }
         }
-        if (due(static_cast<double>(k_sample) / rate))
+        if (root && due(static_cast<double>(k_sample) / rate))
           contact.add_row({rec.time, static_cast<double>(rec.contacts), rec.force_on_fluid.x(), rec.force_on_fluid.y(),
                            rec.max_penetration / dx});
       } else {
         fluid.step(dt);
       }
-      if (sensor_spec.time_average && !s.probes.pressure.empty()) sensors.accumulate(fluid.particles(), dt);
+      if (sensor_spec.time_average && !s.probes.pressure.empty()) {
+        const auto& near = L::near(fluid, std::span(sensor_boxes));
+        if (root) sensors.accumulate(near, dt);
+      }
       // A step boundary: the state here is what a checkpoint holds (the next
-      // iteration's sample and frame belong to the resumed run).
-      const bool stop = o.stop_request && *o.stop_request != 0;
-      bool checkpoint = stop || (o.checkpoint_every_s > 0 && wall() - last_checkpoint >= o.checkpoint_every_s);
+      // iteration's sample and frame belong to the resumed run). On ranks a signal
+      // stops every rank after the same step.
+      const bool stop = L::any(fluid, o.stop_request && *o.stop_request != 0);
+      bool checkpoint = !L::distributed && (stop || (o.checkpoint_every_s > 0 && wall() - last_checkpoint >= o.checkpoint_every_s));
       for (; next_at < o.checkpoint_at.size() && fluid.time() >= o.checkpoint_at[next_at]; ++next_at) checkpoint = true;
       if (checkpoint) {
         write_checkpoint();
@@ -473,7 +610,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         r.stopped_by_signal = static_cast<int>(*o.stop_request);
         break;
       }
-      if (wall() - last_progress >= o.progress_s) {
+      if (root && wall() - last_progress >= o.progress_s) {
         last_progress = wall();
         const double ps = static_cast<double>(n) * static_cast<double>(fluid.step_count() - first_step) / last_progress;
         std::printf("  step %lld, t = %.4f s of %.4g, wall %.1f s, %.3g particle-steps/s", fluid.step_count(),
@@ -492,6 +629,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     // A stopped run's last step is sampled and framed too: its outputs end where it ended.
     if (last_sample_t < fluid.time()) sample();  // the end time, unless the loop just sampled it
     if (fps > 0) write_frame();
+    L::agree(fluid, failure);
     r.completed = r.stopped_by_signal == 0;
     if (!r.completed)
       r.error = sphfem::detail::cat("sphfem-run: stopped by signal ", r.stopped_by_signal, " (",
@@ -513,7 +651,8 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       wall() > 0 ? static_cast<double>(n) * static_cast<double>(r.steps - first_step) / wall() : 0;
   if (!std::isfinite(r.dt_min_s)) r.dt_min_s = 0;
   r.max_penetration_over_dx = r.max_penetration_m / dx;
-  r.solid_crossings = fluid.solid_crossings();
+  if constexpr (!L::distributed) r.solid_crossings = fluid.solid_crossings();
+  L::finish(fluid, r);
   if constexpr (coupled) {
     const fem::Energy e = sys->structure().energy();
     r.final_kinetic_J = e.kinetic;
@@ -528,6 +667,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
 
   // The last flush of the series; when it fails (disk full) the files keep their
   // previous, complete contents and the run reports the write that failed.
+  if (!root) return;
   try {
     flush();
   } catch (const std::runtime_error& e) {
@@ -538,9 +678,12 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
 
 }  // namespace detail
 
-template <class C>
-RunResult run(const sc::Scene& s, const RunOptions& o) {
+/// Runs scene `s` in configuration `C` with the fluid held as launch policy `L`
+/// (`Local`, or `Distributed` of runner_mpi.hpp).
+template <class C, class L>
+RunResult run_with(const sc::Scene& s, const RunOptions& o) {
   using T = Types<C>;
+  using FluidT = typename T::Fluid;
   RunResult r;
   r.configuration = C::name;
   const double c0 = sc::sound_speed(s);
@@ -558,15 +701,17 @@ RunResult run(const sc::Scene& s, const RunOptions& o) {
       water.x()(1, i) += eps * std::sin(a);
     }
   }
-  typename T::Fluid fluid(std::move(water), sc::fluid_params<S>(s), eos,
-                          detail::viscosity(s, std::type_identity<typename C::Viscosity>{}),
-                          sph::XSPH{.eps = s.numerics.xsph_eps},
-                          detail::diffusion(s, std::type_identity<typename C::Diffusion>{}), typename C::Kernel{},
-                          detail::fluid_integrator(s, std::type_identity<typename C::FluidIntegrator>{}));
+  const typename FluidT::Models models{.kernel = typename C::Kernel{},
+                                       .eos = eos,
+                                       .viscosity = detail::viscosity(s, std::type_identity<typename C::Viscosity>{}),
+                                       .xsph = sph::XSPH{.eps = s.numerics.xsph_eps},
+                                       .diffusion = detail::diffusion(s, std::type_identity<typename C::Diffusion>{}),
+                                       .integrator = detail::fluid_integrator(s, std::type_identity<typename C::FluidIntegrator>{})};
+  typename L::template Handle<FluidT> fluid = L::template make<FluidT>(std::move(water), sc::fluid_params<S>(s), models);
   if (s.plates.empty()) {
-    fs::create_directories(o.out);
+    if (L::root(fluid)) fs::create_directories(o.out);
     detail::NoStructure* none = nullptr;
-    detail::march(s, o, fluid, none, {}, r);
+    detail::march<L>(s, o, fluid, none, {}, r);
     return r;
   }
 
@@ -602,15 +747,20 @@ RunResult run(const sc::Scene& s, const RunOptions& o) {
                              .kick = s.coupling.kick == sc::ContactKickType::before_drift
                                          ? ct::ContactKick::before_drift
                                          : ct::ContactKick::held_over_step};
-  typename T::Coupled sys(fluid, plate, ct::ContactMechanics<S>(cp),
-                          ct::CoupledParams{.structure_substeps = s.numerics.structure.substeps});
+  typename L::template Coupled<FluidT, typename T::Solver> sys(
+      fluid, plate, ct::ContactMechanics<S>(cp), ct::CoupledParams{.structure_substeps = s.numerics.structure.substeps});
   sys.set_structure_load(plate.structure().body_force(sc::frame_gravity<S>(s, 0.0)));
   // The contact solve's storage for the plate's whole boundary, set now, so that a
   // long run's memory does not grow with the contact set (budget.hpp counts it).
   (void)sys.coupling().reserve(sys.structure());
-  fs::create_directories(o.out);
-  detail::march(s, o, fluid, &sys, std::move(tip), r);
+  if (L::root(fluid)) fs::create_directories(o.out);
+  detail::march<L>(s, o, fluid, &sys, std::move(tip), r);
   return r;
+}
+
+template <class C>
+RunResult run(const sc::Scene& s, const RunOptions& o) {
+  return run_with<C, Local>(s, o);
 }
 
 }  // namespace sphfem_run

@@ -137,14 +137,16 @@ class CoupledMonitor {
     const auto es = system.structure().energy();
     w0_ = es.external_work - system.transferred_energy();
     e0_ = total_energy(system);
-    scale_ = sph::releasable_energy(system.fluid()) + std::abs(es.kinetic + es.strain);
+    using sph::releasable_energy;  // and, by argument-dependent lookup, a distributed fluid's (sphfem/mpi)
+    scale_ = releasable_energy(system.fluid()) + std::abs(es.kinetic + es.strain);
   }
 
   /// The monitored total energy of the present state, J (2-D: per m of depth).
   [[nodiscard]] double total_energy(System& system) const {
     const auto es = system.structure().energy();
     const double load_work = es.external_work - system.transferred_energy() - w0_;
-    return sph::fluid_energy(system.fluid()).total() - system.fluid().gravity_work() + es.kinetic + es.strain +
+    using sph::fluid_energy;  // and, by argument-dependent lookup, a distributed fluid's (sphfem/mpi)
+    return fluid_energy(system.fluid()).total() - system.fluid().gravity_work() + es.kinetic + es.strain +
            es.dissipated - load_work;
   }
 
@@ -202,7 +204,8 @@ class CoupledMonitor {
  private:
   template <class Record>
   [[noreturn]] void fail(System& system, const Record& r, const std::string& what) const {
-    const sph::StepLimits l = sph::step_limits(system.fluid());
+    using sph::step_limits;  // and, by argument-dependent lookup, a distributed fluid's (sphfem/mpi)
+    const sph::StepLimits l = step_limits(system.fluid());
     std::string advice;
     if (r.dt > l.limit())
       advice = sphfem::detail::cat("Δt = ", r.dt, " s exceeds ", l.describe(), ": use Δt <= ", l.limit(), " s");

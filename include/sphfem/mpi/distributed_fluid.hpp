@@ -53,6 +53,7 @@
 #include <sphfem/core/space.hpp>
 #include <sphfem/sph/fluid.hpp>
 #include <sphfem/sph/particles.hpp>
+#include <sphfem/sph/stability.hpp>
 
 namespace sphfem::mpi {
 
@@ -336,6 +337,25 @@ class DistributedFluid {
     if constexpr (Ar::loading) graph_stale_ = ranks_ > 1;
   }
 
+  /// Stops every rank with the first failing rank's message when any rank failed:
+  /// `failure` is this rank's (empty: none). Collective; throws `std::runtime_error`
+  /// with that message and the failing rank on every rank.
+  void agree_or_throw(const std::string& failure) const {
+    if (ranks_ == 1) {
+      if (!failure.empty()) throw std::runtime_error(failure);
+      return;
+    }
+    int first_bad = failure.empty() ? ranks_ : rank_;
+    detail::check(MPI_Allreduce(MPI_IN_PLACE, &first_bad, 1, MPI_INT, MPI_MIN, comm_), "MPI_Allreduce");
+    if (first_bad == ranks_) return;
+    std::string text = failure;
+    int len = static_cast<int>(text.size());
+    detail::check(MPI_Bcast(&len, 1, MPI_INT, first_bad, comm_), "MPI_Bcast");
+    text.resize(static_cast<std::size_t>(len));
+    detail::check(MPI_Bcast(text.data(), len, MPI_CHAR, first_bad, comm_), "MPI_Bcast");
+    throw std::runtime_error(sphfem::detail::cat(text, " [rank ", first_bad, " of ", ranks_, "]"));
+  }
+
   /// Sum over the ranks of `value` (collective).
   template <class T>
   [[nodiscard]] T sum(T value) const {
@@ -380,10 +400,20 @@ class DistributedFluid {
   /// by id makes what is read there the same on any rank count. Collective.
   [[nodiscard]] sph::Particles<Space> gather_in(const Box<Space>& box, int root = 0,
                                                 std::vector<Scalar>* xsph = nullptr) const {
+    return gather_in(std::span<const Box<Space>>(&box, 1), root, xsph);
+  }
+  /// The same for the particles inside any of `boxes` (each particle once; no box:
+  /// none), in one collective: what several probes read.
+  [[nodiscard]] sph::Particles<Space> gather_in(std::span<const Box<Space>> boxes, int root = 0,
+                                                std::vector<Scalar>* xsph = nullptr) const {
     std::vector<Scalar> scratch;
-    std::vector<char> bytes = pack_all(fluid_->particles(), owned_, &box, with_xsph ? &scratch : nullptr);
+    std::vector<char> bytes = pack_all(fluid_->particles(), owned_, &boxes, with_xsph ? &scratch : nullptr);
     return unpack_sorted(gather_bytes(bytes, root), root, xsph);
   }
+  /// Gravity, m/s² (fixed on ranks: `Fluid::set_gravity` is not distributed).
+  [[nodiscard]] Vector gravity() const { return fluid_->gravity(); }
+  /// Work of gravity changes (`Fluid::gravity_work`), J: 0, gravity being fixed on ranks.
+  [[nodiscard]] double gravity_work() const { return 0; }
 
  private:
   static constexpr bool with_xsph = FluidT::XsphType::enabled;
@@ -486,14 +516,15 @@ class DistributedFluid {
     std::memcpy(out.data() + at, rec, sizeof(rec));
     std::memcpy(out.data() + at + sizeof(rec), &id, sizeof(id));
   }
-  /// The records of the first `n` particles of `p` (those inside `box` where it is
-  /// given); with `xs`, their XSPH corrections from the fluid (a scratch it fills).
-  [[nodiscard]] std::vector<char> pack_all(const sph::Particles<Space>& p, Index n, const Box<Space>* box,
-                                           std::vector<Scalar>* xs) const {
+  /// The records of the first `n` particles of `p` (those inside any of `boxes` where
+  /// it is given); with `xs`, their XSPH corrections from the fluid (a scratch it fills).
+  [[nodiscard]] std::vector<char> pack_all(const sph::Particles<Space>& p, Index n,
+                                           const std::span<const Box<Space>>* boxes, std::vector<Scalar>* xs) const {
     std::vector<char> out;
-    if (!box) out.reserve(static_cast<std::size_t>(n) * record_bytes());
+    if (!boxes) out.reserve(static_cast<std::size_t>(n) * record_bytes());
     for (Index i = 0; i < n; ++i) {
-      if (box && !box->contains(p.x().col(i))) continue;
+      if (boxes && std::none_of(boxes->begin(), boxes->end(), [&](const Box<Space>& b) { return b.contains(p.x().col(i)); }))
+        continue;
       const Scalar* xi = nullptr;
       if (xs) {
         const Vector d = fluid_->xsph(i);
@@ -837,22 +868,7 @@ class DistributedFluid {
     ++stats_.exchanges;
   }
 
-  /// Stops every rank with the first failing rank's message when any rank failed.
-  void agree_or_throw(const std::string& failure) const {
-    if (ranks_ == 1) {
-      if (!failure.empty()) throw std::runtime_error(failure);
-      return;
-    }
-    int first_bad = failure.empty() ? ranks_ : rank_;
-    detail::check(MPI_Allreduce(MPI_IN_PLACE, &first_bad, 1, MPI_INT, MPI_MIN, comm_), "MPI_Allreduce");
-    if (first_bad == ranks_) return;
-    std::string text = failure;
-    int len = static_cast<int>(text.size());
-    detail::check(MPI_Bcast(&len, 1, MPI_INT, first_bad, comm_), "MPI_Bcast");
-    text.resize(static_cast<std::size_t>(len));
-    detail::check(MPI_Bcast(text.data(), len, MPI_CHAR, first_bad, comm_), "MPI_Bcast");
-    throw std::runtime_error(sphfem::detail::cat(text, " [rank ", first_bad, " of ", ranks_, "]"));
-  }
+
 
   /// Stops the run when a step of `dt` could move two particles closer by more than
   /// the halo margin: 2 (Δt max|v + δv| + Δt²/2 max|a + a_ext|) over every rank.
@@ -926,5 +942,49 @@ class DistributedFluid {
   bool sort_owned_ = false;
   bool graph_stale_ = false;  // the bounds were read from a checkpoint: rebuild the graph at the next step
 };
+
+/// `sph::fluid_energy` of a distributed fluid: the sums over every rank's owned
+/// particles, J (2-D: per m). Collective; found by argument-dependent lookup where
+/// generic code calls `fluid_energy(fluid)` after `using sph::fluid_energy`
+/// (contact::CoupledMonitor).
+template <class FluidT>
+[[nodiscard]] sph::FluidEnergy fluid_energy(const DistributedFluid<FluidT>& fluid) {
+  const sph::FluidEnergy mine = sph::fluid_energy(fluid.local(), fluid.owned());
+  return {.kinetic = fluid.sum(mine.kinetic), .potential = fluid.sum(mine.potential), .internal = fluid.sum(mine.internal)};
+}
+
+/// `sph::releasable_energy` of a distributed fluid, J: its formula on the global
+/// sums and the globally lowest particle. Collective.
+template <class FluidT>
+[[nodiscard]] double releasable_energy(const DistributedFluid<FluidT>& fluid) {
+  const sph::FluidEnergy e = fluid_energy(fluid);
+  const auto g = fluid.gravity();
+  const auto& pa = fluid.local().particles();
+  double lowest = std::numeric_limits<double>::infinity(), mass = 0, height = 0;
+  for (Index i = 0; i < fluid.owned(); ++i) {
+    const double hi = -static_cast<double>(g.dot(pa.x().col(i))), mi = static_cast<double>(pa.m()[i]);
+    lowest = std::min(lowest, hi);
+    mass += mi;
+    height += mi * hi;
+  }
+  lowest = -fluid.max(-lowest);
+  const double release = fluid.sum(height) - fluid.sum(mass) * lowest;
+  const double scale = e.kinetic + std::abs(e.internal) + release;
+  return scale > 0 ? scale : std::numeric_limits<double>::min();
+}
+
+/// `sph::step_limits` of a distributed fluid: this rank's, with the speed and
+/// acceleration maxima taken over every rank. Collective.
+template <class FluidT>
+[[nodiscard]] sph::StepLimits step_limits(const DistributedFluid<FluidT>& fluid, double expected_speed = -1) {
+  sph::StepLimits l = sph::step_limits(fluid.local(), expected_speed);
+  l.speed = fluid.max(l.speed);
+  l.acceleration = fluid.max(l.acceleration);
+  const auto parts = sph::step_limit_parts(l.courant, l.h, l.c0, l.speed, l.acceleration, l.viscous_step);
+  l.acoustic = parts.acoustic;
+  l.force = parts.force;
+  l.viscous = parts.viscous;
+  return l;
+}
 
 }  // namespace sphfem::mpi

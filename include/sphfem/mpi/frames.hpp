@@ -28,10 +28,14 @@ namespace sphfem::mpi {
 /// the `.pvtu` and the `.pvd` series (ParaView opens `DIR/STEM.pvd`). Collective.
 class FrameWriter {
  public:
-  /// `frames_per_second` is per simulated second (>= 0, finite; 0 writes nothing).
-  /// Throws `std::invalid_argument` for a bad rate or an empty stem.
-  FrameWriter(std::filesystem::path dir, std::string stem, double frames_per_second)
-      : dir_(std::move(dir)), stem_(std::move(stem)), fps_(frames_per_second), series_(dir_ / (stem_ + ".pvd")) {
+  /// `frames_per_second` is per simulated second (>= 0, finite; 0 writes nothing);
+  /// `series` is the `.pvd` file (empty: `DIR/STEM.pvd`). Throws
+  /// `std::invalid_argument` for a bad rate or an empty stem.
+  FrameWriter(std::filesystem::path dir, std::string stem, double frames_per_second, std::filesystem::path series = {})
+      : dir_(std::move(dir)),
+        stem_(std::move(stem)),
+        fps_(frames_per_second),
+        series_(series.empty() ? dir_ / (stem_ + ".pvd") : std::move(series)) {
     require(std::isfinite(fps_) && fps_ >= 0, "mpi::FrameWriter", "frames_per_second", "be finite and >= 0", fps_);
     require(!stem_.empty(), "mpi::FrameWriter", "stem", "be non-empty", "\"\"");
   }

@@ -145,12 +145,15 @@ struct FluidEnergy {
   [[nodiscard]] double total() const { return kinetic + potential + internal; }
 };
 
-/// The fluid's energies. The EOS compression energy is integrated by 4-point
-/// Gauss–Legendre quadrature of `P(ρ)/ρ²` from ρ₀ (exact to round-off for the
-/// density variations of a weakly compressible run, < 10 %).
+/// The energies of the fluid's first `count` particles (0 … its particle count; a
+/// distributed fluid's owned ones). The EOS compression energy is integrated by
+/// 4-point Gauss–Legendre quadrature of `P(ρ)/ρ²` from ρ₀ (exact to round-off for
+/// the density variations of a weakly compressible run, < 10 %).
 template <class F>
-[[nodiscard]] FluidEnergy fluid_energy(const F& fluid) {
+[[nodiscard]] FluidEnergy fluid_energy(const F& fluid, Index count) {
   const auto& pa = fluid.particles();
+  require(count >= 0 && count <= pa.size(), "sph::fluid_energy", "count",
+          sphfem::detail::cat("lie in [0, ", pa.size(), "]"), count);
   const auto x = pa.x();
   const auto v = pa.v();
   const auto rho = pa.rho();
@@ -161,7 +164,7 @@ template <class F>
   static constexpr double gx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
   static constexpr double gw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
   FluidEnergy e;
-  for (Index i = 0; i < pa.size(); ++i) {
+  for (Index i = 0; i < count; ++i) {
     const double mi = static_cast<double>(m[i]), ri = static_cast<double>(rho[i]);
     e.kinetic += 0.5 * mi * static_cast<double>(v.col(i).squaredNorm());
     e.potential -= mi * static_cast<double>(g.dot(x.col(i)));
@@ -174,6 +177,12 @@ template <class F>
     e.internal += mi * half * u;
   }
   return e;
+}
+
+/// The fluid's energies (every particle).
+template <class F>
+[[nodiscard]] FluidEnergy fluid_energy(const F& fluid) {
+  return fluid_energy(fluid, fluid.particles().size());
 }
 
 /// Parameters of the run-time monitor.
