@@ -149,12 +149,13 @@ if(TARGET sphfem-run)
     set_tests_properties(example.sphfem-run.lobovsky_2014_h300.quick PROPERTIES LABELS example TIMEOUT 600)
     if(TARGET sphfem::mpi)
       # sphfem-run under mpirun (one thread per rank): a coupled scene (quick_plate,
-      # dx = 10 mm, through the first contact to 0.25 s) and a fluid-only one (the
-      # Lobovsky dam break to 0.6 s, past the wall impact), each in one process, in one
+      # dx = 10 mm, through the first contact to 0.25 s), a fluid-only one (the
+      # Lobovsky dam break to 0.6 s, past the wall impact) and a rigid step before a
+      # plate (step_and_plate, past the step to 0.25 s), each in one process, in one
       # process from a start moved by 1e-13 dx, and on 1, 2 and 4 ranks; then
       # mpi_check.py compares them (its bounds are in its header).
       set(_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=set:1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=set:1;OMP_NUM_THREADS=set:1")
-      foreach(_scene IN ITEMS "quick_plate;0.25" "lobovsky_2014_h300;0.6")
+      foreach(_scene IN ITEMS "quick_plate;0.25" "lobovsky_2014_h300;0.6" "step_and_plate;0.25")
         list(GET _scene 0 _name)
         list(GET _scene 1 _end)
         set(_dir "${CMAKE_CURRENT_BINARY_DIR}/mpi/${_name}")
@@ -179,7 +180,7 @@ if(TARGET sphfem-run)
                              FIXTURES_REQUIRED sphfem_run_mpi_${_name})
       endforeach()
       # What is not distributed is refused on ranks before any work (mpi_refused_test.cmake).
-      foreach(_case solids moving_tank checkpoint)
+      foreach(_case checkpoint)
         add_test(NAME example.sphfem-run.mpi.refused.${_case}
                  COMMAND ${CMAKE_COMMAND} -DMPIEXEC=${MPIEXEC_EXECUTABLE}
                          "-DMPIFLAGS=${MPIEXEC_NUMPROC_FLAG};2;${SPHFEM_MPIEXEC_OVERSUBSCRIBE};${MPIEXEC_PREFLAGS}"

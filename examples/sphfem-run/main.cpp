@@ -356,19 +356,11 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
 }  // namespace
 
 /// What the fluid on MPI ranks cannot do yet, refused on every rank before any work.
-void refuse_on_ranks(const sc::Scene& scene, const Cli& cli) {
+void refuse_on_ranks(const Cli& cli) {
   if (cli.checkpoint_every > 0 || !cli.checkpoint_at.empty() || !cli.resume.empty())
     throw std::invalid_argument(
         "sphfem-run: --checkpoint-every, --checkpoint-at and --resume are not available on MPI ranks (this run was "
         "started by an MPI launcher): run without them, or in one process");
-  if (scene.tank.moves())
-    throw std::invalid_argument(cat("sphfem-run: scene \"", scene.name,
-                                    "\": a moving tank (tank.motion) is not distributed (the fluid's gravity cannot "
-                                    "change on ranks): run it in one process"));
-  if (!scene.solids.empty())
-    throw std::invalid_argument(cat("sphfem-run: scene \"", scene.name, "\": rigid solids (", scene.solids.size(),
-                                    " in \"solids\") are not distributed (their loads are not summed over the ranks): "
-                                    "run it in one process"));
 }
 
 int main(int argc, char** argv) try {
@@ -388,7 +380,7 @@ int main(int argc, char** argv) try {
                                       scene.numerics.end_time, " s (numerics.end_time, --end-time)"));
   std::sort(cli.checkpoint_at.begin(), cli.checkpoint_at.end());
   const sphfem_run::ConfigurationInfo& config = sphfem_run::select_configuration(scene);
-  if (mpi.active()) refuse_on_ranks(scene, cli);
+  if (mpi.active()) refuse_on_ranks(cli);
   const bool root = mpi_rank == 0;  // writes summary.json and the plots, and prints
   const fs::path out_dir = !cli.out.empty() ? cli.out : !cli.resume.empty() ? cli.resume : fs::path("out") / scene.name;
   // A checkpoint to resume from is read and checked (format, scene, checksum) before any work.

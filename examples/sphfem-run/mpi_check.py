@@ -21,7 +21,8 @@ of that column in SINGLE. Fails (exit 1) unless, for every CSV series SINGLE wro
 
 And for each rank count: summary.json says completed, the ranks, the same particle
 count and configuration, bytes sent per step (> 0 on 2 and 4 ranks, 0 on one), a
-load imbalance in [0, 1); the fluid series lists as many frames as the single
+load imbalance in [0, 1), on one rank the single process's count of particles put
+back out of solids (reported on 2 and 4); the fluid series lists as many frames as the single
 process's, each a .pvtu of one piece per rank, and VTK's parallel reader finds every
 particle, each id once, in the last one.
 """
@@ -34,7 +35,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "mpi"))
 from compare_coupled import deviation, load  # noqa: E402
 
-SERIES = ("tip", "energy", "contact", "pressure", "pressure_point", "front", "gauges")
+SERIES = ("tip", "energy", "contact", "pressure", "pressure_point", "front", "gauges", "solids")
 
 
 def first_contact_row(single):
@@ -120,6 +121,8 @@ def check_summary_and_frames(single, runs):
             problems.append(f"{sent} bytes sent per step")
         if not 0 <= s["load_imbalance"] < 1:
             problems.append(f"load imbalance {s['load_imbalance']}")
+        if ranks == 1 and s.get("solid_crossings") != s1.get("solid_crossings"):
+            problems.append(f"{s.get('solid_crossings')} solid crossings (single process {s1.get('solid_crossings')})")
         pvd = open(os.path.join(folder, "fluid.pvd")).read()
         frames = [line.split('file="')[1].split('"')[0] for line in pvd.splitlines() if "<DataSet" in line]
         if len(frames) != pvd_single or not all(f.endswith(".pvtu") for f in frames):
@@ -134,8 +137,10 @@ def check_summary_and_frames(single, runs):
             ids = np.sort(vtk_to_numpy(grid.GetPointData().GetArray("id")))
             if pieces != ranks or grid.GetNumberOfPoints() != s1["particles"] or len(np.unique(ids)) != len(ids):
                 problems.append(f"last frame: {pieces} pieces, {grid.GetNumberOfPoints()} points")
+        crossings = f", {s['solid_crossings']} solid crossings (single process {s1['solid_crossings']})" \
+            if s1.get("solid_crossings") else ""
         print(f"{ranks} rank(s): summary and frames {'ok' if not problems else 'FAILED: ' + '; '.join(problems)}"
-              f" ({sent:.3g} bytes sent per step, imbalance {100 * s['load_imbalance']:.1f} %)")
+              f" ({sent:.3g} bytes sent per step, imbalance {100 * s['load_imbalance']:.1f} %{crossings})")
         ok &= not problems
     return ok
 

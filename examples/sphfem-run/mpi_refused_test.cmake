@@ -1,16 +1,10 @@
 # ctest script: what sphfem-run does not distribute is refused under mpirun -np 2
 # before any work, with one message (rank 0's) that names it, exit status 1, and
 # nothing written in --out.
-#   cmake -DMPIEXEC=... -DMPIFLAGS="-np;2;..." -DPROG=... -DSOURCE=<repo> -DCASE=solids|moving_tank|checkpoint
+#   cmake -DMPIEXEC=... -DMPIFLAGS="-np;2;..." -DPROG=... -DSOURCE=<repo> -DCASE=checkpoint
 #         -DWORK=dir -P mpi_refused_test.cmake
 set(scenes "${SOURCE}/examples/scenes")
-if(CASE STREQUAL "solids")
-  set(args "${scenes}/step_and_plate.json" --quick)
-  set(expect "rigid solids \\(1 in \"solids\"\\) are not distributed")
-elseif(CASE STREQUAL "moving_tank")
-  set(args "${scenes}/sloshing_baffle.json" --quick)
-  set(expect "a moving tank \\(tank.motion\\) is not distributed")
-elseif(CASE STREQUAL "checkpoint")
+if(CASE STREQUAL "checkpoint")
   set(args "${scenes}/quick_plate.json" --quick --checkpoint-at 0.05)
   set(expect "--checkpoint-every, --checkpoint-at and --resume are not available on MPI ranks")
 else()

@@ -381,8 +381,10 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     const double t = fluid.time();
     last_sample_t = t;
     ++samples_since_flush;
-    // The particles the probes read (collective on ranks: gathered to the root).
+    // The particles the probes read and the solids' loads (collective on ranks:
+    // gathered to the root, summed over the ranks).
     const auto& near = L::near(fluid, probing ? std::span(sample_boxes) : std::span(no_boxes));
+    const auto loads = s.solids.empty() ? std::vector<sph::SolidLoad<S>>{} : fluid.solid_loads();
     if (!root) return;
     if (probing) {
       // Probes bin their particles: none (dry probes on ranks) reads as nothing there.
@@ -419,16 +421,15 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         gauges.add_row(row);
       }
     }
-    if constexpr (!L::distributed)
-      if (!s.solids.empty()) {
-        std::vector<double> row{t};
-        for (const auto& load : fluid.solid_loads()) {
-          row.push_back(load.force.x());
-          row.push_back(load.force.y());
-          row.push_back(load.moment);
-        }
-        solid_csv.add_row(row);
+    if (!s.solids.empty()) {
+      std::vector<double> row{t};
+      for (const auto& load : loads) {
+        row.push_back(load.force.x());
+        row.push_back(load.force.y());
+        row.push_back(load.moment);
       }
+      solid_csv.add_row(row);
+    }
     if constexpr (coupled) {
       const auto& p = sys->structure();
       if (want_tip) {
@@ -545,13 +546,12 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       dt = std::min(dt, left);
       r.dt_min_s = std::min(r.dt_min_s, dt);
       r.dt_max_s = std::max(r.dt_max_s, dt);
-      if constexpr (!L::distributed)
-        if (s.tank.moves()) {
-          // The tank's frame: g − a at the end of the step, where the forces are evaluated.
-          const V g = sc::frame_gravity<S>(s, t + dt);
-          fluid.set_gravity(g);
-          if constexpr (coupled) sys->set_structure_load(sys->structure().structure().body_force(g));
-        }
+      if (s.tank.moves()) {
+        // The tank's frame: g − a at the end of the step, where the forces are evaluated.
+        const V g = sc::frame_gravity<S>(s, t + dt);
+        fluid.set_gravity(g);
+        if constexpr (coupled) sys->set_structure_load(sys->structure().structure().body_force(g));
+      }
       if constexpr (coupled) {
         const auto rec = monitor->step(*sys, dt);
         r.max_energy_excess = monitor->max_excess();
@@ -651,7 +651,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       wall() > 0 ? static_cast<double>(n) * static_cast<double>(r.steps - first_step) / wall() : 0;
   if (!std::isfinite(r.dt_min_s)) r.dt_min_s = 0;
   r.max_penetration_over_dx = r.max_penetration_m / dx;
-  if constexpr (!L::distributed) r.solid_crossings = fluid.solid_crossings();
+  r.solid_crossings = fluid.solid_crossings();
   L::finish(fluid, r);
   if constexpr (coupled) {
     const fem::Energy e = sys->structure().energy();

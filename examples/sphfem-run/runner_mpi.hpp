@@ -8,9 +8,10 @@
 /// the plates for the crossing detector, and writes the CSVs, the structure frames,
 /// summary.json and the progress lines. Every rank writes its piece of each fluid
 /// frame (`mpi::FrameWriter`: `.pvtu` of `.vtu` pieces with rho, p, v, id and rank).
-/// Not distributed, and refused before any work: a moving tank (`Fluid::set_gravity`),
-/// rigid solids (their loads), the Verlet fluid integrator (it keeps per-particle
-/// state between steps), checkpoints and `--resume` (main.cpp and `run_distributed`).
+/// A moving tank's gravity work, the solids' loads and their crossings are sums over
+/// the ranks (`DistributedFluid`). Not distributed, and refused before any work: the
+/// Verlet fluid integrator (it keeps per-particle state between steps), checkpoints
+/// and `--resume` (main.cpp and `run_distributed`).
 
 #include <span>
 #include <stdexcept>

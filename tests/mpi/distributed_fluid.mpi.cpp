@@ -243,6 +243,63 @@ TEST_CASE("3-D dam break on the ranks equals the single-process run to round-off
   }
 }
 
+TEST_CASE("A moving tank's gravity work and a solid's loads, reduced over the ranks, equal one process's") {
+  // The dam break with a step on the floor in the surge's path (within a halo of the
+  // cuts on 2 and 4 ranks) and a frame acceleration that changes every step. With the
+  // halo copies' pairs counted in the loads too, 2 and 4 ranks deviate by 0.63 and
+  // 1.35 of the peak load. No particle crosses into the step here (sphfem-run's
+  // step_and_plate test counts crossings on ranks).
+  using V = Space2d::Vector;
+  Scene<Space2d> scene;
+  scene.params.solids = {rectangle(Box<Space2d>{V(0.42, 0), V(0.52, 0.06)})};
+  const auto models = models_of<Fluid2>(scene.eos);
+  const bool root = world_rank() == 0;
+  mpi::Decomposition dec;
+  dec.balance = mpi::Balance::count;
+  mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, root ? scene.water : sph::Particles<Space2d>(0), scene.params,
+                                     models, dec);
+  std::optional<Fluid2> ref;
+  if (root) ref.emplace(scene.water, scene.params, models.eos, models.viscosity, models.xsph);
+  double load_dev = 0, load_peak = 0, work_dev = 0, work_peak = 0;
+  long long crossings_dev = 0;
+  for (int k = 1; k <= 800; ++k) {
+    const double dt = dist.stable_dt();
+    const V g(0.8 * std::sin(40.0 * dist.time()), -scene.g);
+    dist.set_gravity(g);
+    if (root) ref->set_gravity(g);
+    dist.step(dt);
+    if (root) ref->step(dt);
+    if (k % 20 != 0) continue;
+    const auto loads = dist.solid_loads();
+    const double work = dist.gravity_work();
+    const long long crossings = dist.solid_crossings();
+    if (!root) continue;
+    const auto want = ref->solid_loads();
+    REQUIRE(loads.size() == 1);
+    load_peak = std::max({load_peak, want[0].force.norm(), std::abs(want[0].moment)});
+    load_dev = std::max({load_dev, (loads[0].force - want[0].force).norm(), std::abs(loads[0].moment - want[0].moment)});
+    work_peak = std::max(work_peak, std::abs(ref->gravity_work()));
+    work_dev = std::max(work_dev, std::abs(work - ref->gravity_work()));
+    crossings_dev = std::max(crossings_dev, std::abs(crossings - ref->solid_crossings()));
+  }
+  if (root) {
+    std::printf("moving tank and a solid, %d rank(s), 800 steps: solid load deviation %.3g of its peak %.3g N/m, "
+                "gravity work %.3g of its peak %.3g J/m, crossings %lld apart (%lld in one process)\n",
+                world_size(), load_dev / load_peak, load_peak, work_dev / work_peak, work_peak, crossings_dev,
+                ref->solid_crossings());
+    CHECK(load_peak > 1.0);  // the surge reaches the step
+    CHECK(work_peak > 0.0);
+    if (world_size() == 1) {
+      CHECK(load_dev == 0.0);
+      CHECK(work_dev == 0.0);
+    } else {
+      CHECK(load_dev <= 1e-9 * load_peak);
+      CHECK(work_dev <= 1e-12 * work_peak);
+    }
+    CHECK(crossings_dev == 0);
+  }
+}
+
 TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run bit for bit") {
   namespace fs = std::filesystem;
   Scene<Space2d> scene;

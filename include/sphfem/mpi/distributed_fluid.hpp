@@ -333,7 +333,7 @@ class DistributedFluid {
       if (ranks != ranks_ || rank != rank_)
         ar.fail(sphfem::detail::cat("it holds rank ", rank, " of ", ranks, ", read by rank ", rank_, " of ", ranks_,
                                     " (resume on the rank count that wrote it, each rank its own file)"));
-    ar(bounds_, owned_, since_check_, since_sort_, sort_owned_, window_s_, stats_, *fluid_);
+    ar(bounds_, owned_, since_check_, since_sort_, sort_owned_, window_s_, gravity_work_, stats_, *fluid_);
     if constexpr (Ar::loading) graph_stale_ = ranks_ > 1;
   }
 
@@ -410,10 +410,51 @@ class DistributedFluid {
     std::vector<char> bytes = pack_all(fluid_->particles(), owned_, &boxes, with_xsph ? &scratch : nullptr);
     return unpack_sorted(gather_bytes(bytes, root), root, xsph);
   }
-  /// Gravity, m/s² (fixed on ranks: `Fluid::set_gravity` is not distributed).
+  /// Gravity, m/s² (the body acceleration in use: `set_gravity`).
   [[nodiscard]] Vector gravity() const { return fluid_->gravity(); }
-  /// Work of gravity changes (`Fluid::gravity_work`), J: 0, gravity being fixed on ranks.
-  [[nodiscard]] double gravity_work() const { return 0; }
+  /// `Fluid::set_gravity` on every rank (collective; `g` finite and the same on every
+  /// rank): a moving tank's frame. The work of the change is summed over every rank's
+  /// owned particles into `gravity_work()`. Throws `std::invalid_argument` on a
+  /// non-finite g.
+  void set_gravity(const Vector& g) {
+    require(g.allFinite(), "mpi::DistributedFluid::set_gravity", "g", "be finite", g.transpose());
+    if (ranks_ == 1) {
+      fluid_->set_gravity(g);
+      return;
+    }
+    const Vector dg = g - fluid_->gravity();
+    if (dg.isZero()) return;
+    const auto& p = fluid_->particles();
+    double w = 0;
+    for (Index i = 0; i < owned_; ++i) w -= static_cast<double>(p.m()[i]) * static_cast<double>(dg.dot(p.x().col(i)));
+    gravity_work_ += sum(w);
+    fluid_->set_gravity(g);
+  }
+  /// The work of the gravity changes since construction (`Fluid::gravity_work`), J
+  /// (2-D: J per m), over every rank's particles (local: every rank holds it).
+  [[nodiscard]] double gravity_work() const { return ranks_ == 1 ? fluid_->gravity_work() : gravity_work_; }
+  /// The pressure load on each solid (`Fluid::solid_loads`), summed over the ranks:
+  /// each rank's pairs of its owned particles with the solids' particles. Collective.
+  [[nodiscard]] std::vector<sph::SolidLoad<Space>> solid_loads() const {
+    std::vector<sph::SolidLoad<Space>> loads = fluid_->solid_loads();
+    if (ranks_ == 1 || loads.empty()) return loads;
+    std::vector<double> flat;
+    for (const auto& l : loads) {
+      for (int d = 0; d < dim; ++d) flat.push_back(static_cast<double>(l.force[d]));
+      flat.push_back(static_cast<double>(l.moment));
+    }
+    detail::check(MPI_Allreduce(MPI_IN_PLACE, flat.data(), static_cast<int>(flat.size()), MPI_DOUBLE, MPI_SUM, comm_),
+                  "MPI_Allreduce");
+    std::size_t at = 0;
+    for (auto& l : loads) {
+      for (int d = 0; d < dim; ++d) l.force[d] = static_cast<Scalar>(flat[at++]);
+      l.moment = static_cast<Scalar>(flat[at++]);
+    }
+    return loads;
+  }
+  /// Particles put back out of a solid since construction (`Fluid::solid_crossings`),
+  /// each counted by its owner, summed over the ranks. Collective.
+  [[nodiscard]] long long solid_crossings() const { return sum(fluid_->solid_crossings()); }
 
  private:
   static constexpr bool with_xsph = FluidT::XsphType::enabled;
@@ -856,7 +897,7 @@ class DistributedFluid {
     sph::Particles<Space> local = exchange_from(p, owned_count, xs, &xl);
     std::string failure;
     try {
-      spare_ = fluid_->replace_particles(std::move(local), xl);
+      spare_ = fluid_->replace_particles(std::move(local), xl, owned_);
     } catch (const std::exception& e) {
       failure = e.what();
     }
@@ -938,6 +979,7 @@ class DistributedFluid {
   ExchangeStats stats_;
   sph::Particles<Space> spare_{0};  // the fluid's previous particle set, reused by the next exchange
   double window_s_ = 0;
+  double gravity_work_ = 0;  // see gravity_work()
   int since_check_ = 0, since_sort_ = 0;
   bool sort_owned_ = false;
   bool graph_stale_ = false;  // the bounds were read from a checkpoint: rebuild the graph at the next step

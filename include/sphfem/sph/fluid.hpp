@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -191,10 +192,12 @@ class Fluid {
   /// `xsph` holds each particle's XSPH correction (dim × n in particle order, m/s;
   /// empty without XSPH). Nothing is re-evaluated, so the rates stand for the next
   /// step as handed in. Only for integrators that keep nothing per particle
-  /// (`I::stateless`). Returns the previous set, whose storage the caller may reuse.
-  /// Throws `std::invalid_argument` for an empty set or an `xsph` of the wrong size,
-  /// `std::runtime_error` for a non-finite field (as a step does).
-  Particles<S> replace_particles(Particles<S> particles, std::span<const Scalar> xsph = {})
+  /// (`I::stateless`). `counted` (<= n; negative: all) is how many leading particles
+  /// `solid_crossings()` counts from now on: a rank's owned ones, not its halo copies.
+  /// Returns the previous set, whose storage the caller may reuse.
+  /// Throws `std::invalid_argument` for an empty set, an `xsph` of the wrong size or
+  /// a `counted` above n, `std::runtime_error` for a non-finite field (as a step does).
+  Particles<S> replace_particles(Particles<S> particles, std::span<const Scalar> xsph = {}, Index counted = -1)
     requires(I::stateless)
   {
     const Index n = particles.size();
@@ -202,6 +205,10 @@ class Fluid {
     const std::size_t need = X::enabled ? static_cast<std::size_t>(n * dim) : 0;
     require(xsph.size() == need, "sph::Fluid::replace_particles", "xsph", "hold dim x n corrections with XSPH, else none",
             sphfem::detail::cat(xsph.size(), " values for ", n, " particles"));
+    require(counted <= n, "sph::Fluid::replace_particles", "counted", "be at most the particle count",
+            sphfem::detail::cat(counted, " for ", n, " particles"));
+    counted_ = counted;
+    replaced_ = true;
     std::swap(particles_, particles);
     loops_.set_xsph(xsph);
     sorted_ = false;
@@ -308,6 +315,8 @@ class Fluid {
   /// pair's force acting at the wall particle. A solid's images across a mirror wall
   /// are left out: what the fluid presses on them is the floor's load, not the
   /// solid's (tests/sph/solids.test.cpp). The viscous and XSPH terms are left out.
+  /// Pairs with the first `counted` fluid particles only, where `replace_particles`
+  /// was given a count (a rank's share of a sum over the ranks).
   /// On demand: one pass over the solids' particles and their fluid neighbours.
   [[nodiscard]] std::vector<SolidLoad<S>> solid_loads() const {
     std::vector<SolidLoad<S>> out(params_.solids.size());
@@ -320,13 +329,21 @@ class Fluid {
     const auto p = particles_.p();
     const auto rho = particles_.rho();
     const auto m = particles_.m();
+    // After `replace_particles` the cell list indexes the set it replaced.
+    std::optional<CellList<S>> fresh;
+    if (replaced_) {
+      fresh.emplace(cells_);
+      fresh->build(x);
+    }
+    const CellList<S>& cells = fresh ? *fresh : cells_;
     for (Index w = 0; w < walls_.size(); ++w) {
       const int k = walls_.owner(w);
       if (k < 0 || walls_.mask(w) != 0) continue;
       const Vector xw = walls_.position(w);
       const Scalar pw = walls_.pressure(w) / (walls_.density(w) * walls_.density(w)), mw = walls_.mass(w);
       Vector f = Vector::Zero();
-      cells_.for_each_candidate(xw, [&](Index j) {
+      cells.for_each_candidate(xw, [&](Index j) {
+        if (counted_ >= 0 && j >= counted_) return;
         const Vector r = x.col(j) - xw;
         const Scalar r2 = r.squaredNorm();
         if (r2 >= radius2_ || r2 <= Scalar(0)) return;
@@ -341,7 +358,8 @@ class Fluid {
     return out;
   }
   /// Particles found inside a solid after a drift and put back out
-  /// (`reflect_out_of_solids`), since construction.
+  /// (`reflect_out_of_solids`), since construction: all of them, or the first
+  /// `counted` that `replace_particles` was given.
   [[nodiscard]] long long solid_crossings() const { return solid_crossings_; }
   /// Largest speed |v| at the end of the last step, m/s.
   [[nodiscard]] Scalar max_speed() const { return std::sqrt(max_v2_); }
@@ -351,15 +369,17 @@ class Fluid {
   /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) the state that one
   /// step hands the next: every particle field in the current order, time, step
   /// count, the reorder phase, the CFL maxima, the XSPH correction of the last
-  /// evaluation, the count of particles put back out of solids, the gravity in use
+  /// evaluation, the count of particles put back out of solids (and how many of the
+  /// particles it counts: `replace_particles`), the gravity in use
   /// with `gravity_work()`, and the integrator's own state (when it has a `serialize`). The
   /// ghosts, cell lists and packed arrays are not archived: the next step rebuilds
   /// them after its drift, before anything reads them. Read into a fluid built from
   /// the same scene (the same policies and particle count).
   template <class Ar>
   void serialize(Ar& ar) {
-    ar(particles_, time_, step_, since_reorder_, sorted_, max_v2_, max_a2_, loops_, solid_crossings_, params_.gravity,
-       gravity_work_);
+    ar(particles_, time_, step_, since_reorder_, sorted_, max_v2_, max_a2_, loops_, solid_crossings_, counted_,
+       params_.gravity, gravity_work_);
+    if constexpr (Ar::loading) replaced_ = true;  // the cell list is of the state it was built for
     if constexpr (requires { models_.integrator.serialize(ar); }) models_.integrator.serialize(ar);
   }
 
@@ -377,7 +397,8 @@ class Fluid {
       if (f.moving_) f.walls_.move_solids(f.params_.motions, moved_to);
       if (!f.params_.solids.empty())
         f.solid_crossings_ += reflect_out_of_solids(f.params_.solids, f.solid_bounds_, f.params_.tank, f.params_.dx / 2,
-                                                    f.particles_, f.walls_.solid_offsets(), f.walls_.solid_velocities());
+                                                    f.particles_, f.walls_.solid_offsets(), f.walls_.solid_velocities(),
+                                                    f.counted_);
       if (++f.since_reorder_ >= f.params_.reorder_every) f.reorder();
       f.evaluate(density_dt);
     }
@@ -492,6 +513,7 @@ class Fluid {
     // Right after a reorder the particles are in cell order and the list is current.
     if (!sorted_) cells_.build(particles_.x());
     sorted_ = false;
+    replaced_ = false;
     const Index g = ghosts_.size();
     if (!ghosts && moving_) ghost_cells_.build(walls_.size(), [&](Index k) -> Vector { return walls_.position(k); });
     if (ghosts) {
@@ -542,6 +564,8 @@ class Fluid {
   double time_ = 0;
   long long step_ = 0;
   long long solid_crossings_ = 0;
+  Index counted_ = -1;     // see replace_particles
+  bool replaced_ = false;  // the particles were replaced after the last evaluation
   double gravity_work_ = 0;  // see gravity_work()
   int since_reorder_ = 0;
   bool sorted_ = false;  ///< the particles were reordered after they last moved

@@ -408,12 +408,13 @@ class WallParticles {
 /// lattice: where an edge runs between sites, water on that lattice starts up to dx/2
 /// inside the staircase the wall particles form, and only a particle past the wall
 /// particles' first layer has passed the wall. `bounds[k]` is `solids[k].bounds()`.
-/// Returns the number of particles put back.
+/// Returns the number of particles put back among the first `counted` (all where
+/// `counted` < 0): a rank of a distributed fluid counts its own, not its halo copies.
 template <SpaceLike S>
 Index reflect_out_of_solids(const std::vector<Polygon<S>>& solids, const std::vector<Box<S>>& bounds,
                             const Tank<S>& tank, typename S::Scalar skin, Particles<S>& particles,
                             const std::vector<typename S::Vector>& offsets = {},
-                            const std::vector<typename S::Vector>& velocities = {}) {
+                            const std::vector<typename S::Vector>& velocities = {}, Index counted = -1) {
   using Scalar = typename S::Scalar;
   using Vector = typename S::Vector;
   auto x = particles.x();
@@ -439,7 +440,7 @@ Index reflect_out_of_solids(const std::vector<Polygon<S>>& solids, const std::ve
         const Scalar vn = (v.col(i) - vs).dot(nrm);
         if (vn < 0) v.col(i) -= (2 * vn) * nrm;
       }
-      ++hits;
+      if (counted < 0 || i < counted) ++hits;
       break;
     }
   }
