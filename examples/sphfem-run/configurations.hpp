@@ -68,8 +68,8 @@ struct RunOptions {
   /// Set asynchronously (a signal handler) to ask the run to stop after the current
   /// step: the signal's number, 0 while running. Null: the run is never asked.
   const volatile std::sig_atomic_t* stop_request = nullptr;
-  /// Write a checkpoint (`out`/checkpoint.bin) at least every this many wall seconds
-  /// (> 0; 0: never by wall time).
+  /// Write a checkpoint (`checkpoint_path(out, ...)`) at least every this many wall
+  /// seconds (> 0; 0: never by wall time; on ranks, when any rank's clock says so).
   double checkpoint_every_s = 0;
   /// Write a checkpoint at the first step boundary at or after each of these
   /// simulated times (s, > 0, ascending).
@@ -81,7 +81,19 @@ struct RunOptions {
   std::optional<std::string> resume;
   /// The checkpoint file `resume` came from, for messages.
   std::filesystem::path resume_file;
+  /// On MPI ranks: rebalance the slabs by particle count (a run then repeats bit for
+  /// bit, and a resumed one equals the uninterrupted run), not by measured work.
+  bool balance_by_count = false;
 };
+
+/// The checkpoint sphfem-run writes in `dir` and resumes from: `checkpoint.bin` in one
+/// process, one `checkpoint.rRRRRRR.ckpt` per rank on MPI ranks (`rank` >= 0).
+inline std::filesystem::path checkpoint_path(const std::filesystem::path& dir, bool on_ranks, int rank) {
+  if (!on_ranks) return dir / "checkpoint.bin";
+  std::string r = std::to_string(rank);
+  r.insert(0, r.size() < 6 ? 6 - r.size() : 0, '0');
+  return dir / ("checkpoint.r" + r + ".ckpt");
+}
 
 /// What a run did (the numbers of summary.json). Energies in J, forces in N,
 /// both per metre of depth.

@@ -150,16 +150,25 @@ if(TARGET sphfem-run)
     if(TARGET sphfem::mpi)
       # sphfem-run under mpirun (one thread per rank): a coupled scene (quick_plate,
       # dx = 10 mm, through the first contact to 0.25 s), a fluid-only one (the
-      # Lobovsky dam break to 0.6 s, past the wall impact) and a rigid step before a
-      # plate (step_and_plate, past the step to 0.25 s), each in one process, in one
-      # process from a start moved by 1e-13 dx, and on 1, 2 and 4 ranks; then
-      # mpi_check.py compares them (its bounds are in its header).
+      # Lobovsky dam break to 0.6 s, past the wall impact), a rigid step before a plate
+      # (step_and_plate, past the step to 0.25 s) and a moving tank with a baffle in
+      # contact from the start (sloshing_baffle to 0.3 s, with --balance count: its
+      # tip's u_y deviates by up to 0.9 of the bound, so the cuts must not follow the
+      # timings), each in one process, in one process from a start moved by 1e-13 dx,
+      # and on 1, 2 and 4 ranks; then mpi_check.py compares them (its bounds are in
+      # its header).
       set(_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=set:1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=set:1;OMP_NUM_THREADS=set:1")
-      foreach(_scene IN ITEMS "quick_plate;0.25" "lobovsky_2014_h300;0.6" "step_and_plate;0.25")
+      foreach(_scene IN ITEMS "quick_plate;0.25" "lobovsky_2014_h300;0.6" "step_and_plate;0.25"
+                              "sloshing_baffle;0.3;--balance;count")
         list(GET _scene 0 _name)
         list(GET _scene 1 _end)
+        set(_extra "")
+        list(LENGTH _scene _fields)
+        if(_fields GREATER 2)
+          list(SUBLIST _scene 2 -1 _extra)
+        endif()
         set(_dir "${CMAKE_CURRENT_BINARY_DIR}/mpi/${_name}")
-        set(_args "${PROJECT_SOURCE_DIR}/examples/scenes/${_name}.json" --quick --end-time ${_end} --no-plots)
+        set(_args "${PROJECT_SOURCE_DIR}/examples/scenes/${_name}.json" --quick --end-time ${_end} --no-plots ${_extra})
         add_test(NAME example.sphfem-run.mpi.${_name}.single COMMAND sphfem-run ${_args} --threads 1 --out "${_dir}/single")
         add_test(NAME example.sphfem-run.mpi.${_name}.perturbed
                  COMMAND sphfem-run ${_args} --threads 1 --perturb 1e-13 --out "${_dir}/perturbed")
@@ -179,15 +188,16 @@ if(TARGET sphfem-run)
         set_tests_properties(example.sphfem-run.mpi.${_name}.compare PROPERTIES LABELS "example;mpi" TIMEOUT 120
                              FIXTURES_REQUIRED sphfem_run_mpi_${_name})
       endforeach()
-      # What is not distributed is refused on ranks before any work (mpi_refused_test.cmake).
-      foreach(_case checkpoint)
-        add_test(NAME example.sphfem-run.mpi.refused.${_case}
-                 COMMAND ${CMAKE_COMMAND} -DMPIEXEC=${MPIEXEC_EXECUTABLE}
-                         "-DMPIFLAGS=${MPIEXEC_NUMPROC_FLAG};2;${SPHFEM_MPIEXEC_OVERSUBSCRIBE};${MPIEXEC_PREFLAGS}"
-                         -DPROG=$<TARGET_FILE:sphfem-run> -DSOURCE=${PROJECT_SOURCE_DIR} -DCASE=${_case}
-                         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mpi/refused/${_case}
-                         -P "${CMAKE_CURRENT_LIST_DIR}/mpi_refused_test.cmake")
-        set_tests_properties(example.sphfem-run.mpi.refused.${_case} PROPERTIES LABELS "example;mpi" TIMEOUT 60
+      # Checkpoints on ranks: exact, after SIGTERM, and refused on another rank count
+      # or in one process (mpi_restart_test.cmake).
+      foreach(_case exact sigterm refused)
+        add_test(NAME example.sphfem-run.mpi.restart.${_case}
+                 COMMAND ${CMAKE_COMMAND} -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DNPFLAG=${MPIEXEC_NUMPROC_FLAG}
+                         "-DMPIFLAGS=${SPHFEM_MPIEXEC_OVERSUBSCRIBE};${MPIEXEC_PREFLAGS}"
+                         -DPROG=$<TARGET_FILE:sphfem-run> -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/quick_plate.json
+                         -DCASE=${_case} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mpi/restart/${_case}
+                         -P "${CMAKE_CURRENT_LIST_DIR}/mpi_restart_test.cmake")
+        set_tests_properties(example.sphfem-run.mpi.restart.${_case} PROPERTIES LABELS "example;mpi" TIMEOUT 180
                              PROCESSORS 2 ENVIRONMENT_MODIFICATION "${_mpi_env}")
       endforeach()
     endif()

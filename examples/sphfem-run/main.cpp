@@ -6,6 +6,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
@@ -17,6 +18,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -79,6 +81,27 @@ class MpiSession {
   }
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
+  /// Before the program exits with `status`: mpirun ends every rank as soon as one
+  /// exits with a status other than 0, so the ranks first meet here, and rank 0's
+  /// last files and messages are not cut short. A failure only this rank met
+  /// (`alone`), or ranks that do not come within 10 minutes, abort the job instead.
+  void end(int status, bool alone) {
+#ifdef SPHFEM_RUN_MPI
+    if (!active_) return;
+    if (alone) MPI_Abort(MPI_COMM_WORLD, status);
+    MPI_Request meeting = MPI_REQUEST_NULL;
+    MPI_Ibarrier(MPI_COMM_WORLD, &meeting);
+    const auto start = std::chrono::steady_clock::now();
+    for (int met = 0; !met;) {
+      MPI_Test(&meeting, &met, MPI_STATUS_IGNORE);
+      if (met) break;
+      if (std::chrono::steady_clock::now() - start > std::chrono::minutes(10)) MPI_Abort(MPI_COMM_WORLD, status);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+#else
+    (void)status, (void)alone;
+#endif
+  }
   ~MpiSession() {
 #ifdef SPHFEM_RUN_MPI
     if (active_) MPI_Finalize();
@@ -86,6 +109,15 @@ class MpiSession {
   }
   /// Whether the run goes on MPI ranks (a launcher started it, one rank or more).
   [[nodiscard]] bool active() const { return active_; }
+  /// Throws `std::runtime_error` on every rank with the first failing rank's message
+  /// when `failure` (this rank's; empty: none) is not empty on any rank (collective
+  /// on ranks).
+  void agree(const std::string& failure) const {
+#ifdef SPHFEM_RUN_MPI
+    if (active_) return sphfem::mpi::agree_or_throw(MPI_COMM_WORLD, failure);
+#endif
+    if (!failure.empty()) throw std::runtime_error(failure);
+  }
 
  private:
   bool active_ = false;
@@ -116,7 +148,8 @@ struct Cli {
   std::uint64_t max_output = 0;  // bytes; 0: 90 % of the free space where --out goes
   double checkpoint_every = 0;   // wall seconds; 0: none
   std::vector<double> checkpoint_at;  // simulated seconds
-  fs::path resume;               // folder holding checkpoint.bin; empty: start at t = 0
+  fs::path resume;               // folder holding the checkpoint; empty: start at t = 0
+  std::string balance = "work";  // on MPI ranks: rebalance the slabs by "work" or "count"
 };
 
 /// The hash a checkpoint carries: the scene as run (after --quick and --end-time)
@@ -170,7 +203,8 @@ std::optional<int> parse(int argc, char** argv, Cli& c) {
   CLI::App app{"sphfem-run: runs a scene (format: docs/scenes.md; default examples/scenes/quick_plate.json) and writes\n"
                "summary.json, tip.csv, pressure.csv, energy.csv, front.csv, gauges.csv, contact.csv, ParaView series\n"
                "(<fluid_folder>.pvd, <structure_folder>.pvd), PNG plots and checkpoint.bin (--checkpoint-every,\n"
-               "--checkpoint-at, a signal; read by --resume) into --out.\n"
+               "--checkpoint-at, a signal; read by --resume; on MPI ranks checkpoint.rRRRRRR.ckpt per rank) into --out.\n"
+               "Started by mpirun it runs on MPI ranks (docs/scenes.md, \"On MPI ranks\").\n"
                "Exit status: 0 done; 1 bad input (nothing written), an unstable run, a failed write, or a failed --quick\n"
                "check; 128 + N when stopped by signal N (SIGINT, SIGTERM: the step in flight ends, a checkpoint and\n"
                "every output are written).",
@@ -220,8 +254,14 @@ std::optional<int> parse(int argc, char** argv, Cli& c) {
       ->check(positive_seconds);
   app.add_option("--resume", c.resume,
                  "continue the run whose checkpoint is DIR/checkpoint.bin (same scene file and --quick, --end-time, "
-                 "--perturb; written by a checkpoint option or a stop by SIGINT/SIGTERM); --out defaults to DIR")
+                 "--perturb; written by a checkpoint option or a stop by SIGINT/SIGTERM; on MPI ranks each rank's "
+                 "DIR/checkpoint.rRRRRRR.ckpt, on the rank count that wrote them); --out defaults to DIR")
       ->check(CLI::ExistingDirectory);
+  app.add_option("--balance", c.balance,
+                 "on MPI ranks, rebalance the slabs by measured compute time (work, the default) or by particle count "
+                 "(count: a run repeats bit for bit, and a resumed run equals the uninterrupted one); no effect in "
+                 "one process")
+      ->check(CLI::IsMember({"work", "count"}));
   app.add_option("--list-configurations", c.list,
                  "print the compiled configurations and exit: as text (the default) or as JSON (the scene values "
                  "each one fixes)")
@@ -344,6 +384,7 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["checkpoints_written"] = r.checkpoints;
   j["resumed_at_s"] = r.resumed_at_s >= 0 ? nlohmann::ordered_json(r.resumed_at_s) : nlohmann::ordered_json(nullptr);
   j["ranks"] = r.ranks;
+  j["balance"] = cli.balance;
   j["halo_bytes_per_step"] = r.halo_bytes_per_step;
   j["exchange_wall_s_per_step"] = r.exchange_s_per_step;
   j["load_imbalance"] = r.load_imbalance;
@@ -355,16 +396,37 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
 
 }  // namespace
 
-/// What the fluid on MPI ranks cannot do yet, refused on every rank before any work.
-void refuse_on_ranks(const Cli& cli) {
-  if (cli.checkpoint_every > 0 || !cli.checkpoint_at.empty() || !cli.resume.empty())
-    throw std::invalid_argument(
-        "sphfem-run: --checkpoint-every, --checkpoint-at and --resume are not available on MPI ranks (this run was "
-        "started by an MPI launcher): run without them, or in one process");
+/// Reads and checks (format, scene, checksum; on ranks the rank and rank count it
+/// holds) the checkpoint this process resumes from, before any work. Throws
+/// `std::runtime_error` naming the file and the rule (on ranks: on every rank).
+std::string read_resume_state(const fs::path& dir, const fs::path& file, std::uint64_t hash, const MpiSession& mpi) {
+  std::string failure, state;
+  try {
+    state = sphfem::io::read_checkpoint(file, hash);
+    if (mpi.active()) {
+      // A rank's checkpoint starts with the rank and the rank count that wrote it.
+      sphfem::io::CheckpointReader ar(state, file);
+      int ranks = 0, rank = 0;
+      ar(ranks, rank);
+      if (ranks != mpi_ranks || rank != mpi_rank)
+        failure = cat("sphfem-run: checkpoint ", file.string(), " holds rank ", rank, " of ", ranks,
+                      " ranks: resume it under mpirun -np ", ranks, " (this run has ", mpi_ranks, ")");
+    }
+  } catch (const std::exception& e) {
+    failure = cat("sphfem-run: ", e.what());
+    // The other kind of checkpoint in the folder: say so.
+    if (!fs::exists(file) && mpi.active() && fs::exists(sphfem_run::checkpoint_path(dir, false, 0)))
+      failure += " (the folder holds one process's checkpoint.bin: resume it without mpirun)";
+    if (!fs::exists(file) && !mpi.active() && fs::exists(sphfem_run::checkpoint_path(dir, true, 0)))
+      failure += " (the folder holds checkpoints of MPI ranks: resume them under mpirun, on the rank count that wrote them)";
+  }
+  mpi.agree(failure);
+  return state;
 }
 
-int main(int argc, char** argv) try {
-  MpiSession mpi(argc, argv);
+/// The program, after MPI (if any) is up; returns the exit status. Throws on bad
+/// input and on failures (main prints them).
+int run_main(int argc, char** argv, const MpiSession& mpi) {
   Cli cli;
   if (const std::optional<int> stop = parse(argc, argv, cli)) return *stop;
   // Everything is read, validated and chosen before anything is built or written.
@@ -380,20 +442,13 @@ int main(int argc, char** argv) try {
                                       scene.numerics.end_time, " s (numerics.end_time, --end-time)"));
   std::sort(cli.checkpoint_at.begin(), cli.checkpoint_at.end());
   const sphfem_run::ConfigurationInfo& config = sphfem_run::select_configuration(scene);
-  if (mpi.active()) refuse_on_ranks(cli);
   const bool root = mpi_rank == 0;  // writes summary.json and the plots, and prints
   const fs::path out_dir = !cli.out.empty() ? cli.out : !cli.resume.empty() ? cli.resume : fs::path("out") / scene.name;
   // A checkpoint to resume from is read and checked (format, scene, checksum) before any work.
   const std::uint64_t hash = scene_hash(scene, cli.perturb);
   std::optional<std::string> resume_state;
-  const fs::path resume_file = cli.resume / "checkpoint.bin";
-  if (!cli.resume.empty()) {
-    try {
-      resume_state = sphfem::io::read_checkpoint(resume_file, hash);
-    } catch (const sphfem::io::CheckpointError& e) {
-      throw std::runtime_error(cat("sphfem-run: ", e.what()));
-    }
-  }
+  const fs::path resume_file = sphfem_run::checkpoint_path(cli.resume, mpi.active(), mpi_rank);
+  if (!cli.resume.empty()) resume_state = read_resume_state(cli.resume, resume_file, hash, mpi);
   const sphfem_run::Budget budget =
       sphfem_run::estimate_budget(scene, cli.checkpoint_every > 0 || !cli.checkpoint_at.empty() || !cli.resume.empty());
   {
@@ -413,7 +468,8 @@ int main(int argc, char** argv) try {
                              .flush_s = cli.flush_every, .energy_tolerance = cli.energy_tolerance,
                              .perturb_over_dx = cli.perturb, .stop_request = &stop_signal,
                              .checkpoint_every_s = cli.checkpoint_every, .checkpoint_at = cli.checkpoint_at,
-                             .scene_hash = hash, .resume = std::move(resume_state), .resume_file = resume_file};
+                             .scene_hash = hash, .resume = std::move(resume_state), .resume_file = resume_file,
+                             .balance_by_count = cli.balance == "count"};
 
   if (root) {
     std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, ", scene.name.c_str(),
@@ -510,13 +566,26 @@ int main(int argc, char** argv) try {
                 r.max_action_reaction_rel, r.max_penetration_over_dx);
   }
   return 0;
-} catch (const std::exception& e) {
-  // On MPI ranks the bad input and the failures the ranks agree on are the same on
-  // every rank: rank 0 prints them; another rank prints what only it met.
-  const bool shared = dynamic_cast<const std::invalid_argument*>(&e) || dynamic_cast<const std::runtime_error*>(&e);
-  if (mpi_rank == 0)
-    std::cerr << e.what() << '\n';
-  else if (!shared)
-    std::cerr << "sphfem-run [rank " << mpi_rank << "]: " << e.what() << '\n';
-  return 1;
+}
+
+int main(int argc, char** argv) {
+  std::optional<MpiSession> mpi;
+  int status = 1;
+  bool alone = false;  // a failure only this rank met
+  try {
+    mpi.emplace(argc, argv);
+    status = run_main(argc, argv, *mpi);
+  } catch (const std::exception& e) {
+    // On MPI ranks the bad input and the failures the ranks agree on are the same on
+    // every rank: rank 0 prints them; another rank prints what only it met.
+    const bool shared = dynamic_cast<const std::invalid_argument*>(&e) || dynamic_cast<const std::runtime_error*>(&e);
+    if (mpi_rank == 0)
+      std::cerr << e.what() << '\n';
+    else if (!shared)
+      std::cerr << "sphfem-run [rank " << mpi_rank << "]: " << e.what() << '\n';
+    alone = !shared;
+    status = 1;
+  }
+  if (mpi) mpi->end(status, alone);
+  return status;
 }

@@ -192,12 +192,16 @@ struct Local {
 
   /// The fluid over `water`.
   template <class Fluid>
-  static Fluid make(sph::Particles<S> water, const sph::FluidParams<S>& params, const typename Fluid::Models& m) {
+  static Fluid make(sph::Particles<S> water, const sph::FluidParams<S>& params, const typename Fluid::Models& m,
+                    const RunOptions&) {
     return Fluid(std::move(water), params, m.eos, m.viscosity, m.xsph, m.diffusion, m.kernel, m.integrator);
   }
   /// Whether this process writes the files and prints (always).
   template <class Fluid>
   static bool root(const Fluid&) { return true; }
+  /// Where the checkpoints go in `dir`.
+  template <class Fluid>
+  static fs::path checkpoint_file(const Fluid&, const fs::path& dir) { return checkpoint_path(dir, false, 0); }
   /// The `sph::Fluid`.
   template <class Fluid>
   static const Fluid& local(const Fluid& f) { return f; }
@@ -212,9 +216,9 @@ struct Local {
   static void agree(const Fluid&, const std::string& failure) {
     if (!failure.empty()) throw std::runtime_error(failure);
   }
-  /// `flag` (one process: nothing to agree on).
+  /// `value` (one process: nothing to agree on).
   template <class Fluid>
-  static bool any(const Fluid&, bool flag) { return flag; }
+  static int most(const Fluid&, int value) { return value; }
   static Frames frames(const fs::path& dir, const std::string& leaf, const fs::path& pvd) { return Frames(dir, leaf, pvd); }
   /// `crossing.observe` on the whole fluid.
   template <class Fluid, class Structure>
@@ -482,28 +486,41 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
        structure_pvd);
     ar(frame_count, last_sample_t, k_sample, k_frame, last_contacts, r);
   };
-  const fs::path checkpoint_file = o.out / "checkpoint.bin";
-  // Checkpoints are one process's (main.cpp refuses the options on ranks).
+  // One file per process (on ranks each holds the rank's share); a failure on any
+  // rank stops every rank.
+  const fs::path checkpoint_file = L::checkpoint_file(fluid, o.out);
   auto write_checkpoint = [&] {
-    if constexpr (!L::distributed) {
-      r.wall_time_s = wall_before + wall();
-      ++r.checkpoints;
+    r.wall_time_s = wall_before + wall();
+    ++r.checkpoints;
+    std::string failed;
+    try {
       sphfem::io::CheckpointWriter ar;
       state(ar);
       sphfem::io::write_checkpoint(checkpoint_file, o.scene_hash, ar.bytes());
+    } catch (const std::exception& e) {
+      failed = e.what();
+    }
+    L::agree(fluid, failed);
+    if (root) {
       std::printf("  checkpoint at step %lld, t = %.6g s -> %s\n", fluid.step_count(), fluid.time(),
                   checkpoint_file.string().c_str());
       std::fflush(stdout);
     }
   };
-  if constexpr (!L::distributed) {
-    if (o.resume) {
+  if (o.resume) {
+    std::string failed;
+    try {
       sphfem::io::CheckpointReader ar(*o.resume, o.resume_file);
       state(ar);
       ar.finish();
-      wall_before = r.wall_time_s;
-      r.threads = sphfem::num_threads();
-      r.resumed_at_s = fluid.time();
+    } catch (const std::exception& e) {
+      failed = sphfem::detail::cat("sphfem-run: ", e.what());
+    }
+    L::agree(fluid, failed);
+    wall_before = r.wall_time_s;
+    r.threads = sphfem::num_threads();
+    r.resumed_at_s = fluid.time();
+    if (root) {
       std::printf("  resumed from %s at step %lld, t = %.6g s\n", o.resume_file.string().c_str(), fluid.step_count(),
                   fluid.time());
       std::fflush(stdout);
@@ -597,17 +614,22 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         if (root) sensors.accumulate(near, dt);
       }
       // A step boundary: the state here is what a checkpoint holds (the next
-      // iteration's sample and frame belong to the resumed run). On ranks a signal
-      // stops every rank after the same step.
-      const bool stop = L::any(fluid, o.stop_request && *o.stop_request != 0);
-      bool checkpoint = !L::distributed && (stop || (o.checkpoint_every_s > 0 && wall() - last_checkpoint >= o.checkpoint_every_s));
+      // iteration's sample and frame belong to the resumed run). On ranks one
+      // agreement stops every rank after the same step and has every rank write its
+      // checkpoint: the largest signal any rank got (times 2), plus 1 when any
+      // rank's clock says a checkpoint is due.
+      const int signal = o.stop_request ? static_cast<int>(*o.stop_request) : 0;
+      const bool checkpoint_due = o.checkpoint_every_s > 0 && wall() - last_checkpoint >= o.checkpoint_every_s;
+      const int agreed = L::most(fluid, signal * 2 + (checkpoint_due ? 1 : 0));
+      const bool stop = agreed >= 2;
+      bool checkpoint = agreed != 0;
       for (; next_at < o.checkpoint_at.size() && fluid.time() >= o.checkpoint_at[next_at]; ++next_at) checkpoint = true;
       if (checkpoint) {
         write_checkpoint();
         last_checkpoint = wall();
       }
       if (stop) {
-        r.stopped_by_signal = static_cast<int>(*o.stop_request);
+        r.stopped_by_signal = agreed / 2;
         break;
       }
       if (root && wall() - last_progress >= o.progress_s) {
@@ -707,7 +729,7 @@ RunResult run_with(const sc::Scene& s, const RunOptions& o) {
                                        .xsph = sph::XSPH{.eps = s.numerics.xsph_eps},
                                        .diffusion = detail::diffusion(s, std::type_identity<typename C::Diffusion>{}),
                                        .integrator = detail::fluid_integrator(s, std::type_identity<typename C::FluidIntegrator>{})};
-  typename L::template Handle<FluidT> fluid = L::template make<FluidT>(std::move(water), sc::fluid_params<S>(s), models);
+  typename L::template Handle<FluidT> fluid = L::template make<FluidT>(std::move(water), sc::fluid_params<S>(s), models, o);
   if (s.plates.empty()) {
     if (L::root(fluid)) fs::create_directories(o.out);
     detail::NoStructure* none = nullptr;

@@ -9,9 +9,9 @@
 /// summary.json and the progress lines. Every rank writes its piece of each fluid
 /// frame (`mpi::FrameWriter`: `.pvtu` of `.vtu` pieces with rho, p, v, id and rank).
 /// A moving tank's gravity work, the solids' loads and their crossings are sums over
-/// the ranks (`DistributedFluid`). Not distributed, and refused before any work: the
-/// Verlet fluid integrator (it keeps per-particle state between steps), checkpoints
-/// and `--resume` (main.cpp and `run_distributed`).
+/// the ranks (`DistributedFluid`). Checkpoints are one file per rank, resumed on the
+/// same rank count. Not distributed, and refused before any work: the Verlet fluid
+/// integrator, which keeps per-particle state between steps (`run_distributed`).
 
 #include <span>
 #include <stdexcept>
@@ -34,6 +34,11 @@ class DistributedFrames {
   template <class Fluid>
   void write(const Fluid& fluid, long long) {
     writer_.write(fluid);
+  }
+  /// Writes or reads (`Ar::loading`) the series so far.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(writer_);
   }
 
  private:
@@ -58,15 +63,22 @@ struct Distributed {
   using Coupled = sphfem::mpi::DistributedCoupledSystem<Fluid, Solver>;
   using Frames = detail::DistributedFrames;
 
-  /// The fluid over `water` (every rank builds it; rank 0's is handed out). Collective.
+  /// The fluid over `water` (every rank builds it; rank 0's is handed out), its slabs
+  /// rebalanced by count or by measured work as `o` says. Collective.
   template <class Fluid>
-  static Handle<Fluid> make(sph::Particles<S> water, const sph::FluidParams<S>& params, const typename Fluid::Models& m) {
+  static Handle<Fluid> make(sph::Particles<S> water, const sph::FluidParams<S>& params, const typename Fluid::Models& m,
+                            const RunOptions& o) {
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    return Handle<Fluid>(MPI_COMM_WORLD, rank == 0 ? std::move(water) : sph::Particles<S>(0), params, m);
+    sphfem::mpi::Decomposition d;
+    d.balance = o.balance_by_count ? sphfem::mpi::Balance::count : sphfem::mpi::Balance::work;
+    return Handle<Fluid>(MPI_COMM_WORLD, rank == 0 ? std::move(water) : sph::Particles<S>(0), params, m, d);
   }
   template <class H>
   static bool root(const H& h) { return h.rank() == 0; }
+  /// This rank's checkpoint in `dir`.
+  template <class H>
+  static fs::path checkpoint_file(const H& h, const fs::path& dir) { return checkpoint_path(dir, true, h.rank()); }
   template <class H>
   static const auto& local(const H& h) { return h.local(); }
   /// Particles over every rank (collective).
@@ -78,9 +90,9 @@ struct Distributed {
   /// Stops every rank when any rank's `failure` is not empty (collective).
   template <class H>
   static void agree(const H& h, const std::string& failure) { h.agree_or_throw(failure); }
-  /// Whether `flag` is set on any rank (collective).
+  /// The largest of the ranks' `value` (collective).
   template <class H>
-  static bool any(const H& h, bool flag) { return h.max(flag ? 1 : 0) != 0; }
+  static int most(const H& h, int value) { return h.max(value); }
   static Frames frames(const fs::path& dir, const std::string& leaf, const fs::path& pvd) { return Frames(dir, leaf, pvd); }
   /// `crossing.observe` on the root, on the particles within 3 dx of the structure's
   /// bounding box: one step's motion (< dx) cannot bring another particle across

@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <vector>
 
+#include <sphfem/io/checkpoint.hpp>
 #include <sphfem/sph.hpp>
 
 using namespace sphfem;
@@ -286,4 +288,39 @@ TEST_CASE("A piston pushed into the water at 5 cm/s raises the level by the volu
     CHECK(beyond == 0);
     CHECK(thrust0 == doctest::Approx(thrust).epsilon(0.01));
   }
+}
+
+TEST_CASE("A solid's load is read from the particles as they are after a hand-over and after a checkpoint") {
+  // The loads search the fluid particles near each solid particle through the cell
+  // list of the last evaluation; a set handed in by replace_particles (as a rank's
+  // exchange does) or read from a checkpoint is not in that list's order.
+  const std::vector<Polygon<S>> block{rectangle(Box<S>{V(0.4, 0), V(0.6, 0.1)})};
+  RestFluid f = tank_at_rest(WallModel::mirror, block);
+  for (int k = 0; k < 20; ++k) f.step(f.stable_dt());
+  const SolidLoad<S> want = f.solid_loads()[0];
+  REQUIRE(want.force.norm() > 10.0);
+  // The same particles in reverse order: the same pairs, summed in another order.
+  const Index n = f.particles().size();
+  std::vector<Index> order(static_cast<std::size_t>(n));
+  std::iota(order.rbegin(), order.rend(), Index(0));
+  Particles<S> reversed = f.particles();
+  reversed.reorder(order);
+  std::vector<double> xs;
+  for (Index i : order)
+    for (int d = 0; d < 2; ++d) xs.push_back(f.xsph(i)[d]);
+  f.replace_particles(reversed, xs);
+  const SolidLoad<S> handed = f.solid_loads()[0];
+  CHECK((handed.force - want.force).norm() <= 1e-12 * want.force.norm());
+  CHECK(std::abs(handed.moment - want.moment) <= 1e-12 * want.force.norm());
+  // Read back into a fluid built from the scene (its cell list of the start): the bits
+  // of the fluid it was written from.
+  io::CheckpointWriter w;
+  w(f);
+  RestFluid g = tank_at_rest(WallModel::mirror, block);
+  io::CheckpointReader r(w.bytes(), "mem");
+  r(g);
+  r.finish();
+  const SolidLoad<S> read = g.solid_loads()[0];
+  CHECK(read.force == handed.force);
+  CHECK(read.moment == handed.moment);
 }

@@ -133,6 +133,29 @@ inline void check(int rc, const char* call) {
 }
 }  // namespace detail
 
+/// Stops every rank of `comm` with the first failing rank's message when any rank
+/// failed: `failure` is this rank's (empty: none). Collective; throws
+/// `std::runtime_error` with that message and, on more than one rank, the failing
+/// rank (`... [rank 1 of 4]`) on every rank.
+inline void agree_or_throw(MPI_Comm comm, const std::string& failure) {
+  int rank = 0, ranks = 1;
+  detail::check(MPI_Comm_rank(comm, &rank), "MPI_Comm_rank");
+  detail::check(MPI_Comm_size(comm, &ranks), "MPI_Comm_size");
+  if (ranks == 1) {
+    if (!failure.empty()) throw std::runtime_error(failure);
+    return;
+  }
+  int first_bad = failure.empty() ? ranks : rank;
+  detail::check(MPI_Allreduce(MPI_IN_PLACE, &first_bad, 1, MPI_INT, MPI_MIN, comm), "MPI_Allreduce");
+  if (first_bad == ranks) return;
+  std::string text = failure;
+  int len = static_cast<int>(text.size());
+  detail::check(MPI_Bcast(&len, 1, MPI_INT, first_bad, comm), "MPI_Bcast");
+  text.resize(static_cast<std::size_t>(len));
+  detail::check(MPI_Bcast(text.data(), len, MPI_CHAR, first_bad, comm), "MPI_Bcast");
+  throw std::runtime_error(sphfem::detail::cat(text, " [rank ", first_bad, " of ", ranks, "]"));
+}
+
 /// A `sph::Fluid` type `FluidT` run on the ranks of an MPI communicator (see the file
 /// comment). Every member is collective unless it says otherwise. The integrator must
 /// keep nothing per particle between steps (`I::stateless`: leap-frog).
@@ -345,15 +368,7 @@ class DistributedFluid {
       if (!failure.empty()) throw std::runtime_error(failure);
       return;
     }
-    int first_bad = failure.empty() ? ranks_ : rank_;
-    detail::check(MPI_Allreduce(MPI_IN_PLACE, &first_bad, 1, MPI_INT, MPI_MIN, comm_), "MPI_Allreduce");
-    if (first_bad == ranks_) return;
-    std::string text = failure;
-    int len = static_cast<int>(text.size());
-    detail::check(MPI_Bcast(&len, 1, MPI_INT, first_bad, comm_), "MPI_Bcast");
-    text.resize(static_cast<std::size_t>(len));
-    detail::check(MPI_Bcast(text.data(), len, MPI_CHAR, first_bad, comm_), "MPI_Bcast");
-    throw std::runtime_error(sphfem::detail::cat(text, " [rank ", first_bad, " of ", ranks_, "]"));
+    mpi::agree_or_throw(comm_, failure);
   }
 
   /// Sum over the ranks of `value` (collective).

@@ -103,6 +103,12 @@ class FrameWriter {
   [[nodiscard]] long long frames() const { return frames_; }
   /// The `.pvd` file (written by rank 0).
   [[nodiscard]] const std::filesystem::path& pvd() const { return series_.file(); }
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) the frames so far: the
+  /// count and rank 0's series (local: each rank archives its own copy).
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(series_, frames_);
+  }
 
  private:
   static std::string number(long long k, std::size_t width) {

@@ -370,15 +370,17 @@ class Fluid {
   /// step hands the next: every particle field in the current order, time, step
   /// count, the reorder phase, the CFL maxima, the XSPH correction of the last
   /// evaluation, the count of particles put back out of solids (and how many of the
-  /// particles it counts: `replace_particles`), the gravity in use
-  /// with `gravity_work()`, and the integrator's own state (when it has a `serialize`). The
-  /// ghosts, cell lists and packed arrays are not archived: the next step rebuilds
-  /// them after its drift, before anything reads them. Read into a fluid built from
-  /// the same scene (the same policies and particle count).
+  /// particles it counts: `replace_particles`), the gravity in use with
+  /// `gravity_work()`, the wall particles' state of the last evaluation (which
+  /// `solid_loads` reads), and the integrator's own state (when it has a `serialize`).
+  /// The ghosts, cell lists and packed arrays are not archived: the next step rebuilds
+  /// them after its drift, before anything reads them (`solid_loads` builds its own
+  /// cell list after a read). Read into a fluid built from the same scene (the same
+  /// policies and particle count).
   template <class Ar>
   void serialize(Ar& ar) {
     ar(particles_, time_, step_, since_reorder_, sorted_, max_v2_, max_a2_, loops_, solid_crossings_, counted_,
-       params_.gravity, gravity_work_);
+       params_.gravity, gravity_work_, walls_);
     if constexpr (Ar::loading) replaced_ = true;  // the cell list is of the state it was built for
     if constexpr (requires { models_.integrator.serialize(ar); }) models_.integrator.serialize(ar);
   }

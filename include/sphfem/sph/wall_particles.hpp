@@ -340,6 +340,15 @@ class WallParticles {
     }
   }
 
+  /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) what the steps change:
+  /// the positions and motions of the solids' particles and every particle's state of
+  /// the last evaluation (density, pressure, velocities). The layout comes from the
+  /// scene: read into particles built from the same one.
+  template <class Ar>
+  void serialize(Ar& ar) {
+    ar(x_, solid_v_, solid_a_, solid_d_, rho_, p_, v_, v_shear_);
+  }
+
  private:
   void push_site(const Vector& p, std::uint32_t mask, const Vector& n, Scalar mass) {
     x_.push_back(p), mask_.push_back(mask), normal_.push_back(n), m_.push_back(mass), owner_.push_back(solids_);
