@@ -433,17 +433,9 @@ class DistributedFluid {
   /// non-finite g.
   void set_gravity(const Vector& g) {
     require(g.allFinite(), "mpi::DistributedFluid::set_gravity", "g", "be finite", g.transpose());
-    if (ranks_ == 1) {
-      fluid_->set_gravity(g);
-      return;
-    }
-    const Vector dg = g - fluid_->gravity();
-    if (dg.isZero()) return;
-    const auto& p = fluid_->particles();
-    double w = 0;
-    for (Index i = 0; i < owned_; ++i) w -= static_cast<double>(p.m()[i]) * static_cast<double>(dg.dot(p.x().col(i)));
-    gravity_work_ += sum(w);
-    fluid_->set_gravity(g);
+    // On several ranks the fluid counts its owned particles (`replace_particles`).
+    const double w = fluid_->set_gravity(g);
+    if (ranks_ > 1) gravity_work_ += sum(w);
   }
   /// The work of the gravity changes since construction (`Fluid::gravity_work`), J
   /// (2-D: J per m), over every rank's particles (local: every rank holds it).
@@ -1025,9 +1017,7 @@ template <class FluidT>
     height += mi * hi;
   }
   lowest = -fluid.max(-lowest);
-  const double release = fluid.sum(height) - fluid.sum(mass) * lowest;
-  const double scale = e.kinetic + std::abs(e.internal) + release;
-  return scale > 0 ? scale : std::numeric_limits<double>::min();
+  return sph::detail::releasable(e, fluid.sum(height) - fluid.sum(mass) * lowest);
 }
 
 /// `sph::step_limits` of a distributed fluid: this rank's, with the speed and

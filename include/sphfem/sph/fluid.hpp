@@ -277,18 +277,22 @@ class Fluid {
   /// in the frame of a tank that accelerates by a(t), `g − a(t)` (sloshing). Set it
   /// to its value at the end of the coming step, where the step evaluates the
   /// forces. The change moves the potential energy of the particles where they are,
-  /// `−Σ m (g_new − g_old)·x`; that is summed in `gravity_work()` so that energy
-  /// budgets close. Throws `std::invalid_argument` on a non-finite g.
-  void set_gravity(const Vector& g) {
+  /// `−Σ m (g_new − g_old)·x` (over the first `counted` particles where
+  /// `replace_particles` was given a count: a rank's share); that is summed in
+  /// `gravity_work()` so that energy budgets close, and returned, J. Throws
+  /// `std::invalid_argument` on a non-finite g.
+  double set_gravity(const Vector& g) {
     require(g.allFinite(), "sph::Fluid::set_gravity", "g", "be finite", g.transpose());
     const Vector dg = g - params_.gravity;
-    if (dg.isZero()) return;
+    if (dg.isZero()) return 0;
     const auto x = particles_.x();
     const auto m = particles_.m();
+    const Index n = counted_ >= 0 ? counted_ : particles_.size();
     double w = 0;
-    for (Index i = 0; i < particles_.size(); ++i) w -= static_cast<double>(m[i]) * static_cast<double>(dg.dot(x.col(i)));
+    for (Index i = 0; i < n; ++i) w -= static_cast<double>(m[i]) * static_cast<double>(dg.dot(x.col(i)));
     gravity_work_ += w;
     params_.gravity = g;
+    return w;
   }
   /// The energy the changes of `set_gravity` put into the fluid's potential since
   /// construction, J (2-D: J per m of depth): the work of the frame's inertial force.

@@ -206,6 +206,15 @@ struct MonitorParams {
   }
 };
 
+namespace detail {
+/// `releasable_energy` from the fluid's energies and its gravitational energy above
+/// the lowest particle `release`, J: never below the smallest positive double.
+inline double releasable(const FluidEnergy& e, double release) {
+  const double scale = e.kinetic + std::abs(e.internal) + release;
+  return scale > 0 ? scale : std::numeric_limits<double>::min();
+}
+}  // namespace detail
+
 /// The energy the fluid can release, J (2-D: per m): its kinetic energy, the
 /// magnitude of its Tait compression energy and the gravitational energy of every
 /// particle above the lowest one (what falling can turn into motion). The scale of
@@ -220,8 +229,7 @@ template <class F>
   for (Index i = 0; i < x.cols(); ++i) lowest = std::min(lowest, -static_cast<double>(g.dot(x.col(i))));
   double release = 0;
   for (Index i = 0; i < x.cols(); ++i) release += static_cast<double>(m[i]) * (-static_cast<double>(g.dot(x.col(i))) - lowest);
-  const double scale = e.kinetic + std::abs(e.internal) + release;
-  return scale > 0 ? scale : std::numeric_limits<double>::min();
+  return detail::releasable(e, release);
 }
 
 /// Run-time stability monitor of a fluid: the total energy may not grow beyond what
