@@ -3,8 +3,8 @@
 # CSV: 2-D (20 000 particles, 2 000 steps) and 3-D (125 000 particles, 100 steps),
 # each as 1 rank x 1 thread, 2 ranks x 1 thread, 1 rank x 2 threads and 4 ranks x 1
 # thread (oversubscribed beyond the cores: its halo and bytes are geometry, its times
-# are not), alternating, `REPS` times (default 3). Then scripts/project_scaling.py
-# projects the figures to a cluster.
+# are not), the ranks cut into slabs and by bisection, alternating, `REPS` times
+# (default 3). Then scripts/project_scaling.py projects the figures to a cluster.
 # usage: scripts/mpi_scaling.sh OUT_DIR [BUILD_DIR]
 set -euo pipefail
 out=${1:?usage: scripts/mpi_scaling.sh OUT_DIR [BUILD_DIR]}
@@ -22,10 +22,10 @@ all="$out/scaling.csv"; rm -f "$all"
 for rep in $(seq 1 "${REPS:-3}"); do
   for dim in 2 3; do
     steps=2000; [ "$dim" = 3 ] && steps=100
-    for cfg in "1 1" "2 1" "1 2" "4 1"; do
+    for cfg in "1 1 slabs" "2 1 slabs" "2 1 bisection" "1 2 slabs" "4 1 slabs" "4 1 bisection"; do
       set -- $cfg
-      run="$out/runs/${dim}d_np$1_t$2_rep$rep"
-      mpirun -np "$1" $over "$ex" --dim "$dim" --steps "$steps" --threads "$2" --out "$run" > "$run.log" 2>&1 ||
+      run="$out/runs/${dim}d_np$1_t$2_$3_rep$rep"
+      mpirun -np "$1" $over "$ex" --dim "$dim" --steps "$steps" --threads "$2" --cuts "$3" --out "$run" > "$run.log" 2>&1 ||
         { echo "mpi_scaling.sh: run failed, see $run.log" >&2; exit 1; }
       [ -f "$all" ] || head -1 "$run/scaling.csv" | sed 's/^/rep,/' > "$all"
       tail -1 "$run/scaling.csv" | sed "s/^/$rep,/" >> "$all"

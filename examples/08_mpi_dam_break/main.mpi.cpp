@@ -37,6 +37,7 @@ struct Options {
   int steps = 0;       // 0: 2 000 (2-D), 200 (3-D); --quick: 200
   int threads = 0;     // per rank; 0: OpenMP default
   std::string balance = "work";
+  std::string cuts = "slabs";  // or "bisection"
   double fps = 0;      // frames per simulated second (0: none)
 };
 
@@ -61,6 +62,7 @@ int run(const Options& o, int rank, int ranks) {
   models.xsph = sph::XSPH{.eps = 0.05};
   mpi::Decomposition dec;
   dec.balance = o.balance == "count" ? mpi::Balance::count : mpi::Balance::work;
+  dec.cuts = o.cuts == "bisection" ? mpi::Cuts::bisection : mpi::Cuts::slabs;
   // Rank 0 builds the column; the constructor hands every particle to its owner.
   sph::Particles<S> share = rank == 0 ? sph::water_block(Box<S>{lo, col}, dx, eos, g) : sph::Particles<S>(0);
   mpi::DistributedFluid<FluidT> fluid(MPI_COMM_WORLD, std::move(share), params, models, dec);
@@ -68,7 +70,8 @@ int run(const Options& o, int rank, int ranks) {
   const double mass0 = fluid.total_mass();
   if (rank == 0)
     std::cout << "08_mpi_dam_break: " << S::dim << "-D, " << n << " particles, dx = " << dx << " m, " << ranks
-              << " rank(s) x " << num_threads() << " thread(s), slabs along axis " << fluid.axis() << ", halo "
+              << " rank(s) x " << num_threads() << " thread(s), "
+              << (fluid.axis() >= 0 ? "slabs along axis " + std::to_string(fluid.axis()) : std::string("bisection")) << ", halo "
               << fluid.halo_width() << " m, balance by " << o.balance << ", " << steps << " steps\n";
   fs::create_directories(o.out);
   mpi::FrameWriter frames(o.out, "particles", o.fps);  // ParaView: open particles.pvd
@@ -102,12 +105,12 @@ int run(const Options& o, int rank, int ranks) {
               1e3 * exch / steps, 100.0 * exch / wall, 1e3 * exch_local / steps, 100.0 * imbalance, rebalances, mass_error);
   io::write_atomically(o.out / "scaling.csv", [&](std::ostream& f) {
     f << "dim,ranks,threads_per_rank,particles,steps,wall_s,particle_steps_per_s,halo_mean,halo_max,bytes_per_step,"
-         "exchange_ms_per_step,exchange_local_ms_per_step,exchange_fraction,imbalance,rebalances\n";
+         "exchange_ms_per_step,exchange_local_ms_per_step,exchange_fraction,imbalance,rebalances,cuts\n";
     f << S::dim << ',' << ranks << ',' << num_threads() << ',' << n << ',' << steps << ',' << wall << ',' << rate << ','
       << halo_sum / ranks << ',' << halo_max << ',' << bytes / steps << ',' << 1e3 * exch / steps << ','
-      << 1e3 * exch_local / steps << ',' << exch / wall << ',' << imbalance << ',' << rebalances << '\n';
+      << 1e3 * exch_local / steps << ',' << exch / wall << ',' << imbalance << ',' << rebalances << ',' << o.cuts << '\n';
   });
-  // The masses travel unchanged; only the order of the sum changes with the slabs.
+  // The masses travel unchanged; only the order of the sum changes with the regions.
   const double sum_roundoff = 4.0 * static_cast<double>(n) * std::numeric_limits<double>::epsilon();
   if (n_end != n || mass_error > sum_roundoff) {
     std::cerr << "08_mpi_dam_break: particles or mass not conserved (" << n_end << " of " << n << ", mass drift "
@@ -131,8 +134,10 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "OpenMP threads per rank (0: default)")->check(CLI::Range(0, 1024));
   app.add_option("--frames-per-second", o.fps, "particle frames per simulated second (0: none; pieces per rank, .pvtu, .pvd)")
       ->check(examples::in_range(0, 1e6));
-  app.add_option("--balance", o.balance, "rebalance slabs by measured work or by particle count")
+  app.add_option("--balance", o.balance, "rebalance the regions by measured work or by particle count")
       ->check(CLI::IsMember({"work", "count"}));
+  app.add_option("--cuts", o.cuts, "cut space into slabs along the longest axis or by recursive bisection")
+      ->check(CLI::IsMember({"slabs", "bisection"}));
   return examples::mpi_main(argc, argv, app, [&](int rank, int ranks) {
     if (o.threads > 0) set_num_threads(o.threads);
     return o.dim == 2 ? run<Space2d>(o, rank, ranks) : run<Space3d>(o, rank, ranks);

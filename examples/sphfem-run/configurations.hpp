@@ -81,9 +81,11 @@ struct RunOptions {
   std::optional<std::string> resume;
   /// The checkpoint file `resume` came from, for messages.
   std::filesystem::path resume_file;
-  /// On MPI ranks: rebalance the slabs by particle count (a run then repeats bit for
+  /// On MPI ranks: rebalance the regions by particle count (a run then repeats bit for
   /// bit, and a resumed one equals the uninterrupted run), not by measured work.
   bool balance_by_count = false;
+  /// On MPI ranks: cut space by recursive bisection, not into slabs.
+  bool bisection = false;
 };
 
 /// The checkpoint sphfem-run writes in `dir` and resumes from: `checkpoint.bin` in one
@@ -145,7 +147,7 @@ struct RunResult {
   double exchange_s_per_step = 0;         ///< wall time of a step's exchange, s, mean over the ranks
   double load_imbalance = 0;              ///< the ranks' compute time, max / mean − 1
   long long halo_particles_max = 0;       ///< largest halo a rank held at the end
-  int rebalances = 0;                     ///< slab rebalances done
+  int rebalances = 0;                     ///< rebalances (recuts of the ranks' regions) done
 
   /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) every field, so a
   /// resumed run's summary carries the maxima and counts of the run before it.

@@ -155,7 +155,8 @@ if(TARGET sphfem-run)
       # contact from the start (sloshing_baffle to 0.3 s, with --balance count: its
       # tip's u_y deviates by up to 0.9 of the bound, so the cuts must not follow the
       # timings), each in one process, in one process from a start moved by 1e-13 dx,
-      # and on 1, 2 and 4 ranks; then mpi_check.py compares them (its bounds are in
+      # and on 1, 2 and 4 ranks in slabs and on 2 and 4 ranks cut by bisection; then
+      # mpi_check.py compares each cut's runs with the single ones (its bounds are in
       # its header).
       set(_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=set:1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=set:1;OMP_NUM_THREADS=set:1")
       foreach(_scene IN ITEMS "quick_plate;0.25" "lobovsky_2014_h300;0.6" "step_and_plate;0.25"
@@ -180,13 +181,24 @@ if(TARGET sphfem-run)
           set_tests_properties(example.sphfem-run.mpi.${_name}.np${_np} PROPERTIES PROCESSORS ${_np})
           list(APPEND _runs example.sphfem-run.mpi.${_name}.np${_np})
         endforeach()
+        foreach(_np 2 4)
+          add_test(NAME example.sphfem-run.mpi.${_name}.bisection.np${_np}
+                   COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${_np} ${SPHFEM_MPIEXEC_OVERSUBSCRIBE}
+                           ${MPIEXEC_PREFLAGS} $<TARGET_FILE:sphfem-run> ${MPIEXEC_POSTFLAGS} ${_args} --cuts bisection
+                           --out "${_dir}/bisection_np${_np}")
+          set_tests_properties(example.sphfem-run.mpi.${_name}.bisection.np${_np} PROPERTIES PROCESSORS ${_np})
+          list(APPEND _runs example.sphfem-run.mpi.${_name}.bisection.np${_np})
+        endforeach()
         set_tests_properties(${_runs} PROPERTIES LABELS "example;mpi" TIMEOUT 300 FIXTURES_SETUP sphfem_run_mpi_${_name}
                              ENVIRONMENT_MODIFICATION "${_mpi_env}")
         add_test(NAME example.sphfem-run.mpi.${_name}.compare
                  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_LIST_DIR}/mpi_check.py" "${_dir}/single" "${_dir}/perturbed"
                          "${_dir}/np1" "${_dir}/np2" "${_dir}/np4")
-        set_tests_properties(example.sphfem-run.mpi.${_name}.compare PROPERTIES LABELS "example;mpi" TIMEOUT 120
-                             FIXTURES_REQUIRED sphfem_run_mpi_${_name})
+        add_test(NAME example.sphfem-run.mpi.${_name}.compare_bisection
+                 COMMAND /usr/bin/python3 "${CMAKE_CURRENT_LIST_DIR}/mpi_check.py" "${_dir}/single" "${_dir}/perturbed"
+                         "${_dir}/np1" "${_dir}/bisection_np2" "${_dir}/bisection_np4")
+        set_tests_properties(example.sphfem-run.mpi.${_name}.compare example.sphfem-run.mpi.${_name}.compare_bisection
+                             PROPERTIES LABELS "example;mpi" TIMEOUT 120 FIXTURES_REQUIRED sphfem_run_mpi_${_name})
       endforeach()
       # Checkpoints on ranks: exact, after SIGTERM, and refused on another rank count
       # or in one process (mpi_restart_test.cmake).

@@ -149,7 +149,8 @@ struct Cli {
   double checkpoint_every = 0;   // wall seconds; 0: none
   std::vector<double> checkpoint_at;  // simulated seconds
   fs::path resume;               // folder holding the checkpoint; empty: start at t = 0
-  std::string balance = "work";  // on MPI ranks: rebalance the slabs by "work" or "count"
+  std::string balance = "work";  // on MPI ranks: rebalance the regions by "work" or "count"
+  std::string cuts = "slabs";    // on MPI ranks: "slabs" or "bisection"
 };
 
 /// The hash a checkpoint carries: the scene as run (after --quick and --end-time)
@@ -257,8 +258,13 @@ std::optional<int> parse(int argc, char** argv, Cli& c) {
                  "--perturb; written by a checkpoint option or a stop by SIGINT/SIGTERM; on MPI ranks each rank's "
                  "DIR/checkpoint.rRRRRRR.ckpt, on the rank count that wrote them); --out defaults to DIR")
       ->check(CLI::ExistingDirectory);
+  app.add_option("--cuts", c.cuts,
+                 "on MPI ranks, cut space into slabs along the tank's longest axis (slabs, the default) or into boxes "
+                 "by recursive bisection (bisection: less halo from about 4 ranks on, up to 8 neighbours in 2-D and "
+                 "26 in 3-D); a resumed run must use the same; no effect in one process")
+      ->check(CLI::IsMember({"slabs", "bisection"}));
   app.add_option("--balance", c.balance,
-                 "on MPI ranks, rebalance the slabs by measured compute time (work, the default) or by particle count "
+                 "on MPI ranks, rebalance the regions by measured compute time (work, the default) or by particle count "
                  "(count: a run repeats bit for bit, and a resumed run equals the uninterrupted one); no effect in "
                  "one process")
       ->check(CLI::IsMember({"work", "count"}));
@@ -385,6 +391,7 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["resumed_at_s"] = r.resumed_at_s >= 0 ? nlohmann::ordered_json(r.resumed_at_s) : nlohmann::ordered_json(nullptr);
   j["ranks"] = r.ranks;
   j["balance"] = cli.balance;
+  j["cuts"] = cli.cuts;
   j["halo_bytes_per_step"] = r.halo_bytes_per_step;
   j["exchange_wall_s_per_step"] = r.exchange_s_per_step;
   j["load_imbalance"] = r.load_imbalance;
@@ -396,21 +403,28 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
 
 }  // namespace
 
-/// Reads and checks (format, scene, checksum; on ranks the rank and rank count it
-/// holds) the checkpoint this process resumes from, before any work. Throws
-/// `std::runtime_error` naming the file and the rule (on ranks: on every rank).
-std::string read_resume_state(const fs::path& dir, const fs::path& file, std::uint64_t hash, const MpiSession& mpi) {
+/// Reads and checks (format, scene, checksum; on ranks the rank, the rank count and
+/// the cuts it holds against `cuts`, the --cuts value) the checkpoint this process
+/// resumes from, before any work. Throws `std::runtime_error` naming the file and
+/// the rule (on ranks: on every rank).
+std::string read_resume_state(const fs::path& dir, const fs::path& file, std::uint64_t hash, const MpiSession& mpi,
+                              const std::string& cuts) {
   std::string failure, state;
   try {
     state = sphfem::io::read_checkpoint(file, hash);
     if (mpi.active()) {
-      // A rank's checkpoint starts with the rank and the rank count that wrote it.
+      // A rank's checkpoint starts with the rank and the rank count that wrote it, then
+      // how space was cut (mpi::DistributedFluid::serialize: 0 slabs, 1 bisection).
       sphfem::io::CheckpointReader ar(state, file);
-      int ranks = 0, rank = 0;
-      ar(ranks, rank);
+      int ranks = 0, rank = 0, kind = 0;
+      ar(ranks, rank, kind);
+      const std::string written = kind == 0 ? "slabs" : "bisection";
       if (ranks != mpi_ranks || rank != mpi_rank)
         failure = cat("sphfem-run: checkpoint ", file.string(), " holds rank ", rank, " of ", ranks,
                       " ranks: resume it under mpirun -np ", ranks, " (this run has ", mpi_ranks, ")");
+      else if (written != cuts)
+        failure = cat("sphfem-run: checkpoint ", file.string(), " was cut by ", written, ": resume it with --cuts ",
+                      written, " (this run has --cuts ", cuts, ")");
     }
   } catch (const std::exception& e) {
     failure = cat("sphfem-run: ", e.what());
@@ -448,7 +462,7 @@ int run_main(int argc, char** argv, const MpiSession& mpi) {
   const std::uint64_t hash = scene_hash(scene, cli.perturb);
   std::optional<std::string> resume_state;
   const fs::path resume_file = sphfem_run::checkpoint_path(cli.resume, mpi.active(), mpi_rank);
-  if (!cli.resume.empty()) resume_state = read_resume_state(cli.resume, resume_file, hash, mpi);
+  if (!cli.resume.empty()) resume_state = read_resume_state(cli.resume, resume_file, hash, mpi, cli.cuts);
   const sphfem_run::Budget budget =
       sphfem_run::estimate_budget(scene, cli.checkpoint_every > 0 || !cli.checkpoint_at.empty() || !cli.resume.empty());
   {
@@ -469,7 +483,7 @@ int run_main(int argc, char** argv, const MpiSession& mpi) {
                              .perturb_over_dx = cli.perturb, .stop_request = &stop_signal,
                              .checkpoint_every_s = cli.checkpoint_every, .checkpoint_at = cli.checkpoint_at,
                              .scene_hash = hash, .resume = std::move(resume_state), .resume_file = resume_file,
-                             .balance_by_count = cli.balance == "count"};
+                             .balance_by_count = cli.balance == "count", .bisection = cli.cuts == "bisection"};
 
   if (root) {
     std::printf("sphfem-run: %s%s, configuration %s, dx = %g m, until t = %g s, ", scene.name.c_str(),
@@ -504,10 +518,10 @@ int run_main(int argc, char** argv, const MpiSession& mpi) {
   std::printf("  CSVs flushed %lld times during the run, %.3f s wall in all (%.2f %% of the run)\n", r.flushes,
               r.flush_wall_s, r.wall_time_s > 0 ? 100 * r.flush_wall_s / r.wall_time_s : 0.0);
   if (mpi.active())
-    std::printf("  %d MPI rank(s) x %d thread(s): %.3g bytes sent per step (all ranks), exchange %.3g ms per step, compute "
-                "imbalance %.1f %% (max/mean - 1), largest halo %lld particles, %d rebalance(s)\n",
-                r.ranks, r.threads, r.halo_bytes_per_step, 1e3 * r.exchange_s_per_step, 100 * r.load_imbalance,
-                r.halo_particles_max, r.rebalances);
+    std::printf("  %d MPI rank(s) x %d thread(s), %s: %.3g bytes sent per step (all ranks), exchange %.3g ms per step, "
+                "compute imbalance %.1f %% (max/mean - 1), largest halo %lld particles, %d rebalance(s)\n",
+                r.ranks, r.threads, cli.cuts.c_str(), r.halo_bytes_per_step, 1e3 * r.exchange_s_per_step,
+                100 * r.load_imbalance, r.halo_particles_max, r.rebalances);
   if (!scene.plates.empty()) {
     std::printf("  natural frequencies (dry):");
     for (double f : r.natural_frequencies_hz) std::printf(" %.2f", f);

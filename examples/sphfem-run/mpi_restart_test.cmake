@@ -10,8 +10,9 @@
 #          resumed from it on 2 ranks, identical again.
 # sigterm: mpirun sent SIGTERM stops every rank after the same step, exit 143, one
 #          checkpoint file per rank; resumed in its folder, identical to the reference.
-# refused: that checkpoint resumed on 1 rank, on 4 ranks, and in one process: exit 1
-#          with a message naming the rank count or the missing file, nothing written.
+# refused: that checkpoint resumed on 1 rank, on 4 ranks, in one process, and on 2 ranks
+#          with --cuts bisection: exit 1 with a message naming the rank count, the
+#          missing file or the cuts, nothing written.
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 set(args "${SCENE}" --quick --no-plots --end-time 0.25 --balance count)
@@ -74,7 +75,7 @@ elseif(CASE STREQUAL "refused")
       execute_process(COMMAND "${PROG}" ${short} --resume "${WORK}/ck" --out "${WORK}/out_${name}"
                       RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
     else()
-      execute_process(COMMAND ${MPIEXEC} ${NPFLAG} ${np} ${MPIFLAGS} "${PROG}" ${short} --resume "${WORK}/ck"
+      execute_process(COMMAND ${MPIEXEC} ${NPFLAG} ${np} ${MPIFLAGS} "${PROG}" ${short} ${ARGN} --resume "${WORK}/ck"
                               --out "${WORK}/out_${name}"
                       RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
     endif()
@@ -89,6 +90,8 @@ elseif(CASE STREQUAL "refused")
   expect(one_rank "checkpoint [^\n]*/ck/checkpoint\\.r000000\\.ckpt holds rank 0 of 2 ranks: resume it under mpirun -np 2 \\(this run has 1\\)" 1)
   expect(four_ranks "checkpoint [^\n]*/ck/checkpoint\\.r000000\\.ckpt holds rank 0 of 2 ranks: resume it under mpirun -np 2 \\(this run has 4\\)" 4)
   expect(one_process "checkpoint [^\n]*/ck/checkpoint\\.bin: [^\n]*the folder holds checkpoints of MPI ranks" 0)
+  expect(other_cuts "checkpoint [^\n]*/ck/checkpoint\\.r000000\\.ckpt was cut by slabs: resume it with --cuts slabs \\(this run has --cuts bisection\\)" 2
+         --cuts bisection)
 else()
   message(FATAL_ERROR "mpi_restart_test: unknown CASE ${CASE}")
 endif()

@@ -63,8 +63,9 @@ struct Distributed {
   using Coupled = sphfem::mpi::DistributedCoupledSystem<Fluid, Solver>;
   using Frames = detail::DistributedFrames;
 
-  /// The fluid over `water` (every rank builds it; rank 0's is handed out), its slabs
-  /// rebalanced by count or by measured work as `o` says. Collective.
+  /// The fluid over `water` (every rank builds it; rank 0's is handed out), cut into
+  /// slabs or by bisection and rebalanced by count or by measured work as `o` says.
+  /// Collective.
   template <class Fluid>
   static Handle<Fluid> make(sph::Particles<S> water, const sph::FluidParams<S>& params, const typename Fluid::Models& m,
                             const RunOptions& o) {
@@ -72,6 +73,7 @@ struct Distributed {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     sphfem::mpi::Decomposition d;
     d.balance = o.balance_by_count ? sphfem::mpi::Balance::count : sphfem::mpi::Balance::work;
+    d.cuts = o.bisection ? sphfem::mpi::Cuts::bisection : sphfem::mpi::Cuts::slabs;
     return Handle<Fluid>(MPI_COMM_WORLD, rank == 0 ? std::move(water) : sph::Particles<S>(0), params, m, d);
   }
   template <class H>

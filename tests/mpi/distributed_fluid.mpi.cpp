@@ -54,6 +54,9 @@ struct Scene {
   }
 };
 
+const char* name_of(mpi::Cuts c) { return c == mpi::Cuts::slabs ? "slabs" : "bisection"; }
+constexpr mpi::Cuts both_cuts[] = {mpi::Cuts::slabs, mpi::Cuts::bisection};
+
 using Fluid2 = sph::Fluid<Space2d>;
 using Fluid3 = sph::Fluid<Space3d>;
 
@@ -185,8 +188,11 @@ TEST_CASE("The particles in a box, gathered from the ranks, are the single-proce
 }
 
 TEST_CASE("2-D dam break on the ranks equals the single-process run to round-off") {
+ for (const mpi::Cuts cuts : both_cuts) {
+  CAPTURE(name_of(cuts));
   Scene<Space2d> scene;
   mpi::Decomposition dec;
+  dec.cuts = cuts;
   dec.balance = mpi::Balance::count;
   dec.rebalance_every = 25;
   dec.rebalance_above = 0.05;
@@ -199,9 +205,9 @@ TEST_CASE("2-D dam break on the ranks equals the single-process run to round-off
     return m;
   }();
   if (world_rank() == 0) {
-    std::printf("2-D, %d rank(s), 1500 steps: max deviation x %.3g, v %.3g, rho %.3g; largest growth per step %.3g; "
+    std::printf("2-D, %s, %d rank(s), 1500 steps: max deviation x %.3g, v %.3g, rho %.3g; largest growth per step %.3g; "
                 "%lld migrations, %d rebalances on rank 0\n",
-                world_size(), d.x, d.v, d.rho, per_step, migrated, st.rebalances);
+                name_of(cuts), world_size(), d.x, d.v, d.rho, per_step, migrated, st.rebalances);
     if (world_size() == 1) {
       // One rank is the single-process run itself.
       CHECK(d.worst() == 0.0);
@@ -211,36 +217,97 @@ TEST_CASE("2-D dam break on the ranks equals the single-process run to round-off
       CHECK(migrated > 0);
     }
   }
+ }
+}
+
+TEST_CASE("Bisection cuts the column into boxes that share corners; every particle has one owner") {
+  // The 2-D column is taller than wide: the first cut is across its height, the next
+  // across each half's width, so 4 ranks hold 2 × 2 boxes and each exchanges with the
+  // other three (the diagonal one through a corner).
+  Scene<Space2d> scene;
+  const auto models = models_of<Fluid2>(scene.eos);
+  mpi::Decomposition dec;
+  dec.cuts = mpi::Cuts::bisection;
+  mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, world_rank() == 0 ? scene.water : sph::Particles<Space2d>(0),
+                                     scene.params, models, dec);
+  CHECK(dist.axis() == -1);
+  CHECK(dist.bounds().empty());
+  CHECK(dist.count() == scene.water.size());
+  // Each owned particle lies in this rank's region, and in no other's.
+  const auto& p = dist.local().particles();
+  bool in_own = true, in_other = false;
+  for (Index i = 0; i < dist.owned(); ++i)
+    for (int q = 0; q < dist.ranks(); ++q) {
+      const Box<Space2d> b = dist.region(q);
+      const bool in = (p.x().col(i).array() >= b.lo.array()).all() && (p.x().col(i).array() < b.hi.array()).all();
+      if (q == dist.rank()) in_own = in_own && in;
+      else in_other = in_other || in;
+    }
+  CHECK(in_own);
+  CHECK_FALSE(in_other);
+  if (world_size() == 4) {
+    CHECK(dist.neighbours().size() == 3);
+    const Box<Space2d> b = dist.region(dist.rank());
+    // One finite side on each axis: a quarter of the plane.
+    for (int c = 0; c < 2; ++c) CHECK(std::isfinite(b.lo[c]) != std::isfinite(b.hi[c]));
+  }
+  if (world_size() == 2) CHECK(dist.neighbours().size() == 1);
+  CHECK_THROWS_WITH_AS(dist.region(world_size()), doctest::Contains("region: q must lie in"), std::invalid_argument);
+  // A periodic axis is never cut: the local fluids wrap it themselves.
+  sph::FluidParams<Space2d> periodic = scene.params;
+  periodic.tank.walls[0] = periodic.tank.walls[1] = false;
+  periodic.tank.periodic[0] = true;
+  mpi::DistributedFluid<Fluid2> wrapped(MPI_COMM_WORLD, world_rank() == 0 ? scene.water : sph::Particles<Space2d>(0),
+                                        periodic, models, dec);
+  for (int q = 0; q < world_size(); ++q) {
+    const Box<Space2d> b = wrapped.region(q);
+    CHECK((std::isinf(b.lo[0]) && std::isinf(b.hi[0])));
+  }
 }
 
 TEST_CASE("Fixed wall particles on the ranks equal the single-process run to round-off") {
+ for (const mpi::Cuts cuts : both_cuts) {
+  CAPTURE(name_of(cuts));
   Scene<Space2d> scene(sph::WallModel::fixed_particles);
   mpi::Decomposition dec;
+  dec.cuts = cuts;
   dec.balance = mpi::Balance::count;
   double per_step = 0;
   mpi::ExchangeStats st;
   const Deviation d = run_against_reference<Fluid2>(scene, 600, 25, dec, per_step, st);
   if (world_rank() == 0) {
-    std::printf("2-D wall particles, %d rank(s), 600 steps: max deviation %.3g, growth per step %.3g\n", world_size(),
-                d.worst(), per_step);
+    std::printf("2-D wall particles, %s, %d rank(s), 600 steps: max deviation %.3g, growth per step %.3g\n",
+                name_of(cuts), world_size(), d.worst(), per_step);
     if (world_size() == 1) CHECK(d.worst() == 0.0);
     else CHECK(per_step <= 1e-12);
   }
+ }
 }
 
 TEST_CASE("3-D dam break on the ranks equals the single-process run to round-off") {
-  Scene<Space3d> scene(sph::WallModel::mirror, 0.08);
-  mpi::Decomposition dec;
-  dec.balance = mpi::Balance::count;
-  double per_step = 0;
-  mpi::ExchangeStats st;
-  const Deviation d = run_against_reference<Fluid3>(scene, 300, 25, dec, per_step, st);
-  if (world_rank() == 0) {
-    std::printf("3-D, %d rank(s), 300 steps: max deviation %.3g, growth per step %.3g, halo %lld on rank 0\n",
-                world_size(), d.worst(), per_step, static_cast<long long>(st.halo));
-    if (world_size() == 1) CHECK(d.worst() == 0.0);
-    else CHECK(per_step <= 1e-12);
+  double halo[2] = {0, 0};
+  for (const mpi::Cuts cuts : both_cuts) {
+    CAPTURE(name_of(cuts));
+    Scene<Space3d> scene(sph::WallModel::mirror, 0.08);
+    mpi::Decomposition dec;
+    dec.cuts = cuts;
+    dec.balance = mpi::Balance::count;
+    double per_step = 0;
+    mpi::ExchangeStats st;
+    const Deviation d = run_against_reference<Fluid3>(scene, 300, 25, dec, per_step, st);
+    double all = static_cast<double>(st.halo);
+    MPI_Allreduce(MPI_IN_PLACE, &all, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    halo[cuts == mpi::Cuts::slabs ? 0 : 1] = all;
+    if (world_rank() == 0) {
+      std::printf("3-D, %s, %d rank(s), 300 steps: max deviation %.3g, growth per step %.3g, halo %.0f on all ranks\n",
+                  name_of(cuts), world_size(), d.worst(), per_step, all);
+      if (world_size() == 1) CHECK(d.worst() == 0.0);
+      else CHECK(per_step <= 1e-12);
+    }
   }
+  // Four slabs of the 0.4 m column are narrower than the halo (0.13 m); four boxes of
+  // it are not, and hold fewer copies.
+  if (world_size() == 4) CHECK(halo[1] < halo[0]);
 }
 
 TEST_CASE("A moving tank's gravity work and a solid's loads, reduced over the ranks, equal one process's") {
@@ -250,11 +317,14 @@ TEST_CASE("A moving tank's gravity work and a solid's loads, reduced over the ra
   // 1.35 of the peak load. No particle crosses into the step here (sphfem-run's
   // step_and_plate test counts crossings on ranks).
   using V = Space2d::Vector;
+ for (const mpi::Cuts cuts : both_cuts) {
+  CAPTURE(name_of(cuts));
   Scene<Space2d> scene;
   scene.params.solids = {rectangle(Box<Space2d>{V(0.42, 0), V(0.52, 0.06)})};
   const auto models = models_of<Fluid2>(scene.eos);
   const bool root = world_rank() == 0;
   mpi::Decomposition dec;
+  dec.cuts = cuts;
   dec.balance = mpi::Balance::count;
   mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, root ? scene.water : sph::Particles<Space2d>(0), scene.params,
                                      models, dec);
@@ -283,9 +353,9 @@ TEST_CASE("A moving tank's gravity work and a solid's loads, reduced over the ra
     crossings_dev = std::max(crossings_dev, std::abs(crossings - ref->solid_crossings()));
   }
   if (root) {
-    std::printf("moving tank and a solid, %d rank(s), 800 steps: solid load deviation %.3g of its peak %.3g N/m, "
-                "gravity work %.3g of its peak %.3g J/m, crossings %lld apart (%lld in one process)\n",
-                world_size(), load_dev / load_peak, load_peak, work_dev / work_peak, work_peak, crossings_dev,
+    std::printf("moving tank and a solid, %s, %d rank(s), 800 steps: solid load deviation %.3g of its peak "
+                "%.3g N/m, gravity work %.3g of its peak %.3g J/m, crossings %lld apart (%lld in one process)\n",
+                name_of(cuts), world_size(), load_dev / load_peak, load_peak, work_dev / work_peak, work_peak, crossings_dev,
                 ref->solid_crossings());
     CHECK(load_peak > 1.0);  // the surge reaches the step
     CHECK(work_peak > 0.0);
@@ -298,14 +368,67 @@ TEST_CASE("A moving tank's gravity work and a solid's loads, reduced over the ra
     }
     CHECK(crossings_dev == 0);
   }
+ }
+}
+
+TEST_CASE("A solid's loads read just after the regions are recut equal one process's") {
+  // The paper's column (0.2 x 0.4 m, dx = 10 mm) surging onto a step on the floor,
+  // the regions checked every 25 steps at 5 % imbalance by count and the loads read at
+  // every check. Bisection recuts the column across its height at first and across the
+  // tank's length later, so a rank comes to own the particles at the step. When the
+  // recut came after a step rather than before the next, that rank read wall particles
+  // extrapolated from its old set: 0.29 of the peak load off on 2 ranks, 0.30 on 4.
+  using V = Space2d::Vector;
+  for (const mpi::Cuts cuts : both_cuts) {
+    CAPTURE(name_of(cuts));
+    const double dx = 0.01, g = 9.81;
+    const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, 0.4), .gamma = 7};
+    sph::FluidParams<Space2d> params{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g),
+                                     .tank = {.box = Box<Space2d>{V(0, 0), V(0.8, 0.6)}}};
+    params.tank.walls[3] = false;  // open at the top
+    params.solids = {rectangle(Box<Space2d>{V(0.25, 0), V(0.35, 0.05)})};
+    const auto models = models_of<Fluid2>(eos);
+    const sph::Particles<Space2d> water = sph::water_block(Box<Space2d>{V(0, 0), V(0.2, 0.4)}, dx, eos, g);
+    const bool root = world_rank() == 0;
+    mpi::Decomposition dec;
+    dec.cuts = cuts;
+    dec.balance = mpi::Balance::count;
+    dec.rebalance_every = 25;
+    dec.rebalance_above = 0.05;
+    mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, root ? water : sph::Particles<Space2d>(0), params, models, dec);
+    std::optional<Fluid2> ref;
+    if (root) ref.emplace(water, params, models.eos, models.viscosity, models.xsph);
+    double dev = 0, peak = 0;
+    const double dt = 4e-5;
+    for (int k = 1; k <= 5500; ++k) {
+      dist.step(dt);
+      if (root) ref->step(dt);
+      if (k % 25 != 0) continue;
+      const auto loads = dist.solid_loads();
+      if (!root) continue;
+      const auto want = ref->solid_loads();
+      peak = std::max({peak, want[0].force.norm(), std::abs(want[0].moment)});
+      dev = std::max({dev, (loads[0].force - want[0].force).norm(), std::abs(loads[0].moment - want[0].moment)});
+    }
+    if (root) {
+      std::printf("loads after recuts, %s, %d rank(s), 5500 steps, %d recuts: deviation %.3g of the peak %.3g N/m\n",
+                  name_of(cuts), world_size(), dist.stats().rebalances, dev / peak, peak);
+      CHECK(peak > 50.0);  // the surge is on the step
+      if (world_size() == 1) CHECK(dev == 0.0);
+      else CHECK(dev <= 1e-9 * peak);
+    }
+  }
 }
 
 TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run bit for bit") {
+ for (const mpi::Cuts cuts : both_cuts) {
+  CAPTURE(name_of(cuts));
   namespace fs = std::filesystem;
   Scene<Space2d> scene;
   const auto models = models_of<Fluid2>(scene.eos);
   const sph::Particles<Space2d> share = world_rank() == 0 ? scene.water : sph::Particles<Space2d>(0);
   mpi::Decomposition dec;
+  dec.cuts = cuts;
   dec.balance = mpi::Balance::count;
   dec.rebalance_every = 25;
   dec.rebalance_above = 0.05;
@@ -331,13 +454,19 @@ TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run 
     REQUIRE(resumed.size() == whole.size());
     const bool same = same_bits(resumed, whole);
     CHECK(same);
-    std::printf("checkpoint, %d rank(s): resumed at step 200, equal bit for bit at step 500: %s\n", world_size(),
-                same ? "yes" : "no");
+    std::printf("checkpoint, %s, %d rank(s): resumed at step 200, equal bit for bit at step 500: %s\n", name_of(cuts),
+                world_size(), same ? "yes" : "no");
   }
   // Another scene's checkpoint, and (on several ranks) another rank's, are refused on every rank.
   mpi::DistributedFluid<Fluid2> c(MPI_COMM_WORLD, share, scene.params, models, dec);
   CHECK_THROWS_WITH_AS(mpi::read_checkpoints(dir / "run", c, hash + 1), doctest::Contains("checkpoint"),
                        io::CheckpointError);
+  // Nor is one cut the other way.
+  mpi::Decomposition other = dec;
+  other.cuts = cuts == mpi::Cuts::slabs ? mpi::Cuts::bisection : mpi::Cuts::slabs;
+  mpi::DistributedFluid<Fluid2> o(MPI_COMM_WORLD, share, scene.params, models, other);
+  const std::string why = std::string("it was cut by ") + name_of(cuts) + ", read into a fluid cut by " + name_of(other.cuts);
+  CHECK_THROWS_WITH_AS(mpi::read_checkpoints(dir / "run", o, hash), doctest::Contains(why.c_str()), io::CheckpointError);
   if (world_size() > 1) {
     fs::copy_file(mpi::checkpoint_file(dir / "run", world_rank()),
                   mpi::checkpoint_file(dir / "shifted", (world_rank() + 1) % world_size()));
@@ -347,6 +476,7 @@ TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run 
   }
   MPI_Barrier(MPI_COMM_WORLD);
   if (world_rank() == 0) fs::remove_all(dir);
+ }
 }
 
 TEST_CASE("Bad decompositions and runaway steps stop every rank with a clear error") {
@@ -364,6 +494,10 @@ TEST_CASE("Bad decompositions and runaway steps stop every rank with a clear err
   along_x.axis = 0;
   CHECK_THROWS_WITH_AS(mpi::DistributedFluid<Fluid2>(MPI_COMM_WORLD, share, periodic, models, along_x),
                        doctest::Contains("decomposition.axis must not be a periodic axis"), std::invalid_argument);
+  mpi::Decomposition bisect_along_x = along_x;
+  bisect_along_x.cuts = mpi::Cuts::bisection;
+  CHECK_THROWS_WITH_AS(mpi::DistributedFluid<Fluid2>(MPI_COMM_WORLD, share, scene.params, models, bisect_along_x),
+                       doctest::Contains("mpi::Decomposition: axis must be -1 with Cuts::bisection"), std::invalid_argument);
   if (world_size() > 1) {
     mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, share, scene.params, models);
     CHECK_THROWS_WITH_AS(dist.step(0.2), doctest::Contains("more than half the halo margin"), std::runtime_error);

@@ -1,17 +1,18 @@
 #pragma once
 /// \file
-/// The SPH fluid on MPI ranks (optional: needs MPI, target `sphfem::mpi`). The tank is
-/// cut into slabs along one axis; each rank owns the particles in its slab and runs a
+/// The SPH fluid on MPI ranks (optional: needs MPI, target `sphfem::mpi`). Space is
+/// cut into one region per rank: slabs along one axis, or boxes by recursive bisection
+/// on the cell grid. Each rank owns the particles in its region and runs a
 /// `sph::Fluid` over them and their halo, the particles of other ranks within
-/// `2 κh + margin` of the slab (`3 κh + margin` with fixed wall particles or solids).
+/// `2 κh + margin` of the region (`3 κh + margin` with fixed wall particles or solids).
 /// Once per step the owners send every neighbour rank the current state of the
-/// particles it needs (halo copies) and the particles that have crossed into its slab
+/// particles it needs (halo copies) and the particles that have crossed into its region
 /// (migration), in one neighbour exchange. Two support radii, not one, because a halo
 /// particle's density is advanced on the rank that holds its copy, from its own
 /// neighbour sum, before the owned particles' forces read it; a wall particle's
 /// velocity, extrapolated from the fluid around it, enters that sum, which adds the
 /// third. The margin covers the motion of both within the step. OpenMP works inside each rank as
-/// in a single process. Slabs are rebalanced by measured work (or by particle count)
+/// in a single process. The regions are recut by measured work (or by particle count)
 /// when the imbalance exceeds a set fraction.
 ///
 /// On one rank the run is the single-process run, bit for bit. On several, every
@@ -44,6 +45,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -57,7 +59,16 @@
 
 namespace sphfem::mpi {
 
-/// How the slabs are balanced.
+/// How space is cut into the ranks' regions.
+enum class Cuts {
+  slabs,     ///< one slab per rank along one axis (the default): at most two neighbours a rank
+  bisection  ///< recursive bisection on the cell grid: each cut halves a part's rank range, across
+             ///< the longest non-periodic extent of its particles, at its weighted quantile; boxes,
+             ///< with less surface (halo) than slabs once a slab is thinner than the water is tall,
+             ///< and up to 3^dim − 1 neighbours
+};
+
+/// How the regions are balanced.
 enum class Balance {
   work,  ///< by the measured compute time of each rank's steps (the default)
   count  ///< by particle count: deterministic, for tests and reproducible runs
@@ -65,7 +76,10 @@ enum class Balance {
 
 /// How the ranks share the fluid.
 struct Decomposition {
+  /// How space is cut.
+  Cuts cuts = Cuts::slabs;
   /// The slab axis (0 … dim−1, not periodic); −1: the tank's longest non-periodic axis.
+  /// Slabs only: bisection chooses an axis per cut (leave −1).
   int axis = -1;
   /// Halo width beyond what the sums reach (two support radii, three with fixed wall
   /// particles or solids), in support radii (>= 0.25). It must cover
@@ -83,7 +97,10 @@ struct Decomposition {
   /// Throws `std::invalid_argument` naming the field for a bad value.
   void validate(int dim) const {
     const char* where = "mpi::Decomposition";
+    require(cuts == Cuts::slabs || cuts == Cuts::bisection, where, "cuts", "be slabs or bisection", static_cast<int>(cuts));
     require(axis >= -1 && axis < dim, where, "axis", sphfem::detail::cat("lie in [-1, ", dim - 1, "]"), axis);
+    require(cuts == Cuts::slabs || axis == -1, where, "axis",
+            "be -1 with Cuts::bisection (each cut takes the longest extent of its part)", axis);
     require(std::isfinite(margin) && margin >= 0.25, where, "margin", "be finite and >= 0.25 support radii", margin);
     require(rebalance_above > 0, where, "rebalance_above", "be > 0 (infinity: never)", rebalance_above);
     require(rebalance_every >= 1, where, "rebalance_every", "be >= 1", rebalance_every);
@@ -102,7 +119,7 @@ struct ExchangeStats {
   double exchange_s = 0;          ///< wall time in the per-step exchanges (packing, MPI, unpacking), s
   double exchange_mpi_s = 0;      ///< the part of it inside the MPI calls (transfer, and waiting for slower ranks), s
   double compute_s = 0;           ///< wall time in the fluid's steps, s
-  int rebalances = 0;             ///< slab rebalances done
+  int rebalances = 0;             ///< rebalances (recuts of the regions) done
   double last_imbalance = 0;      ///< max/mean − 1 of the ranks' work at the last check
 
   /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) every figure.
@@ -173,12 +190,13 @@ class DistributedFluid {
 
   /// Collective over `comm`. `mine` is this rank's share of the initial particles, in
   /// any split (all on rank 0 and none elsewhere will do; the ids must be unique
-  /// across ranks and are kept). Cuts the slabs by particle count, sends each particle
+  /// across ranks and are kept). Cuts the regions by particle count, sends each particle
   /// to its owner, builds each rank's fluid over its particles and their halo (the
   /// `Fluid` constructor's checks apply) and hands out the halos' rates. Throws
-  /// `std::invalid_argument` for a bad decomposition, a periodic slab axis or a rank
-  /// left without particles. Slabs narrower than the halo are allowed: a rank then
-  /// exchanges with every rank within reach, not only the adjacent ones.
+  /// `std::invalid_argument` for a bad decomposition, a periodic slab axis, a tank
+  /// periodic on every axis or a rank left without particles. Regions narrower than
+  /// the halo are allowed: a rank then exchanges with every rank within reach, not only
+  /// the adjacent ones.
   DistributedFluid(MPI_Comm comm, sph::Particles<Space> mine, const sph::FluidParams<Space>& params,
                    const Models& models, const Decomposition& decomposition = {})
       : comm_(comm), params_(params), decomposition_(decomposition) {
@@ -192,6 +210,7 @@ class DistributedFluid {
     axis_ = decomposition_.axis >= 0 ? decomposition_.axis : longest_open_axis(params.tank);
     require(!params.tank.periodic[static_cast<std::size_t>(axis_)], "mpi::DistributedFluid", "decomposition.axis",
             "not be a periodic axis of the tank", axis_);
+    bisect_ = decomposition_.cuts == Cuts::bisection;
     // A halo copy's density update reads its neighbours, so an owned particle's force
     // reads state two supports out; a fixed wall particle's velocity is extrapolated
     // from the fluid one support around it, which adds a third.
@@ -199,20 +218,21 @@ class DistributedFluid {
     halo_width_ = static_cast<double>(r) * ((wall_particles ? 3 : 2) + decomposition_.margin);
     margin_ = static_cast<double>(r) * decomposition_.margin;
     lo_ = static_cast<double>(params.tank.box.lo[axis_]);
-    hi_ = static_cast<double>(params.tank.box.hi[axis_]);
     bin_ = static_cast<double>(r);
     if (ranks_ == 1) {
       // One rank: the single-process fluid itself, nothing exchanged.
-      bounds_ = {-inf(), inf()};
+      if (!bisect_) bounds_ = {-inf(), inf()};
+      region_lo_.assign(dim, -inf());
+      region_hi_.assign(dim, inf());
       fluid_.emplace(std::move(mine), params, models.eos, models.viscosity, models.xsph, models.diffusion,
                      models.kernel, models.integrator);
       owned_ = fluid_->particles().size();
       stats_.owned = owned_;
       return;
     }
-    // Slabs by count, then every particle to its owner.
+    // Regions by count, then every particle to its owner.
     std::vector<double> weight(static_cast<std::size_t>(mine.size()), 1.0);
-    cut_slabs(mine, weight);
+    cut(mine, weight);
     redistribute(mine);
     Index owned_count = mine.size();
     Index total = owned_count;
@@ -269,6 +289,11 @@ class DistributedFluid {
         build_graph();
         graph_stale_ = false;
       }
+      // A recut hands particles to other ranks before the step, not after the last
+      // one, so that this step's evaluation derives what a rank keeps of its local set
+      // (the wall particles' extrapolated state, which `solid_loads` reads after the
+      // step) from the set of the new regions.
+      if (since_check_ >= decomposition_.rebalance_every) check_balance();
       check_motion(dt);
       if (since_sort_ >= params_.reorder_every) sort_owned_ = true;
     }
@@ -286,7 +311,6 @@ class DistributedFluid {
     if (ranks_ == 1) return;
     ++since_check_;
     ++since_sort_;
-    if (since_check_ >= decomposition_.rebalance_every) check_balance();
     exchange_and_replace(fluid_->particles(), owned_, xsph_of(owned_));
   }
 
@@ -330,17 +354,35 @@ class DistributedFluid {
   /// This rank and the rank count (local).
   [[nodiscard]] int rank() const { return rank_; }
   [[nodiscard]] int ranks() const { return ranks_; }
-  /// The slab axis (local).
-  [[nodiscard]] int axis() const { return axis_; }
-  /// The slab bounds along the axis, ranks + 1 values from −∞ to +∞, m (local).
+  /// How space is cut (local).
+  [[nodiscard]] Cuts cuts() const { return decomposition_.cuts; }
+  /// The slab axis; −1 with bisection (local).
+  [[nodiscard]] int axis() const { return bisect_ ? -1 : axis_; }
+  /// The slab bounds along the axis, ranks + 1 values from −∞ to +∞, m; empty with
+  /// bisection (local).
   [[nodiscard]] const std::vector<double>& bounds() const { return bounds_; }
+  /// Rank q's region (0 <= q < ranks()), m, with ±∞ where it is open: the points x with
+  /// lo <= x < hi on every axis (local). Throws `std::invalid_argument` for q out of range.
+  [[nodiscard]] Box<Space> region(int q) const {
+    require(q >= 0 && q < ranks_, "mpi::DistributedFluid::region", "q", sphfem::detail::cat("lie in [0, ", ranks_ - 1, "]"), q);
+    Box<Space> b;
+    for (int c = 0; c < dim; ++c) {
+      b.lo[c] = static_cast<Scalar>(region_lo_[static_cast<std::size_t>(q * dim + c)]);
+      b.hi[c] = static_cast<Scalar>(region_hi_[static_cast<std::size_t>(q * dim + c)]);
+    }
+    return b;
+  }
+  /// The ranks this rank exchanges with at every step (regions within two halo widths
+  /// of its own), local.
+  [[nodiscard]] const std::vector<int>& neighbours() const { return neighbours_; }
   /// Halo width, m (local).
   [[nodiscard]] double halo_width() const { return halo_width_; }
   /// The exchanges' cost on this rank (local).
   [[nodiscard]] const ExchangeStats& stats() const { return stats_; }
 
   /// Writes or reads (`Ar::loading`, sphfem/io/checkpoint.hpp) this rank's share of
-  /// the run (local): the rank and rank count, the slab bounds, the owned count, the
+  /// the run (local): the rank and rank count, the cuts (their kind, the slab bounds or
+  /// the bisection tree, the regions), the owned count, the
   /// phases of the cell sort and the balance check, the exchange figures and the
   /// rank's fluid (its particles and their halo as of the last exchange). Read into a
   /// fluid built from the same scene on the same rank count (another count or another
@@ -356,7 +398,14 @@ class DistributedFluid {
       if (ranks != ranks_ || rank != rank_)
         ar.fail(sphfem::detail::cat("it holds rank ", rank, " of ", ranks, ", read by rank ", rank_, " of ", ranks_,
                                     " (resume on the rank count that wrote it, each rank its own file)"));
-    ar(bounds_, owned_, since_check_, since_sort_, sort_owned_, window_s_, gravity_work_, stats_, *fluid_);
+    int kind = static_cast<int>(decomposition_.cuts);
+    ar(kind);
+    if constexpr (Ar::loading)
+      if (kind != static_cast<int>(decomposition_.cuts))
+        ar.fail(sphfem::detail::cat("it was cut by ", kind == 0 ? "slabs" : "bisection", ", read into a fluid cut by ",
+                                    bisect_ ? "bisection" : "slabs"));
+    ar(bounds_, node_axis_, node_cut_, node_child_, region_lo_, region_hi_);
+    ar(owned_, since_check_, since_sort_, sort_owned_, window_s_, gravity_work_, stats_, *fluid_);
     if constexpr (Ar::loading) graph_stale_ = ranks_ > 1;
   }
 
@@ -483,15 +532,41 @@ class DistributedFluid {
     return best;
   }
 
-  [[nodiscard]] int owner(double x) const {
-    // bounds_[q] <= x < bounds_[q+1]
-    const auto it = std::upper_bound(bounds_.begin() + 1, bounds_.end() - 1, x);
-    return static_cast<int>(it - (bounds_.begin() + 1));
+  /// The rank whose region holds particle i of `p`.
+  [[nodiscard]] int owner(const sph::Particles<Space>& p, Index i) const {
+    if (!bisect_) {
+      // bounds_[q] <= x < bounds_[q+1]
+      const auto it = std::upper_bound(bounds_.begin() + 1, bounds_.end() - 1, static_cast<double>(p.x()(axis_, i)));
+      return static_cast<int>(it - (bounds_.begin() + 1));
+    }
+    std::size_t n = 0;
+    while (node_axis_[n] >= 0)
+      n = static_cast<std::size_t>(
+          node_child_[2 * n + (static_cast<double>(p.x()(node_axis_[n], i)) < node_cut_[n] ? 0 : 1)]);
+    return node_child_[2 * n];
   }
-  /// Whether x lies in rank q's halo zone (its slab widened by the halo width, outside the slab).
-  [[nodiscard]] bool in_halo_of(int q, double x) const {
-    const double b = bounds_[static_cast<std::size_t>(q)], e = bounds_[static_cast<std::size_t>(q) + 1];
-    return x >= b - halo_width_ && x < e + halo_width_ && !(x >= b && x < e);
+  /// Whether particle i of `p` lies in rank q's halo zone (its region widened by the
+  /// halo width on every side, outside the region).
+  [[nodiscard]] bool in_halo_of(int q, const sph::Particles<Space>& p, Index i) const {
+    bool inside = true;
+    for (int c = 0; c < dim; ++c) {
+      const double x = static_cast<double>(p.x()(c, i));
+      const double b = region_lo_[static_cast<std::size_t>(q * dim + c)], e = region_hi_[static_cast<std::size_t>(q * dim + c)];
+      if (x < b - halo_width_ || x >= e + halo_width_) return false;
+      inside = inside && x >= b && x < e;
+    }
+    return !inside;
+  }
+  /// Whether particle i of `p` lies deeper than the halo width inside this rank's
+  /// region, where no other rank's halo zone reaches (the regions do not overlap).
+  [[nodiscard]] bool deep_inside(const sph::Particles<Space>& p, Index i) const {
+    for (int c = 0; c < dim; ++c) {
+      const double x = static_cast<double>(p.x()(c, i));
+      if (x < region_lo_[static_cast<std::size_t>(rank_ * dim + c)] + halo_width_ ||
+          x >= region_hi_[static_cast<std::size_t>(rank_ * dim + c)] - halo_width_)
+        return false;
+    }
+    return true;
   }
 
   static std::vector<Index> first(Index n) {
@@ -660,20 +735,40 @@ class DistributedFluid {
     }
   }
 
+  /// New regions for the particles `p` of this rank with their `weight`s (collective):
+  /// slabs or bisection as the decomposition says. With `now` >= 0 (the measured
+  /// imbalance, max/mean − 1) the new regions are taken only when they predict at most
+  /// half of it: a cut at bin edges cannot balance finer than one bin, and cutting
+  /// again for nothing would move particles every check. Returns whether they changed.
+  bool cut(const sph::Particles<Space>& p, const std::vector<double>& weight, double now = -1) {
+    return bisect_ ? cut_bisection(p, weight, now) : cut_slabs(p, weight, now);
+  }
+
+  /// The bin of coordinate x on axis c: bins one support radius wide from the tank's
+  /// lower corner (so a cut is a cell edge), the outer ones open-ended.
+  [[nodiscard]] Index bin_of(double x, int c, Index bins) const {
+    return std::clamp<Index>(static_cast<Index>(std::floor((x - static_cast<double>(params_.tank.box.lo[c])) / bin_)), 0,
+                             bins - 1);
+  }
+  [[nodiscard]] Index bins_on(int c) const {
+    return std::max<Index>(1, static_cast<Index>(std::ceil(static_cast<double>(params_.tank.box.size()[c]) / bin_)));
+  }
+  /// Where to cut bins `w` so that the weight below the cut is nearest `target`: the
+  /// bin edge index and that weight, walking on from edge `b` with weight `acc` below it.
+  static std::pair<Index, double> quantile_edge(const double* w, Index bins, double target, Index b = 0, double acc = 0) {
+    while (b < bins && acc + w[b] <= target) acc += w[b++];
+    // Between the two edges of bin b, the one whose cumulative weight is nearer the target.
+    if (b < bins && target - acc > acc + w[b] - target) acc += w[b++];
+    return {b, acc};
+  }
+
   /// Slab bounds at the quantiles of the particles' weights along the axis, over bins
   /// one support radius wide (so a slab edge is a cell edge), summed over the ranks.
-  /// With `now` >= 0 (the measured imbalance, max/mean − 1) the new bounds are taken
-  /// only when they predict at most half of it: a cut at bin edges cannot balance
-  /// finer than one bin, and cutting again for nothing would move particles every
-  /// check. Returns whether the bounds changed.
-  bool cut_slabs(const sph::Particles<Space>& p, const std::vector<double>& weight, double now = -1) {
-    const Index bins = std::max<Index>(1, static_cast<Index>(std::ceil((hi_ - lo_) / bin_)));
+  bool cut_slabs(const sph::Particles<Space>& p, const std::vector<double>& weight, double now) {
+    const Index bins = bins_on(axis_);
     std::vector<double> w(static_cast<std::size_t>(bins), 0.0);
-    for (Index i = 0; i < p.size(); ++i) {
-      const double x = static_cast<double>(p.x()(axis_, i));
-      const Index b = std::clamp<Index>(static_cast<Index>(std::floor((x - lo_) / bin_)), 0, bins - 1);
-      w[static_cast<std::size_t>(b)] += weight[static_cast<std::size_t>(i)];
-    }
+    for (Index i = 0; i < p.size(); ++i)
+      w[static_cast<std::size_t>(bin_of(static_cast<double>(p.x()(axis_, i)), axis_, bins))] += weight[static_cast<std::size_t>(i)];
     detail::check(MPI_Allreduce(MPI_IN_PLACE, w.data(), static_cast<int>(bins), MPI_DOUBLE, MPI_SUM, comm_), "MPI_Allreduce");
     double total = 0;
     for (const double v : w) total += v;
@@ -684,12 +779,8 @@ class DistributedFluid {
     double acc = 0;
     Index b = 0;
     for (int q = 1; q < ranks_; ++q) {
-      const double target = total * q / ranks_;
       const double before = acc;
-      while (b < bins && acc + w[static_cast<std::size_t>(b)] <= target) acc += w[static_cast<std::size_t>(b++)];
-      // Between the two edges of bin b, the one whose cumulative weight is nearer the target.
-      const bool take = b < bins && target - acc > acc + w[static_cast<std::size_t>(b)] - target;
-      if (take) acc += w[static_cast<std::size_t>(b++)];
+      std::tie(b, acc) = quantile_edge(w.data(), bins, total * q / ranks_, b, acc);
       cut[static_cast<std::size_t>(q)] = std::max(cut[static_cast<std::size_t>(q) - 1], lo_ + static_cast<double>(b) * bin_);
       load[static_cast<std::size_t>(q) - 1] = acc - before;
     }
@@ -698,18 +789,149 @@ class DistributedFluid {
     const double predicted = mean > 0 ? *std::max_element(load.begin(), load.end()) / mean - 1 : 0;
     if (now >= 0 && !(predicted <= 0.5 * now)) return false;
     bounds_ = std::move(cut);
+    region_lo_.assign(static_cast<std::size_t>(ranks_ * dim), -inf());
+    region_hi_.assign(static_cast<std::size_t>(ranks_ * dim), inf());
+    for (int q = 0; q < ranks_; ++q) {
+      region_lo_[static_cast<std::size_t>(q * dim + axis_)] = bounds_[static_cast<std::size_t>(q)];
+      region_hi_[static_cast<std::size_t>(q * dim + axis_)] = bounds_[static_cast<std::size_t>(q) + 1];
+    }
     build_graph();
     return true;
   }
 
-  /// The neighbour ranks (slabs within two halo widths) and their graph communicator.
+  /// Recursive bisection (collective): the root part holds every rank and all space.
+  /// Level by level, each part of more than one rank takes the longest extent of its
+  /// particles over the non-periodic axes (two parts of the same particles cut alike on
+  /// every rank, because the extents and the weights are sums over the ranks), gives
+  /// its lower ⌊n/2⌋ ranks the weight below the bin edge nearest that share, and the
+  /// rest the weight above. Two reductions per level, log₂ P levels.
+  bool cut_bisection(const sph::Particles<Space>& p, const std::vector<double>& weight, double now) {
+    std::vector<int> axis{-1}, child{0, ranks_};  // a part: its axis, then [first rank, end rank) until cut
+    std::vector<double> at{0}, lo(dim, -inf()), hi(dim, inf()), load{0};
+    std::vector<std::size_t> part_of(static_cast<std::size_t>(p.size()), 0);
+    std::vector<std::size_t> active;
+    if (ranks_ > 1) active.push_back(0);
+    while (!active.empty()) {
+      const std::size_t k = active.size();
+      std::vector<int> slot(axis.size(), -1);
+      for (std::size_t s = 0; s < k; ++s) slot[active[s]] = static_cast<int>(s);
+      // The particles' extent in each active part: max of (−x, x) per axis.
+      std::vector<double> ext(k * 2 * dim, -inf());
+      for (Index i = 0; i < p.size(); ++i) {
+        const int s = slot[part_of[static_cast<std::size_t>(i)]];
+        if (s < 0) continue;
+        for (int c = 0; c < dim; ++c) {
+          const double x = static_cast<double>(p.x()(c, i));
+          double* e = ext.data() + static_cast<std::size_t>(s) * 2 * dim;
+          e[2 * c] = std::max(e[2 * c], -x);
+          e[2 * c + 1] = std::max(e[2 * c + 1], x);
+        }
+      }
+      detail::check(MPI_Allreduce(MPI_IN_PLACE, ext.data(), static_cast<int>(ext.size()), MPI_DOUBLE, MPI_MAX, comm_),
+                    "MPI_Allreduce");
+      std::vector<int> along(k, -1);
+      std::vector<std::size_t> offset(k + 1, 0);
+      for (std::size_t s = 0; s < k; ++s) {
+        double longest = -1;
+        for (int c = 0; c < dim; ++c) {
+          if (params_.tank.periodic[static_cast<std::size_t>(c)]) continue;
+          const double span = ext[s * 2 * dim + 2 * c + 1] + ext[s * 2 * dim + 2 * c];  // max − min (−∞: no particle)
+          if (along[s] < 0 || span > longest) along[s] = c, longest = span;
+        }
+        offset[s + 1] = offset[s] + static_cast<std::size_t>(bins_on(along[s]));
+      }
+      // Each part's weights over the bins of its axis, summed over the ranks.
+      std::vector<double> w(offset[k], 0.0);
+      for (Index i = 0; i < p.size(); ++i) {
+        const int s = slot[part_of[static_cast<std::size_t>(i)]];
+        if (s < 0) continue;
+        const int c = along[static_cast<std::size_t>(s)];
+        w[offset[static_cast<std::size_t>(s)] + static_cast<std::size_t>(bin_of(static_cast<double>(p.x()(c, i)), c, bins_on(c)))] +=
+            weight[static_cast<std::size_t>(i)];
+      }
+      detail::check(MPI_Allreduce(MPI_IN_PLACE, w.data(), static_cast<int>(w.size()), MPI_DOUBLE, MPI_SUM, comm_),
+                    "MPI_Allreduce");
+      std::vector<std::size_t> next;
+      for (std::size_t s = 0; s < k; ++s) {
+        const std::size_t n = active[s];
+        const int c = along[s];
+        const Index bins = bins_on(c);
+        const double* ws = w.data() + offset[s];
+        double total = 0;
+        for (Index b = 0; b < bins; ++b) total += ws[b];
+        const int r0 = child[2 * n], r1 = child[2 * n + 1], nl = (r1 - r0) / 2;
+        const auto [edge, below] = quantile_edge(ws, bins, total * nl / (r1 - r0));
+        const double x = std::clamp(static_cast<double>(params_.tank.box.lo[c]) + static_cast<double>(edge) * bin_,
+                                    lo[n * dim + static_cast<std::size_t>(c)], hi[n * dim + static_cast<std::size_t>(c)]);
+        axis[n] = c;
+        at[n] = x;
+        // The two halves: [r0, r0 + nl) below the cut, [r0 + nl, r1) above.
+        const int halves[2][2] = {{r0, r0 + nl}, {r0 + nl, r1}};
+        const double loads[2] = {below, total - below};
+        for (int side = 0; side < 2; ++side) {
+          const std::size_t m = axis.size();
+          axis.push_back(-1);
+          at.push_back(0);
+          child.push_back(halves[side][0]);
+          child.push_back(halves[side][1]);
+          load.push_back(loads[side]);
+          for (int d = 0; d < dim; ++d) {
+            const double l = lo[n * dim + static_cast<std::size_t>(d)], h = hi[n * dim + static_cast<std::size_t>(d)];
+            lo.push_back(l);
+            hi.push_back(h);
+          }
+          (side == 0 ? hi : lo)[m * dim + static_cast<std::size_t>(c)] = x;
+          child[2 * n + static_cast<std::size_t>(side)] = static_cast<int>(m);
+          if (halves[side][1] - halves[side][0] > 1) next.push_back(m);
+        }
+      }
+      // Each particle of a cut part into the half that holds it.
+      for (Index i = 0; i < p.size(); ++i) {
+        const std::size_t n = part_of[static_cast<std::size_t>(i)];
+        if (slot[n] < 0) continue;
+        part_of[static_cast<std::size_t>(i)] =
+            static_cast<std::size_t>(child[2 * n + (static_cast<double>(p.x()(axis[n], i)) < at[n] ? 0 : 1)]);
+      }
+      active = std::move(next);
+    }
+    // The leaves: their rank, region and predicted load.
+    std::vector<double> region_lo(static_cast<std::size_t>(ranks_ * dim)), region_hi(region_lo.size());
+    std::vector<double> leaf_load(static_cast<std::size_t>(ranks_), 0.0);
+    double total = 0;
+    for (std::size_t n = 0; n < axis.size(); ++n) {
+      if (axis[n] >= 0) continue;
+      const int q = child[2 * n];
+      for (int d = 0; d < dim; ++d) {
+        region_lo[static_cast<std::size_t>(q * dim + d)] = lo[n * dim + static_cast<std::size_t>(d)];
+        region_hi[static_cast<std::size_t>(q * dim + d)] = hi[n * dim + static_cast<std::size_t>(d)];
+      }
+      leaf_load[static_cast<std::size_t>(q)] = load[n];
+      total += load[n];
+    }
+    const double mean = total / ranks_;
+    const double predicted = mean > 0 ? *std::max_element(leaf_load.begin(), leaf_load.end()) / mean - 1 : 0;
+    if (now >= 0 && !(predicted <= 0.5 * now)) return false;
+    node_axis_ = std::move(axis);
+    node_cut_ = std::move(at);
+    node_child_ = std::move(child);
+    region_lo_ = std::move(region_lo);
+    region_hi_ = std::move(region_hi);
+    build_graph();
+    return true;
+  }
+
+  /// The neighbour ranks (regions within two halo widths on every axis) and their graph communicator.
   void build_graph() {
     neighbours_.clear();
-    const double b = bounds_[static_cast<std::size_t>(rank_)], e = bounds_[static_cast<std::size_t>(rank_) + 1];
     for (int q = 0; q < ranks_; ++q) {
       if (q == rank_) continue;
-      const double qb = bounds_[static_cast<std::size_t>(q)], qe = bounds_[static_cast<std::size_t>(q) + 1];
-      if (qb - halo_width_ < e + halo_width_ && b - halo_width_ < qe + halo_width_) neighbours_.push_back(q);
+      bool near = true;
+      for (int c = 0; c < dim; ++c) {
+        const std::size_t m = static_cast<std::size_t>(rank_ * dim + c), o = static_cast<std::size_t>(q * dim + c);
+        near = near && region_lo_[o] - halo_width_ < region_hi_[m] + halo_width_ &&
+               region_lo_[m] - halo_width_ < region_hi_[o] + halo_width_;
+      }
+      if (near) neighbours_.push_back(q);
     }
     if (graph_ != MPI_COMM_NULL) MPI_Comm_free(&graph_);
     const int k = static_cast<int>(neighbours_.size());
@@ -724,7 +946,7 @@ class DistributedFluid {
   void redistribute(sph::Particles<Space>& p) {
     std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
     std::vector<Scalar> xs;
-    for (Index i = 0; i < p.size(); ++i) pack(p, i, nullptr, out[static_cast<std::size_t>(owner(static_cast<double>(p.x()(axis_, i))))]);
+    for (Index i = 0; i < p.size(); ++i) pack(p, i, nullptr, out[static_cast<std::size_t>(owner(p, i))]);
     std::vector<char> received = transfer(out, true);
     sph::Particles<Space> mine(0);
     unpack(received.data(), static_cast<Index>(received.size() / record_bytes()), mine, xs);
@@ -745,21 +967,24 @@ class DistributedFluid {
     std::vector<int> slot(static_cast<std::size_t>(ranks_), -1);
     for (std::size_t q = 0; q < k; ++q) slot[static_cast<std::size_t>(neighbours_[q])] = static_cast<int>(q);
     for (Index i = 0; i < owned_count; ++i) {
-      const double x = static_cast<double>(p.x()(axis_, i));
-      const int to = owner(x);
       const Scalar* xi = with_xsph && !xs.empty() ? xs.data() + static_cast<std::size_t>(i) * dim : nullptr;
+      if (deep_inside(p, i)) {
+        keep.push_back(i);
+        continue;
+      }
+      const int to = owner(p, i);
       if (to == rank_) keep.push_back(i);
       else {
         const int s = slot[static_cast<std::size_t>(to)];
         if (s < 0)
           run_failure("mpi::DistributedFluid", fluid_ ? fluid_->step_count() : 0, fluid_ ? fluid_->time() : 0.0,
-                      sphfem::detail::cat("particle ", p.id()[i], " moved to rank ", to, "'s slab, which is not a neighbour of rank ",
+                      sphfem::detail::cat("particle ", p.id()[i], " moved to rank ", to, "'s region, which is not a neighbour of rank ",
                                           rank_));
         pack(p, i, xi, own_out[static_cast<std::size_t>(s)]);
       }
-      if (to != rank_ && in_halo_of(rank_, x)) keep_halo.push_back(i);
+      if (to != rank_ && in_halo_of(rank_, p, i)) keep_halo.push_back(i);
       for (std::size_t q = 0; q < k; ++q)
-        if (neighbours_[q] != to && in_halo_of(neighbours_[q], x)) pack(p, i, xi, halo_out[q]);
+        if (neighbours_[q] != to && in_halo_of(neighbours_[q], p, i)) pack(p, i, xi, halo_out[q]);
     }
     // Counts of owned records first, so the receiver can split each message.
     std::vector<std::vector<char>> out(k);
@@ -895,10 +1120,13 @@ class DistributedFluid {
     if constexpr (with_xsph) std::copy(xp.begin(), xp.end(), xs.begin() + static_cast<std::ptrdiff_t>(b) * dim);
   }
 
-  /// The per-step exchange and the hand-over to the fluid.
+  /// The per-step exchange (or, with `per_step` false, a recut's, which the exchange
+  /// figures leave out but its bytes) and the hand-over to the fluid.
   /// `p`'s first `owned_count` particles are this rank's (`p` may be the fluid's own
   /// particles: it is read before the fluid gets the new set).
-  void exchange_and_replace(const sph::Particles<Space>& p, Index owned_count, const std::vector<Scalar>& xs) {
+  void exchange_and_replace(const sph::Particles<Space>& p, Index owned_count, const std::vector<Scalar>& xs,
+                            bool per_step = true) {
+    const double mpi_before = stats_.exchange_mpi_s;
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<Scalar> xl;
     sph::Particles<Space> local = exchange_from(p, owned_count, xs, &xl);
@@ -911,12 +1139,14 @@ class DistributedFluid {
     const auto t1 = std::chrono::steady_clock::now();
     agree_or_throw(failure);
     const auto t2 = std::chrono::steady_clock::now();
+    if (!per_step) {
+      stats_.exchange_mpi_s = mpi_before;
+      return;
+    }
     stats_.exchange_s += std::chrono::duration<double>(t2 - t0).count();
     stats_.exchange_mpi_s += std::chrono::duration<double>(t2 - t1).count();
     ++stats_.exchanges;
   }
-
-
 
   /// Stops the run when a step of `dt` could move two particles closer by more than
   /// the halo margin: 2 (Δt max|v + δv| + Δt²/2 max|a + a_ext|) over every rank.
@@ -935,8 +1165,9 @@ class DistributedFluid {
                                       margin_, " m); lower the CFL number or raise Decomposition::margin"));
   }
 
-  /// Every `rebalance_every` steps: the imbalance of the measured work, and new slabs
-  /// (weighted quantiles) when it exceeds `rebalance_above`.
+  /// Every `rebalance_every` steps, before the step: the imbalance of the measured
+  /// work, and new regions (weighted quantiles) when it exceeds `rebalance_above`,
+  /// with their halos.
   void check_balance() {
     since_check_ = 0;
     const bool by_count = decomposition_.balance == Balance::count;
@@ -951,24 +1182,24 @@ class DistributedFluid {
     sph::Particles<Space> owned = subset(fluid_->particles(), first(owned_));
     std::vector<Scalar> xs = xsph_of(owned_);
     std::vector<double> weight(static_cast<std::size_t>(owned_), per);
-    if (!cut_slabs(owned, weight, stats_.last_imbalance)) return;
+    if (!cut(owned, weight, stats_.last_imbalance)) return;
     // Particles whose owner changed go over the whole communicator, with their corrections.
     std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
     for (Index i = 0; i < owned.size(); ++i)
       pack(owned, i, with_xsph ? xs.data() + static_cast<std::size_t>(i) * dim : nullptr,
-           out[static_cast<std::size_t>(owner(static_cast<double>(owned.x()(axis_, i))))]);
+           out[static_cast<std::size_t>(owner(owned, i))]);
     std::vector<char> received = transfer(out, true);
     sph::Particles<Space> mine_now(0);
     std::vector<Scalar> xn;
     unpack(received.data(), static_cast<Index>(received.size() / record_bytes()), mine_now, xn);
     Index fewest = mine_now.size();
     fewest = -max(-fewest);
-    require(fewest > 0, "mpi::DistributedFluid", "rebalance", "leave every rank some particles", "an empty slab");
+    require(fewest > 0, "mpi::DistributedFluid", "rebalance", "leave every rank some particles", "an empty region");
     owned_ = mine_now.size();
     sort_owned_ = true;
     ++stats_.rebalances;
-    // The caller's exchange follows: hand it these as the owned particles.
     spare_ = fluid_->replace_particles(std::move(mine_now), xn);
+    exchange_and_replace(fluid_->particles(), owned_, xsph_of(owned_), false);
   }
 
   MPI_Comm comm_;
@@ -978,8 +1209,14 @@ class DistributedFluid {
   Decomposition decomposition_;
   std::optional<FluidT> fluid_;
   int axis_ = 0;
-  double halo_width_ = 0, margin_ = 0, lo_ = 0, hi_ = 0, bin_ = 0;
-  std::vector<double> bounds_;
+  bool bisect_ = false;
+  double halo_width_ = 0, margin_ = 0, lo_ = 0, bin_ = 0;
+  std::vector<double> bounds_;  // slabs: ranks + 1 bounds along axis_
+  // Bisection: part n is cut on node_axis_[n] at node_cut_[n] into parts node_child_[2n]
+  // (below) and node_child_[2n + 1]; a leaf has axis −1 and its rank in node_child_[2n].
+  std::vector<int> node_axis_, node_child_;
+  std::vector<double> node_cut_;
+  std::vector<double> region_lo_, region_hi_;  // rank q's region: [q·dim, (q + 1)·dim)
   std::vector<int> neighbours_;
   std::vector<std::size_t> recv_at_, recv_size_;
   Index owned_ = 0;
