@@ -56,7 +56,9 @@ for p in (2, 4):
               f"{med(3, p, 1, 'halo_mean'):.0f} with slabs (the end of the run)")
 print(f"assumed: {threads} threads per rank at efficiency {eff}, latency {alpha * 1e6:.0f} us, "
       f"bandwidth {beta / 1e9:.0f} GB/s per rank, {reductions} allreduces of 2 log2(P) latencies per step,")
-print("  two neighbour collectives (counts, data) per step; the packing runs on one thread as measured")
+print("  two neighbour collectives (counts, data) per step; the packing and copying at the one-thread cost measured,")
+print("  or that cost spread over the rank's threads at the same OpenMP efficiency (its loops are threaded; their")
+print("  scaling is not measured on this 2-core machine)")
 
 
 def step_time(owned, halo, computed, neighbours, p, copy_threads=1):
@@ -82,7 +84,7 @@ N = 1e8
 dx = (1.0 / N) ** (1 / 3)
 nx, ny, nz = 1 / dx, 0.5 / dx, 2 / dx
 print(f"\nstrong scaling, slabs (built), 3-D column of {N:.0e} particles ({nx:.0f} x {ny:.0f} x {nz:.0f} layers), "
-      "efficiency = T(1) / (P T(P)):")
+      "packing at the one-thread cost, efficiency = T(1) / (P T(P)):")
 print(head)
 t1 = sum(step_time(N, 0, True, 0, 1))
 for p in [1, 2, 4, 8, 16, 32, 64, 128]:
@@ -123,7 +125,7 @@ def worst_rank(domain, p, w):
 
 
 print(f"\nstrong scaling, recursive bisection (built), the same column; the rank with the largest halo sets "
-      "the pace; efficiency = T(1) / (P T(P)):")
+      "the pace; packing at the one-thread cost, efficiency = T(1) / (P T(P)):")
 print(head)
 for p in [1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024]:
     owned, halo, near = worst_rank((nx, ny, nz), p, w_built)
@@ -132,10 +134,10 @@ for p in [1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024]:
 # Weak scaling with bisection, 1e5 particles per rank: the column's shape (1 : 0.5 : 2) grown to P x 1e5.
 n_local = 1e5
 for name, w, computed, ct in [
-        ("the halo as built (2.5 support radii, computed; packing on one thread)", w_built, True, 1),
-        ("a halo of 1.25 support radii, exchanged twice per step, not computed (not built); packing on one thread",
-         w_thin, False, 1),
-        ("the same thin halo, packing on the rank's threads (not built)", w_thin, False, threads * eff)]:
+        ("the halo as built (2.5 support radii, computed); packing at the one-thread cost", w_built, True, 1),
+        ("the halo as built; packing spread over the rank's threads", w_built, True, threads * eff),
+        ("a halo of 1.25 support radii, exchanged twice per step, not computed (not built); packing spread over "
+         "the rank's threads", w_thin, False, threads * eff)]:
     print(f"\nweak scaling, recursive bisection, {n_local:.0e} particles per rank, {name}; "
           "efficiency = T(1 rank, no halo) / T(P):")
     print(head)

@@ -606,21 +606,28 @@ class DistributedFluid {
     }
     return out;
   }
-  /// The XSPH corrections of the fluid's first `n` particles, without an index list.
-  [[nodiscard]] std::vector<Scalar> xsph_of(Index n) const {
-    std::vector<Scalar> out;
+  /// The XSPH corrections of the fluid's first `n` particles, without an index list,
+  /// in `xs_owned_` (kept between steps: no page of it is mapped afresh each step).
+  const std::vector<Scalar>& xsph_of(Index n) {
     if constexpr (with_xsph) {
-      out.resize(static_cast<std::size_t>(n) * dim);
+      xs_owned_.resize(static_cast<std::size_t>(n) * dim);
+      SPHFEM_OMP_FOR
       for (Index i = 0; i < n; ++i) {
         const Vector d = fluid_->xsph(i);
-        for (int k = 0; k < dim; ++k) out[static_cast<std::size_t>(i) * dim + static_cast<std::size_t>(k)] = d[k];
+        for (int k = 0; k < dim; ++k) xs_owned_[static_cast<std::size_t>(i) * dim + static_cast<std::size_t>(k)] = d[k];
       }
     }
-    return out;
+    return xs_owned_;
   }
 
   /// Appends particle i of `p` (with its XSPH correction `xs`, dim values or none) as a record.
   static void pack(const sph::Particles<Space>& p, Index i, const Scalar* xs, std::vector<char>& out) {
+    const std::size_t at = out.size();
+    out.resize(at + record_bytes());
+    pack_at(p, i, xs, out.data() + at);
+  }
+  /// Writes particle i of `p` (and `xs`, as `pack`) as a record at `to`; returns the end of it.
+  static char* pack_at(const sph::Particles<Space>& p, Index i, const Scalar* xs, char* to) {
     Scalar rec[record_scalars()];
     std::size_t k = 0;
     for (int c = 0; c < dim; ++c) rec[k++] = p.x()(c, i);
@@ -634,10 +641,13 @@ class DistributedFluid {
     if constexpr (with_xsph)
       for (int c = 0; c < dim; ++c) rec[k++] = xs ? xs[c] : Scalar(0);
     const Index id = p.id()[i];
-    const std::size_t at = out.size();
-    out.resize(at + record_bytes());
-    std::memcpy(out.data() + at, rec, sizeof(rec));
-    std::memcpy(out.data() + at + sizeof(rec), &id, sizeof(id));
+    std::memcpy(to, rec, sizeof(rec));
+    std::memcpy(to + sizeof(rec), &id, sizeof(id));
+    return to + record_bytes();
+  }
+  /// Particle i's XSPH correction in `xs` (dim per particle), or none.
+  static const Scalar* xsph_at(const std::vector<Scalar>& xs, Index i) {
+    return with_xsph && !xs.empty() ? xs.data() + static_cast<std::size_t>(i) * dim : nullptr;
   }
   /// The records of the first `n` particles of `p` (those inside any of `boxes` where
   /// it is given); with `xs`, their XSPH corrections from the fluid (a scratch it fills).
@@ -957,55 +967,101 @@ class DistributedFluid {
   /// corrections `xs`) are this rank's at the start of the step. Each goes to its
   /// owner now, and as a halo copy to every rank whose halo zone holds it (this one
   /// included). Returns the new local set, owned particles first (kept ones, then
-  /// arrivals by source rank), then the halo; `xs_out` gets their corrections.
-  sph::Particles<Space> exchange_from(const sph::Particles<Space>& p, Index owned_count, const std::vector<Scalar>& xs,
-                                      std::vector<Scalar>* xs_out = nullptr) {
+  /// arrivals by source rank), then the halo; `xs_local_` gets their corrections.
+  /// Every buffer it fills is a member, kept between steps.
+  sph::Particles<Space> exchange_from(const sph::Particles<Space>& p, Index owned_count, const std::vector<Scalar>& xs) {
     const std::size_t k = neighbours_.size();
-    // Per neighbour: its owned records, then its halo records (two lists, joined below).
-    std::vector<std::vector<char>> own_out(k), halo_out(k);
-    std::vector<Index> keep, keep_halo;
     std::vector<int> slot(static_cast<std::size_t>(ranks_), -1);
     for (std::size_t q = 0; q < k; ++q) slot[static_cast<std::size_t>(neighbours_[q])] = static_cast<int>(q);
-    for (Index i = 0; i < owned_count; ++i) {
-      const Scalar* xi = with_xsph && !xs.empty() ? xs.data() + static_cast<std::size_t>(i) * dim : nullptr;
-      if (deep_inside(p, i)) {
-        keep.push_back(i);
-        continue;
+    // Sort each owned particle into lists, chunk by chunk on the threads: kept, kept
+    // as a halo copy (it left this region but not its halo zone), sent to its new
+    // owner, sent as a halo copy. Chunks of a fixed size, joined in their order, give
+    // the lists of one pass in index order on any thread count.
+    const Index n_chunks = (owned_count + exchange_chunk - 1) / exchange_chunk;
+    if (static_cast<Index>(chunks_.size()) < n_chunks) chunks_.resize(static_cast<std::size_t>(n_chunks));
+    SPHFEM_PRAGMA(omp parallel for schedule(dynamic))
+    for (Index c = 0; c < n_chunks; ++c) {
+      ExchangeChunk& ch = chunks_[static_cast<std::size_t>(c)];
+      ch.clear(k);
+      const Index e = std::min(owned_count, (c + 1) * exchange_chunk);
+      for (Index i = c * exchange_chunk; i < e; ++i) {
+        if (deep_inside(p, i)) {
+          ch.keep.push_back(i);
+          continue;
+        }
+        const int to = owner(p, i);
+        if (to == rank_) ch.keep.push_back(i);
+        else {
+          const int s = slot[static_cast<std::size_t>(to)];
+          if (s < 0) {
+            if (ch.stray < 0) ch.stray = i, ch.stray_to = to;
+            continue;
+          }
+          ch.own[static_cast<std::size_t>(s)].push_back(i);
+          if (in_halo_of(rank_, p, i)) ch.keep_halo.push_back(i);
+        }
+        for (std::size_t q = 0; q < k; ++q)
+          if (neighbours_[q] != to && in_halo_of(neighbours_[q], p, i)) ch.halo[q].push_back(i);
       }
-      const int to = owner(p, i);
-      if (to == rank_) keep.push_back(i);
-      else {
-        const int s = slot[static_cast<std::size_t>(to)];
-        if (s < 0)
-          run_failure("mpi::DistributedFluid", fluid_ ? fluid_->step_count() : 0, fluid_ ? fluid_->time() : 0.0,
-                      sphfem::detail::cat("particle ", p.id()[i], " moved to rank ", to, "'s region, which is not a neighbour of rank ",
-                                          rank_));
-        pack(p, i, xi, own_out[static_cast<std::size_t>(s)]);
-      }
-      if (to != rank_ && in_halo_of(rank_, p, i)) keep_halo.push_back(i);
-      for (std::size_t q = 0; q < k; ++q)
-        if (neighbours_[q] != to && in_halo_of(neighbours_[q], p, i)) pack(p, i, xi, halo_out[q]);
     }
-    // Counts of owned records first, so the receiver can split each message.
-    std::vector<std::vector<char>> out(k);
+    for (Index c = 0; c < n_chunks; ++c)
+      if (const ExchangeChunk& ch = chunks_[static_cast<std::size_t>(c)]; ch.stray >= 0)
+        run_failure("mpi::DistributedFluid", fluid_ ? fluid_->step_count() : 0, fluid_ ? fluid_->time() : 0.0,
+                    sphfem::detail::cat("particle ", p.id()[ch.stray], " moved to rank ", ch.stray_to,
+                                        "'s region, which is not a neighbour of rank ", rank_));
+    // One send buffer: per neighbour the count of its owned records (so that the
+    // receiver can split the message), its owned records, then its halo records.
+    // Each chunk's records go to their place in it, on the threads.
+    std::vector<int> sc(k), sd(k);
+    std::vector<long long> n_own(k, 0);
+    std::vector<std::size_t> own_at(static_cast<std::size_t>(n_chunks) * k), halo_at(own_at.size());
+    std::size_t bytes = 0;
     for (std::size_t q = 0; q < k; ++q) {
-      const long long n_own = static_cast<long long>(own_out[q].size() / record_bytes());
-      out[q].resize(sizeof(n_own));
-      std::memcpy(out[q].data(), &n_own, sizeof(n_own));
-      out[q].insert(out[q].end(), own_out[q].begin(), own_out[q].end());
-      out[q].insert(out[q].end(), halo_out[q].begin(), halo_out[q].end());
+      for (Index c = 0; c < n_chunks; ++c) n_own[q] += static_cast<long long>(chunks_[static_cast<std::size_t>(c)].own[q].size());
+      sd[q] = static_cast<int>(bytes);
+      std::size_t at_own = bytes + sizeof(long long), at_halo = at_own + static_cast<std::size_t>(n_own[q]) * record_bytes();
+      for (Index c = 0; c < n_chunks; ++c) {
+        own_at[static_cast<std::size_t>(c) * k + q] = at_own;
+        halo_at[static_cast<std::size_t>(c) * k + q] = at_halo;
+        at_own += chunks_[static_cast<std::size_t>(c)].own[q].size() * record_bytes();
+        at_halo += chunks_[static_cast<std::size_t>(c)].halo[q].size() * record_bytes();
+      }
+      sc[q] = static_cast<int>(at_halo - bytes);
+      bytes = at_halo;
+    }
+    send_.resize(bytes);
+    for (std::size_t q = 0; q < k; ++q) std::memcpy(send_.data() + sd[q], &n_own[q], sizeof(long long));
+    SPHFEM_PRAGMA(omp parallel for schedule(dynamic))
+    for (Index c = 0; c < n_chunks; ++c) {
+      const ExchangeChunk& ch = chunks_[static_cast<std::size_t>(c)];
+      for (std::size_t q = 0; q < k; ++q) {
+        char* to = send_.data() + own_at[static_cast<std::size_t>(c) * k + q];
+        for (const Index i : ch.own[q]) to = pack_at(p, i, xsph_at(xs, i), to);
+        to = send_.data() + halo_at[static_cast<std::size_t>(c) * k + q];
+        for (const Index i : ch.halo[q]) to = pack_at(p, i, xsph_at(xs, i), to);
+      }
+    }
+    // The kept and kept-as-halo lists, joined.
+    std::vector<Index>& keep = keep_;
+    std::vector<Index>& keep_halo = keep_halo_;
+    keep.clear(), keep_halo.clear();
+    for (Index c = 0; c < n_chunks; ++c) {
+      const ExchangeChunk& ch = chunks_[static_cast<std::size_t>(c)];
+      keep.insert(keep.end(), ch.keep.begin(), ch.keep.end());
+      keep_halo.insert(keep_halo.end(), ch.keep_halo.begin(), ch.keep_halo.end());
     }
     // What arrives is split per source below; record the receive layout.
-    const std::vector<char> recv = transfer(out);
+    transfer_buffer(send_, sc, sd, false, recv_);
+    const std::vector<char>& recv = recv_;
     // The new set, sized once: kept owned, arrivals by source, own former particles
     // now in the halo zone, halo copies by source.
     std::vector<Index> own_in(k), halo_in(k);
     Index arrived = 0, halo_recv = 0;
     for (std::size_t q = 0; q < k; ++q) {
-      long long n_own;
-      std::memcpy(&n_own, recv.data() + recv_at_[q], sizeof(n_own));
-      own_in[q] = static_cast<Index>(n_own);
-      halo_in[q] = static_cast<Index>((recv_size_[q] - sizeof(n_own)) / record_bytes()) - own_in[q];
+      long long n_arrived;
+      std::memcpy(&n_arrived, recv.data() + recv_at_[q], sizeof(n_arrived));
+      own_in[q] = static_cast<Index>(n_arrived);
+      halo_in[q] = static_cast<Index>((recv_size_[q] - sizeof(n_arrived)) / record_bytes()) - own_in[q];
       arrived += own_in[q];
       halo_recv += halo_in[q];
     }
@@ -1015,7 +1071,8 @@ class DistributedFluid {
     // step allocates and clears its particle arrays afresh.
     sph::Particles<Space> local = std::move(spare_);
     local.resize(total);
-    std::vector<Scalar> xl(with_xsph ? static_cast<std::size_t>(total) * dim : 0);
+    std::vector<Scalar>& xl = xs_local_;  // every entry is written below
+    xl.resize(with_xsph ? static_cast<std::size_t>(total) * dim : 0);
     const auto take = [&](const std::vector<Index>& from, Index at) {
       const Index m = static_cast<Index>(from.size());
       SPHFEM_OMP_FOR
@@ -1051,7 +1108,6 @@ class DistributedFluid {
     stats_.migrated += arrived;
     stats_.owned = owned_;
     stats_.halo = local.size() - owned_;
-    if (xs_out) *xs_out = std::move(xl);
     return local;
   }
 
@@ -1062,19 +1118,29 @@ class DistributedFluid {
   /// be a neighbour).
   std::vector<char> transfer(const std::vector<std::vector<char>>& out, bool whole = false) {
     const std::size_t k = out.size();
-    std::vector<int> sc(k), sd(k), rc(k), rd(k);
+    std::vector<int> sc(k), sd(k);
     std::vector<char> send;
     for (std::size_t q = 0; q < k; ++q) {
       sd[q] = static_cast<int>(send.size());
       sc[q] = static_cast<int>(out[q].size());
       send.insert(send.end(), out[q].begin(), out[q].end());
     }
+    std::vector<char> recv;
+    transfer_buffer(send, sc, sd, whole, recv);
+    return recv;
+  }
+  /// The same for a send buffer laid out already, `sc[q]` bytes from `sd[q]` to
+  /// destination q, into `recv` (resized; its contents are overwritten).
+  void transfer_buffer(const std::vector<char>& send, const std::vector<int>& sc, const std::vector<int>& sd, bool whole,
+                       std::vector<char>& recv) {
+    const std::size_t k = sc.size();
+    std::vector<int> rc(k), rd(k);
     const auto t0 = std::chrono::steady_clock::now();
     if (whole) detail::check(MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, comm_), "MPI_Alltoall");
     else detail::check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, graph_), "MPI_Neighbor_alltoall");
     int at = 0;
     for (std::size_t q = 0; q < k; ++q) rd[q] = at, at += rc[q];
-    std::vector<char> recv(static_cast<std::size_t>(at));
+    recv.resize(static_cast<std::size_t>(at));
     if (whole)
       detail::check(MPI_Alltoallv(send.data(), sc.data(), sd.data(), MPI_BYTE, recv.data(), rc.data(), rd.data(), MPI_BYTE,
                                   comm_),
@@ -1087,7 +1153,6 @@ class DistributedFluid {
     recv_at_.assign(rd.begin(), rd.end());
     recv_size_.assign(rc.begin(), rc.end());
     stats_.bytes_sent += static_cast<long long>(send.size());
-    return recv;
   }
 
   /// Sorts particles [b, e) of `p` (and their corrections) by the fluid's cell (stable), for memory locality.
@@ -1128,11 +1193,10 @@ class DistributedFluid {
                             bool per_step = true) {
     const double mpi_before = stats_.exchange_mpi_s;
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<Scalar> xl;
-    sph::Particles<Space> local = exchange_from(p, owned_count, xs, &xl);
+    sph::Particles<Space> local = exchange_from(p, owned_count, xs);
     std::string failure;
     try {
-      spare_ = fluid_->replace_particles(std::move(local), xl, owned_);
+      spare_ = fluid_->replace_particles(std::move(local), xs_local_, owned_);
     } catch (const std::exception& e) {
       failure = e.what();
     }
@@ -1153,6 +1217,7 @@ class DistributedFluid {
   void check_motion(Scalar dt) const {
     double reach = 0;
     const auto& p = fluid_->particles();
+    SPHFEM_PRAGMA(omp parallel for schedule(static) reduction(max : reach))
     for (Index i = 0; i < owned_; ++i) {
       const double v = static_cast<double>((p.v().col(i) + fluid_->xsph(i)).norm());
       const double a = static_cast<double>((p.a().col(i) + p.a_ext().col(i)).norm());
@@ -1180,7 +1245,7 @@ class DistributedFluid {
     // Each owned particle weighs its rank's work per particle.
     const double per = owned_ > 0 ? mine / static_cast<double>(owned_) : 0.0;
     sph::Particles<Space> owned = subset(fluid_->particles(), first(owned_));
-    std::vector<Scalar> xs = xsph_of(owned_);
+    const std::vector<Scalar> xs = xsph_of(owned_);
     std::vector<double> weight(static_cast<std::size_t>(owned_), per);
     if (!cut(owned, weight, stats_.last_imbalance)) return;
     // Particles whose owner changed go over the whole communicator, with their corrections.
@@ -1202,6 +1267,24 @@ class DistributedFluid {
     exchange_and_replace(fluid_->particles(), owned_, xsph_of(owned_), false);
   }
 
+  /// Owned particles per chunk of the exchange's sorting (a fixed size: the lists are
+  /// the same on any thread count).
+  static constexpr Index exchange_chunk = 2048;
+  /// One chunk's lists (kept for the next exchange, so that no step allocates them anew).
+  struct ExchangeChunk {
+    std::vector<Index> keep, keep_halo;
+    std::vector<std::vector<Index>> own, halo;  // per neighbour: to its new owner, as a halo copy
+    Index stray = -1;                           // the first particle whose owner is no neighbour
+    int stray_to = -1;
+    void clear(std::size_t neighbours) {
+      keep.clear(), keep_halo.clear();
+      own.resize(neighbours), halo.resize(neighbours);
+      for (auto& l : own) l.clear();
+      for (auto& l : halo) l.clear();
+      stray = -1, stray_to = -1;
+    }
+  };
+
   MPI_Comm comm_;
   MPI_Comm graph_ = MPI_COMM_NULL;
   int rank_ = 0, ranks_ = 1;
@@ -1222,6 +1305,11 @@ class DistributedFluid {
   Index owned_ = 0;
   ExchangeStats stats_;
   sph::Particles<Space> spare_{0};  // the fluid's previous particle set, reused by the next exchange
+  // The exchange's buffers, kept between steps so that no step maps their pages afresh.
+  std::vector<ExchangeChunk> chunks_;
+  std::vector<Index> keep_, keep_halo_;
+  std::vector<char> send_, recv_;
+  std::vector<Scalar> xs_owned_, xs_local_;
   double window_s_ = 0;
   double gravity_work_ = 0;  // see gravity_work()
   int since_check_ = 0, since_sort_ = 0;
