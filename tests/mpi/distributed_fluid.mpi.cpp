@@ -56,6 +56,13 @@ struct Scene {
 
 const char* name_of(mpi::Cuts c) { return c == mpi::Cuts::slabs ? "slabs" : "bisection"; }
 constexpr mpi::Cuts both_cuts[] = {mpi::Cuts::slabs, mpi::Cuts::bisection};
+/// A decomposition cut as `cuts`, rebalanced by count (deterministic).
+mpi::Decomposition by_count(mpi::Cuts cuts) {
+  mpi::Decomposition dec;
+  dec.cuts = cuts;
+  dec.balance = mpi::Balance::count;
+  return dec;
+}
 
 using Fluid2 = sph::Fluid<Space2d>;
 using Fluid3 = sph::Fluid<Space3d>;
@@ -191,9 +198,7 @@ TEST_CASE("2-D dam break on the ranks equals the single-process run to round-off
  for (const mpi::Cuts cuts : both_cuts) {
   CAPTURE(name_of(cuts));
   Scene<Space2d> scene;
-  mpi::Decomposition dec;
-  dec.cuts = cuts;
-  dec.balance = mpi::Balance::count;
+  mpi::Decomposition dec = by_count(cuts);
   dec.rebalance_every = 25;
   dec.rebalance_above = 0.05;
   double per_step = 0;
@@ -269,9 +274,7 @@ TEST_CASE("Fixed wall particles on the ranks equal the single-process run to rou
  for (const mpi::Cuts cuts : both_cuts) {
   CAPTURE(name_of(cuts));
   Scene<Space2d> scene(sph::WallModel::fixed_particles);
-  mpi::Decomposition dec;
-  dec.cuts = cuts;
-  dec.balance = mpi::Balance::count;
+  mpi::Decomposition dec = by_count(cuts);
   double per_step = 0;
   mpi::ExchangeStats st;
   const Deviation d = run_against_reference<Fluid2>(scene, 600, 25, dec, per_step, st);
@@ -289,9 +292,7 @@ TEST_CASE("3-D dam break on the ranks equals the single-process run to round-off
   for (const mpi::Cuts cuts : both_cuts) {
     CAPTURE(name_of(cuts));
     Scene<Space3d> scene(sph::WallModel::mirror, 0.08);
-    mpi::Decomposition dec;
-    dec.cuts = cuts;
-    dec.balance = mpi::Balance::count;
+    mpi::Decomposition dec = by_count(cuts);
     double per_step = 0;
     mpi::ExchangeStats st;
     const Deviation d = run_against_reference<Fluid3>(scene, 300, 25, dec, per_step, st);
@@ -323,9 +324,7 @@ TEST_CASE("A moving tank's gravity work and a solid's loads, reduced over the ra
   scene.params.solids = {rectangle(Box<Space2d>{V(0.42, 0), V(0.52, 0.06)})};
   const auto models = models_of<Fluid2>(scene.eos);
   const bool root = world_rank() == 0;
-  mpi::Decomposition dec;
-  dec.cuts = cuts;
-  dec.balance = mpi::Balance::count;
+  mpi::Decomposition dec = by_count(cuts);
   mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, root ? scene.water : sph::Particles<Space2d>(0), scene.params,
                                      models, dec);
   std::optional<Fluid2> ref;
@@ -390,9 +389,7 @@ TEST_CASE("A solid's loads read just after the regions are recut equal one proce
     const auto models = models_of<Fluid2>(eos);
     const sph::Particles<Space2d> water = sph::water_block(Box<Space2d>{V(0, 0), V(0.2, 0.4)}, dx, eos, g);
     const bool root = world_rank() == 0;
-    mpi::Decomposition dec;
-    dec.cuts = cuts;
-    dec.balance = mpi::Balance::count;
+    mpi::Decomposition dec = by_count(cuts);
     dec.rebalance_every = 25;
     dec.rebalance_above = 0.05;
     mpi::DistributedFluid<Fluid2> dist(MPI_COMM_WORLD, root ? water : sph::Particles<Space2d>(0), params, models, dec);
@@ -427,9 +424,7 @@ TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run 
   Scene<Space2d> scene;
   const auto models = models_of<Fluid2>(scene.eos);
   const sph::Particles<Space2d> share = world_rank() == 0 ? scene.water : sph::Particles<Space2d>(0);
-  mpi::Decomposition dec;
-  dec.cuts = cuts;
-  dec.balance = mpi::Balance::count;
+  mpi::Decomposition dec = by_count(cuts);
   dec.rebalance_every = 25;
   dec.rebalance_above = 0.05;
   const fs::path dir = fs::temp_directory_path() / ("sphfem_mpi_checkpoint_np" + std::to_string(world_size()));
