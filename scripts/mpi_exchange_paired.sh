@@ -9,9 +9,7 @@ set -euo pipefail
 old=${1:?usage: scripts/mpi_exchange_paired.sh OLD_BINARY NEW_BINARY OUT_DIR}
 new=${2:?usage: scripts/mpi_exchange_paired.sh OLD_BINARY NEW_BINARY OUT_DIR}
 out=${3:?usage: scripts/mpi_exchange_paired.sh OLD_BINARY NEW_BINARY OUT_DIR}
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-unset OMP_WAIT_POLICY
-over=""; mpirun --version 2>&1 | grep -q "Open MPI" && over="--oversubscribe --bind-to none"
+source "$(dirname "$0")/mpi_run_row.sh"
 mkdir -p "$out/runs"
 all="$out/exchange.csv"; rm -f "$all"
 for rep in $(seq 1 "${REPS:-3}"); do
@@ -19,11 +17,8 @@ for rep in $(seq 1 "${REPS:-3}"); do
     set -- $cfg
     for build in old new; do
       bin=$old; [ "$build" = new ] && bin=$new
-      run="$out/runs/${1}d_$3_${build}_rep$rep"
-      mpirun -np 2 $over "$bin" --dim "$1" --steps "$2" --threads 1 --cuts "$3" --out "$run" > "$run.log" 2>&1 ||
-        { echo "mpi_exchange_paired.sh: run failed, see $run.log" >&2; exit 1; }
-      [ -f "$all" ] || head -1 "$run/scaling.csv" | sed 's/^/rep,build,/' > "$all"
-      tail -1 "$run/scaling.csv" | sed "s/^/$rep,$build,/" >> "$all"
+      run_row "$all" "rep,build," "$rep,$build," "$out/runs/${1}d_$3_${build}_rep$rep" 2 "$bin" \
+        --dim "$1" --steps "$2" --threads 1 --cuts "$3"
     done
   done
 done

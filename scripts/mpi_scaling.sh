@@ -11,12 +11,7 @@ out=${1:?usage: scripts/mpi_scaling.sh OUT_DIR [BUILD_DIR]}
 build=${2:-build}
 ex="$build/examples/08_mpi_dam_break"
 [ -x "$ex" ] || { echo "mpi_scaling.sh: $ex not found (build with MPI first)" >&2; exit 2; }
-# OpenMP's default wait policy: PASSIVE puts the threads to sleep at every barrier,
-# which cost the 1-rank x 2-thread runs 1.2-1.4x here.
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-unset OMP_WAIT_POLICY
-# Unbound: Open MPI would otherwise bind a rank, and all its threads, to one core.
-over=""; mpirun --version 2>&1 | grep -q "Open MPI" && over="--oversubscribe --bind-to none"
+source "$(dirname "$0")/mpi_run_row.sh"
 mkdir -p "$out/runs"
 all="$out/scaling.csv"; rm -f "$all"
 for rep in $(seq 1 "${REPS:-3}"); do
@@ -24,11 +19,8 @@ for rep in $(seq 1 "${REPS:-3}"); do
     steps=2000; [ "$dim" = 3 ] && steps=100
     for cfg in "1 1 slabs" "2 1 slabs" "2 1 bisection" "1 2 slabs" "4 1 slabs" "4 1 bisection"; do
       set -- $cfg
-      run="$out/runs/${dim}d_np$1_t$2_$3_rep$rep"
-      mpirun -np "$1" $over "$ex" --dim "$dim" --steps "$steps" --threads "$2" --cuts "$3" --out "$run" > "$run.log" 2>&1 ||
-        { echo "mpi_scaling.sh: run failed, see $run.log" >&2; exit 1; }
-      [ -f "$all" ] || head -1 "$run/scaling.csv" | sed 's/^/rep,/' > "$all"
-      tail -1 "$run/scaling.csv" | sed "s/^/$rep,/" >> "$all"
+      run_row "$all" "rep," "$rep," "$out/runs/${dim}d_np$1_t$2_$3_rep$rep" "$1" "$ex" \
+        --dim "$dim" --steps "$steps" --threads "$2" --cuts "$3"
     done
   done
 done
