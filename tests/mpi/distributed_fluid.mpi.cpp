@@ -54,7 +54,7 @@ struct Scene {
   }
 };
 
-const char* name_of(mpi::Cuts c) { return c == mpi::Cuts::slabs ? "slabs" : "bisection"; }
+using mpi::name;
 constexpr mpi::Cuts both_cuts[] = {mpi::Cuts::slabs, mpi::Cuts::bisection};
 /// A decomposition cut as `cuts`, rebalanced by count (deterministic).
 mpi::Decomposition by_count(mpi::Cuts cuts) {
@@ -196,7 +196,7 @@ TEST_CASE("The particles in a box, gathered from the ranks, are the single-proce
 
 TEST_CASE("2-D dam break on the ranks equals the single-process run to round-off") {
  for (const mpi::Cuts cuts : both_cuts) {
-  CAPTURE(name_of(cuts));
+  CAPTURE(name(cuts));
   Scene<Space2d> scene;
   mpi::Decomposition dec = by_count(cuts);
   dec.rebalance_every = 25;
@@ -212,7 +212,7 @@ TEST_CASE("2-D dam break on the ranks equals the single-process run to round-off
   if (world_rank() == 0) {
     std::printf("2-D, %s, %d rank(s), 1500 steps: max deviation x %.3g, v %.3g, rho %.3g; largest growth per step %.3g; "
                 "%lld migrations, %d rebalances on rank 0\n",
-                name_of(cuts), world_size(), d.x, d.v, d.rho, per_step, migrated, st.rebalances);
+                name(cuts), world_size(), d.x, d.v, d.rho, per_step, migrated, st.rebalances);
     if (world_size() == 1) {
       // One rank is the single-process run itself.
       CHECK(d.worst() == 0.0);
@@ -272,7 +272,7 @@ TEST_CASE("Bisection cuts the column into boxes that share corners; every partic
 
 TEST_CASE("Fixed wall particles on the ranks equal the single-process run to round-off") {
  for (const mpi::Cuts cuts : both_cuts) {
-  CAPTURE(name_of(cuts));
+  CAPTURE(name(cuts));
   Scene<Space2d> scene(sph::WallModel::fixed_particles);
   mpi::Decomposition dec = by_count(cuts);
   double per_step = 0;
@@ -280,7 +280,7 @@ TEST_CASE("Fixed wall particles on the ranks equal the single-process run to rou
   const Deviation d = run_against_reference<Fluid2>(scene, 600, 25, dec, per_step, st);
   if (world_rank() == 0) {
     std::printf("2-D wall particles, %s, %d rank(s), 600 steps: max deviation %.3g, growth per step %.3g\n",
-                name_of(cuts), world_size(), d.worst(), per_step);
+                name(cuts), world_size(), d.worst(), per_step);
     if (world_size() == 1) CHECK(d.worst() == 0.0);
     else CHECK(per_step <= 1e-12);
   }
@@ -290,7 +290,7 @@ TEST_CASE("Fixed wall particles on the ranks equal the single-process run to rou
 TEST_CASE("3-D dam break on the ranks equals the single-process run to round-off") {
   double halo[2] = {0, 0};
   for (const mpi::Cuts cuts : both_cuts) {
-    CAPTURE(name_of(cuts));
+    CAPTURE(name(cuts));
     Scene<Space3d> scene(sph::WallModel::mirror, 0.08);
     mpi::Decomposition dec = by_count(cuts);
     double per_step = 0;
@@ -301,7 +301,7 @@ TEST_CASE("3-D dam break on the ranks equals the single-process run to round-off
     halo[cuts == mpi::Cuts::slabs ? 0 : 1] = all;
     if (world_rank() == 0) {
       std::printf("3-D, %s, %d rank(s), 300 steps: max deviation %.3g, growth per step %.3g, halo %.0f on all ranks\n",
-                  name_of(cuts), world_size(), d.worst(), per_step, all);
+                  name(cuts), world_size(), d.worst(), per_step, all);
       if (world_size() == 1) CHECK(d.worst() == 0.0);
       else CHECK(per_step <= 1e-12);
     }
@@ -319,7 +319,7 @@ TEST_CASE("A moving tank's gravity work and a solid's loads, reduced over the ra
   // step_and_plate test counts crossings on ranks).
   using V = Space2d::Vector;
  for (const mpi::Cuts cuts : both_cuts) {
-  CAPTURE(name_of(cuts));
+  CAPTURE(name(cuts));
   Scene<Space2d> scene;
   scene.params.solids = {rectangle(Box<Space2d>{V(0.42, 0), V(0.52, 0.06)})};
   const auto models = models_of<Fluid2>(scene.eos);
@@ -354,7 +354,7 @@ TEST_CASE("A moving tank's gravity work and a solid's loads, reduced over the ra
   if (root) {
     std::printf("moving tank and a solid, %s, %d rank(s), 800 steps: solid load deviation %.3g of its peak "
                 "%.3g N/m, gravity work %.3g of its peak %.3g J/m, crossings %lld apart (%lld in one process)\n",
-                name_of(cuts), world_size(), load_dev / load_peak, load_peak, work_dev / work_peak, work_peak, crossings_dev,
+                name(cuts), world_size(), load_dev / load_peak, load_peak, work_dev / work_peak, work_peak, crossings_dev,
                 ref->solid_crossings());
     CHECK(load_peak > 1.0);  // the surge reaches the step
     CHECK(work_peak > 0.0);
@@ -379,7 +379,7 @@ TEST_CASE("A solid's loads read just after the regions are recut equal one proce
   // extrapolated from its old set: 0.29 of the peak load off on 2 ranks, 0.30 on 4.
   using V = Space2d::Vector;
   for (const mpi::Cuts cuts : both_cuts) {
-    CAPTURE(name_of(cuts));
+    CAPTURE(name(cuts));
     const double dx = 0.01, g = 9.81;
     const sph::Tait eos{.rho0 = 1000, .c0 = sph::default_sound_speed(g, 0.4), .gamma = 7};
     sph::FluidParams<Space2d> params{.h = 1.33 * dx, .dx = dx, .gravity = V(0, -g),
@@ -409,7 +409,7 @@ TEST_CASE("A solid's loads read just after the regions are recut equal one proce
     }
     if (root) {
       std::printf("loads after recuts, %s, %d rank(s), 5500 steps, %d recuts: deviation %.3g of the peak %.3g N/m\n",
-                  name_of(cuts), world_size(), dist.stats().rebalances, dev / peak, peak);
+                  name(cuts), world_size(), dist.stats().rebalances, dev / peak, peak);
       CHECK(peak > 50.0);  // the surge is on the step
       if (world_size() == 1) CHECK(dev == 0.0);
       else CHECK(dev <= 1e-9 * peak);
@@ -419,7 +419,7 @@ TEST_CASE("A solid's loads read just after the regions are recut equal one proce
 
 TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run bit for bit") {
  for (const mpi::Cuts cuts : both_cuts) {
-  CAPTURE(name_of(cuts));
+  CAPTURE(name(cuts));
   namespace fs = std::filesystem;
   Scene<Space2d> scene;
   const auto models = models_of<Fluid2>(scene.eos);
@@ -449,7 +449,7 @@ TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run 
     REQUIRE(resumed.size() == whole.size());
     const bool same = same_bits(resumed, whole);
     CHECK(same);
-    std::printf("checkpoint, %s, %d rank(s): resumed at step 200, equal bit for bit at step 500: %s\n", name_of(cuts),
+    std::printf("checkpoint, %s, %d rank(s): resumed at step 200, equal bit for bit at step 500: %s\n", name(cuts),
                 world_size(), same ? "yes" : "no");
   }
   // Another scene's checkpoint, and (on several ranks) another rank's, are refused on every rank.
@@ -460,7 +460,7 @@ TEST_CASE("A run resumed from per-rank checkpoints equals the uninterrupted run 
   mpi::Decomposition other = dec;
   other.cuts = cuts == mpi::Cuts::slabs ? mpi::Cuts::bisection : mpi::Cuts::slabs;
   mpi::DistributedFluid<Fluid2> o(MPI_COMM_WORLD, share, scene.params, models, other);
-  const std::string why = std::string("it was cut by ") + name_of(cuts) + ", read into a fluid cut by " + name_of(other.cuts);
+  const std::string why = std::string("it was cut by ") + name(cuts) + ", read into a fluid cut by " + name(other.cuts);
   CHECK_THROWS_WITH_AS(mpi::read_checkpoints(dir / "run", o, hash), doctest::Contains(why.c_str()), io::CheckpointError);
   if (world_size() > 1) {
     fs::copy_file(mpi::checkpoint_file(dir / "run", world_rank()),

@@ -68,6 +68,9 @@ enum class Cuts {
              ///< and up to 3^dim − 1 neighbours
 };
 
+/// The name of a kind of cut: "slabs" or "bisection" (what `sphfem-run --cuts` takes).
+[[nodiscard]] constexpr const char* name(Cuts c) { return c == Cuts::slabs ? "slabs" : "bisection"; }
+
 /// How the regions are balanced.
 enum class Balance {
   work,  ///< by the measured compute time of each rank's steps (the default)
@@ -217,7 +220,6 @@ class DistributedFluid {
     const bool wall_particles = params.wall_model == sph::WallModel::fixed_particles || !params.solids.empty();
     halo_width_ = static_cast<double>(r) * ((wall_particles ? 3 : 2) + decomposition_.margin);
     margin_ = static_cast<double>(r) * decomposition_.margin;
-    lo_ = static_cast<double>(params.tank.box.lo[axis_]);
     bin_ = static_cast<double>(r);
     if (ranks_ == 1) {
       // One rank: the single-process fluid itself, nothing exchanged.
@@ -402,8 +404,8 @@ class DistributedFluid {
     ar(kind);
     if constexpr (Ar::loading)
       if (kind != static_cast<int>(decomposition_.cuts))
-        ar.fail(sphfem::detail::cat("it was cut by ", kind == 0 ? "slabs" : "bisection", ", read into a fluid cut by ",
-                                    bisect_ ? "bisection" : "slabs"));
+        ar.fail(sphfem::detail::cat("it was cut by ", name(static_cast<Cuts>(kind)), ", read into a fluid cut by ",
+                                    name(decomposition_.cuts)));
     ar(bounds_, node_axis_, node_cut_, node_child_, region_lo_, region_hi_);
     ar(owned_, since_check_, since_sort_, sort_owned_, window_s_, gravity_work_, stats_, *fluid_);
     if constexpr (Ar::loading) graph_stale_ = ranks_ > 1;
@@ -760,11 +762,25 @@ class DistributedFluid {
     return std::clamp<Index>(static_cast<Index>(std::floor((x - static_cast<double>(params_.tank.box.lo[c])) / bin_)), 0,
                              bins - 1);
   }
+  /// The position of bin edge b on axis c, m.
+  [[nodiscard]] double edge_at(int c, Index b) const {
+    return static_cast<double>(params_.tank.box.lo[c]) + static_cast<double>(b) * bin_;
+  }
   [[nodiscard]] Index bins_on(int c) const {
     return std::max<Index>(1, static_cast<Index>(std::ceil(static_cast<double>(params_.tank.box.size()[c]) / bin_)));
   }
   /// Where to cut bins `w` so that the weight below the cut is nearest `target`: the
   /// bin edge index and that weight, walking on from edge `b` with weight `acc` below it.
+  /// Whether new regions with these predicted `loads` are worth taking against the
+  /// measured imbalance `now` (max/mean − 1; < 0: always): when they promise at most
+  /// half of it.
+  [[nodiscard]] static bool worth_recut(const std::vector<double>& loads, double now) {
+    double total = 0;
+    for (const double l : loads) total += l;
+    const double mean = total / static_cast<double>(loads.size());
+    const double predicted = mean > 0 ? *std::max_element(loads.begin(), loads.end()) / mean - 1 : 0;
+    return now < 0 || predicted <= 0.5 * now;
+  }
   static std::pair<Index, double> quantile_edge(const double* w, Index bins, double target, Index b = 0, double acc = 0) {
     while (b < bins && acc + w[b] <= target) acc += w[b++];
     // Between the two edges of bin b, the one whose cumulative weight is nearer the target.
@@ -791,13 +807,11 @@ class DistributedFluid {
     for (int q = 1; q < ranks_; ++q) {
       const double before = acc;
       std::tie(b, acc) = quantile_edge(w.data(), bins, total * q / ranks_, b, acc);
-      cut[static_cast<std::size_t>(q)] = std::max(cut[static_cast<std::size_t>(q) - 1], lo_ + static_cast<double>(b) * bin_);
+      cut[static_cast<std::size_t>(q)] = std::max(cut[static_cast<std::size_t>(q) - 1], edge_at(axis_, b));
       load[static_cast<std::size_t>(q) - 1] = acc - before;
     }
     load.back() = total - acc;
-    const double mean = total / ranks_;
-    const double predicted = mean > 0 ? *std::max_element(load.begin(), load.end()) / mean - 1 : 0;
-    if (now >= 0 && !(predicted <= 0.5 * now)) return false;
+    if (!worth_recut(load, now)) return false;
     bounds_ = std::move(cut);
     region_lo_.assign(static_cast<std::size_t>(ranks_ * dim), -inf());
     region_hi_.assign(static_cast<std::size_t>(ranks_ * dim), inf());
@@ -855,8 +869,10 @@ class DistributedFluid {
       for (Index i = 0; i < p.size(); ++i) {
         const int s = slot[part_of[static_cast<std::size_t>(i)]];
         if (s < 0) continue;
-        const int c = along[static_cast<std::size_t>(s)];
-        w[offset[static_cast<std::size_t>(s)] + static_cast<std::size_t>(bin_of(static_cast<double>(p.x()(c, i)), c, bins_on(c)))] +=
+        const std::size_t u = static_cast<std::size_t>(s);
+        const int c = along[u];
+        const Index bins = static_cast<Index>(offset[u + 1] - offset[u]);
+        w[offset[u] + static_cast<std::size_t>(bin_of(static_cast<double>(p.x()(c, i)), c, bins))] +=
             weight[static_cast<std::size_t>(i)];
       }
       detail::check(MPI_Allreduce(MPI_IN_PLACE, w.data(), static_cast<int>(w.size()), MPI_DOUBLE, MPI_SUM, comm_),
@@ -865,14 +881,14 @@ class DistributedFluid {
       for (std::size_t s = 0; s < k; ++s) {
         const std::size_t n = active[s];
         const int c = along[s];
-        const Index bins = bins_on(c);
+        const Index bins = static_cast<Index>(offset[s + 1] - offset[s]);
         const double* ws = w.data() + offset[s];
         double total = 0;
         for (Index b = 0; b < bins; ++b) total += ws[b];
         const int r0 = child[2 * n], r1 = child[2 * n + 1], nl = (r1 - r0) / 2;
         const auto [edge, below] = quantile_edge(ws, bins, total * nl / (r1 - r0));
-        const double x = std::clamp(static_cast<double>(params_.tank.box.lo[c]) + static_cast<double>(edge) * bin_,
-                                    lo[n * dim + static_cast<std::size_t>(c)], hi[n * dim + static_cast<std::size_t>(c)]);
+        const double x = std::clamp(edge_at(c, edge), lo[n * dim + static_cast<std::size_t>(c)],
+                                    hi[n * dim + static_cast<std::size_t>(c)]);
         axis[n] = c;
         at[n] = x;
         // The two halves: [r0, r0 + nl) below the cut, [r0 + nl, r1) above.
@@ -907,7 +923,6 @@ class DistributedFluid {
     // The leaves: their rank, region and predicted load.
     std::vector<double> region_lo(static_cast<std::size_t>(ranks_ * dim)), region_hi(region_lo.size());
     std::vector<double> leaf_load(static_cast<std::size_t>(ranks_), 0.0);
-    double total = 0;
     for (std::size_t n = 0; n < axis.size(); ++n) {
       if (axis[n] >= 0) continue;
       const int q = child[2 * n];
@@ -916,11 +931,8 @@ class DistributedFluid {
         region_hi[static_cast<std::size_t>(q * dim + d)] = hi[n * dim + static_cast<std::size_t>(d)];
       }
       leaf_load[static_cast<std::size_t>(q)] = load[n];
-      total += load[n];
     }
-    const double mean = total / ranks_;
-    const double predicted = mean > 0 ? *std::max_element(leaf_load.begin(), leaf_load.end()) / mean - 1 : 0;
-    if (now >= 0 && !(predicted <= 0.5 * now)) return false;
+    if (!worth_recut(leaf_load, now)) return false;
     node_axis_ = std::move(axis);
     node_cut_ = std::move(at);
     node_child_ = std::move(child);
@@ -1130,7 +1142,8 @@ class DistributedFluid {
     return recv;
   }
   /// The same for a send buffer laid out already, `sc[q]` bytes from `sd[q]` to
-  /// destination q, into `recv` (resized; its contents are overwritten).
+  /// destination q, into `recv` (resized; its contents are overwritten). The time in
+  /// the MPI calls goes to `transfer_s_`.
   void transfer_buffer(const std::vector<char>& send, const std::vector<int>& sc, const std::vector<int>& sd, bool whole,
                        std::vector<char>& recv) {
     const std::size_t k = sc.size();
@@ -1149,7 +1162,7 @@ class DistributedFluid {
       detail::check(MPI_Neighbor_alltoallv(send.data(), sc.data(), sd.data(), MPI_BYTE, recv.data(), rc.data(), rd.data(),
                                            MPI_BYTE, graph_),
                     "MPI_Neighbor_alltoallv");
-    if (!whole) stats_.exchange_mpi_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    transfer_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     recv_at_.assign(rd.begin(), rd.end());
     recv_size_.assign(rc.begin(), rc.end());
     stats_.bytes_sent += static_cast<long long>(send.size());
@@ -1191,7 +1204,6 @@ class DistributedFluid {
   /// particles: it is read before the fluid gets the new set).
   void exchange_and_replace(const sph::Particles<Space>& p, Index owned_count, const std::vector<Scalar>& xs,
                             bool per_step = true) {
-    const double mpi_before = stats_.exchange_mpi_s;
     const auto t0 = std::chrono::steady_clock::now();
     sph::Particles<Space> local = exchange_from(p, owned_count, xs);
     std::string failure;
@@ -1203,12 +1215,9 @@ class DistributedFluid {
     const auto t1 = std::chrono::steady_clock::now();
     agree_or_throw(failure);
     const auto t2 = std::chrono::steady_clock::now();
-    if (!per_step) {
-      stats_.exchange_mpi_s = mpi_before;
-      return;
-    }
+    if (!per_step) return;
     stats_.exchange_s += std::chrono::duration<double>(t2 - t0).count();
-    stats_.exchange_mpi_s += std::chrono::duration<double>(t2 - t1).count();
+    stats_.exchange_mpi_s += transfer_s_ + std::chrono::duration<double>(t2 - t1).count();
     ++stats_.exchanges;
   }
 
@@ -1293,7 +1302,7 @@ class DistributedFluid {
   std::optional<FluidT> fluid_;
   int axis_ = 0;
   bool bisect_ = false;
-  double halo_width_ = 0, margin_ = 0, lo_ = 0, bin_ = 0;
+  double halo_width_ = 0, margin_ = 0, bin_ = 0;
   std::vector<double> bounds_;  // slabs: ranks + 1 bounds along axis_
   // Bisection: part n is cut on node_axis_[n] at node_cut_[n] into parts node_child_[2n]
   // (below) and node_child_[2n + 1]; a leaf has axis −1 and its rank in node_child_[2n].
@@ -1310,6 +1319,7 @@ class DistributedFluid {
   std::vector<Index> keep_, keep_halo_;
   std::vector<char> send_, recv_;
   std::vector<Scalar> xs_owned_, xs_local_;
+  double transfer_s_ = 0;  // the last transfer's time in MPI calls, s
   double window_s_ = 0;
   double gravity_work_ = 0;  // see gravity_work()
   int since_check_ = 0, since_sort_ = 0;
