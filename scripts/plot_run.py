@@ -4,8 +4,8 @@
 usage: plot_run.py OUT_DIR [--png-dir DIR]
 
 Reads (each optional, at least one must exist)
-  tip.csv       t_s, ux_m, uy_m                       -> tip.png
-  pressure.csv  t_s, then one column per probe (p_y0.26m, ...) in Pa -> pressure.png
+  tip.csv       t_s, ux_m, uy_m (3-D: and uz_m)       -> tip.png
+  pressure.csv  t_s, then one column per probe (p_y0.26m, ...; 3-D p_z0.26m) in Pa -> pressure.png
   energy.csv    t_s, kinetic_J, strain_J, dissipated_J, transferred_J (algorithmic_J, residual_J) -> energy.png
 and writes the PNGs into OUT_DIR (or --png-dir). Exit code 1 when none of the
 CSV files exists or one cannot be read.
@@ -38,9 +38,9 @@ def column(header, data, name, path):
 
 
 def probe_label(name):
-    # p_y0.26m -> y = 0.26 m
-    if name.startswith("p_y") and name.endswith("m"):
-        return f"y = {name[3:-1]} m"
+    # p_y0.26m -> y = 0.26 m (3-D: p_z0.26m -> z = 0.26 m)
+    if (name.startswith("p_y") or name.startswith("p_z")) and name.endswith("m") and "_" not in name[2:]:
+        return f"{name[2]} = {name[3:-1]} m"
     return name
 
 
@@ -50,6 +50,8 @@ def plot_tip(path, png):
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t, 1e3 * column(h, d, "ux_m", path), label="$u_x$")
     ax.plot(t, 1e3 * column(h, d, "uy_m", path), label="$u_y$")
+    if "uz_m" in h:
+        ax.plot(t, 1e3 * column(h, d, "uz_m", path), label="$u_z$")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("tip displacement (mm)")
     ax.grid(True, alpha=0.3)
@@ -77,6 +79,16 @@ def plot_pressure(path, png):
     plt.close(fig)
 
 
+def energy_unit(out_dir):
+    """J per m of depth (2-D), or J where summary.json says so (3-D)."""
+    try:
+        import json
+        with open(os.path.join(out_dir, "summary.json")) as fh:
+            return "J" if json.load(fh).get("energy_unit") == "J" else "J per m of depth"
+    except (OSError, ValueError):
+        return "J per m of depth"
+
+
 def plot_energy(path, png):
     h, d = read_csv(path)
     t = column(h, d, "t_s", path)
@@ -89,7 +101,7 @@ def plot_energy(path, png):
         if name in h:
             ax.plot(t, column(h, d, name, path), label=label, linestyle="--")
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("plate energy (J per m of depth)")
+    ax.set_ylabel(f"plate energy ({energy_unit(os.path.dirname(path))})")
     ax.grid(True, alpha=0.3)
     ax.legend()
     fig.tight_layout()

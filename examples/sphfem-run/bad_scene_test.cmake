@@ -47,6 +47,24 @@ elseif(CASE STREQUAL "absurd_output")
   string(REPLACE "\"frames_per_second\": 20.0" "\"frames_per_second\": 100000.0" bad "${text}")
   set(args --max-output 1GB)
   set(expect "sphfem-run: the run would write about" "30002 VTU frames" "(--max-output); lower /output/frames_per_second")
+# 3-D cases (SCENE = plate_3d.json).
+elseif(CASE STREQUAL "solids_3d")
+  # Rigid solids are 2-D polygons.
+  string(REPLACE "\"gravity\": [0.0, 0.0, -9.81]," "\"solids\": [{\"x0\": 0.5, \"y0\": 0, \"width\": 0.1, \"height\": 0.1}], \"gravity\": [0.0, 0.0, -9.81],"
+         bad "${text}")
+  set(expect "sphfem::scene: /solids must not be given in a 3-D scene")
+elseif(CASE STREQUAL "plate_past_depth_3d")
+  # The plate's front at y = 0.15 m puts its back at 0.25 m, past the tank's 0.2 m depth.
+  string(REPLACE "\"x0\": 0.395, \"y0\": 0.05," "\"x0\": 0.395, \"y0\": 0.15," bad "${text}")
+  set(expect "sphfem::scene: /plates/0 must lie inside the tank x [0, 0.8], y [0, 0.2], z [0, 0.6] (got x [0.395, 0.405], y [0.15, 0.25], z [0, 0.1])")
+elseif(CASE STREQUAL "point_2d_in_3d")
+  string(REPLACE "[[0.8, 0.1, 0.02]," "[[0.8, 0.02]," bad "${text}")
+  set(expect "sphfem::scene: /probes/pressure/0 must be a point [x, y, z] of three numbers, m")
+elseif(CASE STREQUAL "not_compiled_3d")
+  # The full-integration hexahedron is the configuration q4's, compiled in 2-D only.
+  string(REPLACE "\"element\": \"hex8_eas\"" "\"element\": \"hex8\"" bad "${text}")
+  set(expect "sphfem-run: the scene is 3-D and asks for configuration q4" "which is compiled in 2-D only (3-D: paper, paper_undamped, neo_hookean)"
+             "add \"q4\" to the list `compiled_3d`")
 else()
   message(FATAL_ERROR "bad_scene_test: unknown CASE ${CASE}")
 endif()

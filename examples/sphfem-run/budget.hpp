@@ -5,10 +5,12 @@
 /// factorisation and its dense modal analysis, the CSV rows not yet flushed) and
 /// the volume written (VTU frames, CSV rows). `check_budget` refuses a scene above
 /// the limits, naming the estimate, its largest part and the keys to change. The
-/// per-item sizes are for 2-D in double; docs/reliability.md compares the estimate
-/// with the measured peak of real runs.
+/// per-item sizes are for 2-D in double (a 3-D scene counts its particles, pairs,
+/// wall images and plate dofs in 3-D with the same sizes per item); docs/reliability.md
+/// compares the estimate with the measured peak of real runs.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -77,15 +79,19 @@ inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a
   using namespace budget_detail;
   namespace sc = sphfem::scenes;
   Budget b;
-  for (const sc::Rect& w : s.water)
-    b.particles += std::floor(w.width / s.dx + 1e-6) * std::floor(w.height / s.dx + 1e-6);
+  const bool three = s.dimension == 3;
+  const auto cells = [&](double extent) { return std::floor(extent / s.dx + 1e-6); };
+  for (const sc::Rect& w : s.water) b.particles += cells(w.width) * cells(w.height) * (three ? cells(w.depth) : 1.0);
   const double radius = support(s.numerics.kernel) * s.numerics.h_over_dx;  // in dx
   // Half of the neighbours inside the support (each pair is listed once), plus the
   // ghosts inside it for the particles next to a wall.
-  const double pairs = 3.14159 * radius * radius / 2;
+  const double pairs = three ? 4.18879 * radius * radius * radius / 2 : 3.14159 * radius * radius / 2;
   const sc::Edges& walls = s.tank.walls;
-  const double wall_length = (walls.bottom ? s.tank.width : 0) + (walls.top ? s.tank.width : 0) +
-                             (walls.left ? s.tank.height : 0) + (walls.right ? s.tank.height : 0);
+  // The walls' length in 2-D; in 3-D their area over dx, so that over dx it counts sites.
+  const double d = three ? s.tank.depth / s.dx : 1.0;
+  const double wall_length = ((walls.bottom ? s.tank.width : 0) + (walls.top ? s.tank.width : 0) +
+                              (walls.left ? s.tank.height : 0) + (walls.right ? s.tank.height : 0)) * d +
+                             (three ? (double(walls.front) + double(walls.back)) * s.tank.width * s.tank.height / s.dx : 0.0);
   // A solid's wall particles: its perimeter, the same layers deep (their images
   // across a mirror wall are within this for a solid on the floor).
   double solid_length = 0;
@@ -99,6 +105,18 @@ inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a
   b.fluid_bytes = b.particles * (particle_bytes + pairs * pair_bytes) + b.ghosts * (ghost_bytes + 2 * pairs * 4);
   double free_dofs = 0, boundary_dofs = 0;
   for (const sc::Plate& p : s.plates) {
+    if (three) {
+      // Hexahedra: 3 dofs a node; K, M and the tangent with 27 × 3 entries a row; the
+      // LDLT factor's fill about the two smaller grid sides' node count a row.
+      std::array<double, 3> n{static_cast<double>(p.nx), static_cast<double>(p.ny), static_cast<double>(p.nd)};
+      std::sort(n.begin(), n.end());
+      const double nodes = (n[0] + 1) * (n[1] + 1) * (n[2] + 1);
+      b.plate_dofs += 3 * nodes;
+      b.structure_bytes += 3 * nodes * (3 * 81 * 12 + 3 * (n[0] + 2) * (n[1] + 2) * 12);
+      free_dofs += 3 * nodes;  // the clamped faces' nodes counted too: an upper bound
+      boundary_dofs += 3 * 2 * ((n[0] + 1) * (n[1] + 1) + (n[1] + 1) * (n[2] + 1) + (n[0] + 1) * (n[2] + 1));
+      continue;
+    }
     const double nodes = static_cast<double>(p.nx + 1) * static_cast<double>(p.ny + 1);
     b.plate_dofs += 2 * nodes;
     // K, M and the tangent (18 entries per row: 9 nodes × 2 of a quad patch, value
@@ -126,7 +144,7 @@ inline constexpr double checkpoint_particle_bytes = 150;  ///< per particle in a
   if (!s.probes.pressure.empty()) columns += 2 * (1 + probe_columns);  // sensor and point series
   if (!s.probes.water_gauges.empty()) columns += 1 + static_cast<double>(s.probes.water_gauges.size());
   if (s.probes.surge_front) columns += 2;
-  if (!s.plates.empty()) columns += 3 + 9 + 5;  // tip, energy, contact
+  if (!s.plates.empty()) columns += three ? 4 + 9 + 6 : 3 + 9 + 5;  // tip, energy, contact
   if (!s.solids.empty()) columns += 1 + 3 * static_cast<double>(s.solids.size());  // loads on the solids
   b.series_bytes = std::min(b.sample_rows, static_cast<double>(csv_flush_rows)) * columns * csv_value_bytes;
   // A checkpoint: the particles' state, the structure's matrices and vectors, and

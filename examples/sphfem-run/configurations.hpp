@@ -28,6 +28,7 @@
 #include <sphfem/core/space.hpp>
 #include <sphfem/fem/damping/no_damping.hpp>
 #include <sphfem/fem/damping/rayleigh.hpp>
+#include <sphfem/fem/elements/hex8.hpp>
 #include <sphfem/fem/elements/q4.hpp>
 #include <sphfem/fem/elements/q4_eas.hpp>
 #include <sphfem/fem/integrators/central_difference.hpp>
@@ -51,6 +52,7 @@ namespace sph = sphfem::sph;
 namespace fem = sphfem::fem;
 namespace sc = sphfem::scenes;
 using S = sphfem::Space2d;
+using S3 = sphfem::Space3d;
 
 /// What the program was asked to do besides the scene.
 struct RunOptions {
@@ -114,6 +116,7 @@ struct RunResult {
   double alpha0 = 0, alpha1 = 0;          ///< Rayleigh coefficients of the first plate, 1/s and s
   std::vector<double> plate_alpha0, plate_alpha1;  ///< those of every plate, 1/s and s (empty: undamped)
   double peak_tip_displacement_m = 0, peak_tip_time_s = 0, peak_tip_ux_m = 0, peak_tip_uy_m = 0;
+  double peak_tip_uz_m = 0;               ///< 3-D: the tip's z (vertical) displacement at the peak, m
   bool has_pressure = false;
   double peak_pressure_Pa = 0, peak_pressure_height_m = 0, peak_pressure_x_m = 0, peak_pressure_time_s = 0;
   double energy_transferred_J = 0;        ///< work of the coupling forces on the structure
@@ -163,7 +166,7 @@ struct RunResult {
        first_crossing_time_s, first_crossing_id, max_action_reaction_N, max_action_reaction_rel, max_contacts,
        unconverged_steps, newton_stalled_steps, max_energy_excess, max_structure_excess, energy_scale_J,
        peak_contact_force_N, flushes, flush_wall_s, checkpoints, resumed_at_s, solid_crossings, ranks,
-       halo_bytes_per_step, exchange_s_per_step, load_imbalance, halo_particles_max, rebalances);
+       halo_bytes_per_step, exchange_s_per_step, load_imbalance, halo_particles_max, rebalances, peak_tip_uz_m);
   }
 };
 
@@ -300,6 +303,43 @@ struct Configuration {
   using Policies = TypeList<Kernel, Eos, FluidIntegrator, Diffusion, Viscosity, Element, StructureIntegrator, Damping>;
 };
 
+/// The 3-D counterpart of a policy: the kernels, the Verlet integrator and the
+/// elements over `Space3d` (the quads become the hexahedra of the same formulation);
+/// a policy without a dimension (EOS, viscosity, diffusion, structural integrator,
+/// damping) is itself. `PlateElements` has none (a 3-D scene's plates share one element).
+template <class P>
+struct In3d {
+  using type = P;
+};
+template <>
+struct In3d<sph::CubicSpline<S>> {
+  using type = sph::CubicSpline<S3>;
+};
+template <>
+struct In3d<sph::WendlandC2<S>> {
+  using type = sph::WendlandC2<S3>;
+};
+template <>
+struct In3d<sph::QuinticSpline<S>> {
+  using type = sph::QuinticSpline<S3>;
+};
+template <>
+struct In3d<sph::Verlet<S>> {
+  using type = sph::Verlet<S3>;
+};
+template <>
+struct In3d<fem::Q4<S>> {
+  using type = fem::Hex8<S3>;
+};
+template <>
+struct In3d<fem::Q4Eas<S>> {
+  using type = fem::Hex8Eas<S3>;
+};
+template <>
+struct In3d<Q4EasNeoHookean> {
+  using type = fem::Hex8Eas<S3, fem::NeoHookeanLaw>;
+};
+
 // ---------------------------------------------------------------------------
 // The compiled configurations. Adding one is adding a line: CMake reads the names
 // from the lines below (one configuration per line), gives each its translation
@@ -318,7 +358,15 @@ using Compiled = std::tuple<
     Configuration<"laminar_delta_sph", sph::Morris, sph::DeltaSph>,
     Configuration<"per_plate_elements", PlateElements>
 >;
+// The configurations also compiled in 3-D (their policies through `In3d`), which a
+// 3-D scene can run: a name from the list above, on this one line (CMake reads it).
+inline constexpr std::array<std::string_view, 3> compiled_3d{"paper", "paper_undamped", "neo_hookean"};
 // ---------------------------------------------------------------------------
+
+/// Whether configuration `name` is compiled in 3-D (`compiled_3d`).
+[[nodiscard]] constexpr bool in_3d(std::string_view name) {
+  return std::find(compiled_3d.begin(), compiled_3d.end(), name) != compiled_3d.end();
+}
 
 /// Runs scene `s` (valid, and matching `C`) into `o.out` (runner.hpp). Returns the
 /// result also when the run went unstable (`completed = false`, `error` set; the
@@ -335,7 +383,12 @@ RunResult run(const sc::Scene& s, const RunOptions& o);
 template <class C>
 RunResult run_distributed(const sc::Scene& s, const RunOptions& o);
 
-/// A run function (an instantiation of `run` or `run_distributed`).
+/// `run` for a 3-D scene (`dimension` 3): the configuration's policies through `In3d`.
+/// Instantiated for the configurations of `compiled_3d`.
+template <class C>
+RunResult run_3d(const sc::Scene& s, const RunOptions& o);
+
+/// A run function (an instantiation of `run`, `run_distributed` or `run_3d`).
 using RunFunction = RunResult (*)(const sc::Scene&, const RunOptions&);
 
 /// The choices of a scene or of a configuration, one integer per `Family`.
@@ -348,6 +401,7 @@ struct ConfigurationInfo {
   Choice choice;            ///< what it fixes
   RunFunction run;          ///< its instantiation
   RunFunction run_distributed = nullptr;  ///< its instantiation on MPI ranks (null: built without MPI)
+  RunFunction run_3d = nullptr;           ///< its 3-D instantiation (null: not in `compiled_3d`)
 };
 
 namespace detail {

@@ -20,9 +20,21 @@ if(TARGET sphfem-run)
   if(_count EQUAL 0)
     message(FATAL_ERROR "sphfem-run: no configuration line found in ${_list}")
   endif()
+  # The configurations also compiled in 3-D: the names on the line `compiled_3d{...}`.
+  file(STRINGS "${_list}" _line_3d REGEX "compiled_3d\\{")
+  string(REGEX MATCH "compiled_3d\\{([^}]*)\\}" _ "${_line_3d}")
+  string(REGEX MATCHALL "\"[a-z0-9_]+\"" _quoted_3d "${CMAKE_MATCH_1}")
+  set(_configs_3d "")
+  foreach(_q IN LISTS _quoted_3d)
+    string(REPLACE "\"" "" _q "${_q}")
+    list(APPEND _configs_3d "${_q}")
+  endforeach()
   # One unit per run function: `run` (runner.hpp) and, where MPI is found,
   # `run_distributed` (runner_mpi.hpp), which the two cores compile side by side.
   set(_functions run)
+  if(_configs_3d)
+    list(APPEND _functions run_3d)
+  endif()
   if(TARGET sphfem::mpi)
     list(APPEND _functions run_distributed)
     target_link_libraries(sphfem-run PRIVATE sphfem::mpi)
@@ -30,13 +42,20 @@ if(TARGET sphfem-run)
   endif()
   foreach(_function IN LISTS _functions)
     set(_instantiations "")
-    foreach(_name IN LISTS _configs)
+    set(_names ${_configs})
+    if(_function STREQUAL "run_3d")
+      set(_names ${_configs_3d})
+    endif()
+    foreach(_name IN LISTS _names)
       string(APPEND _instantiations "template RunResult ${_function}<ConfigurationNamed<\"${_name}\">>(const sc::Scene&, "
                                     "const RunOptions&);\n")
     endforeach()
     if(_function STREQUAL "run")
       set(_header runner.hpp)
       set(_unit_name configurations.cpp)
+    elseif(_function STREQUAL "run_3d")
+      set(_header runner.hpp)
+      set(_unit_name configurations_3d.cpp)
     else()
       set(_header runner_mpi.hpp)
       set(_unit_name configurations_mpi.cpp)
@@ -138,6 +157,33 @@ if(TARGET sphfem-run)
                        "${CMAKE_CURRENT_BINARY_DIR}/configuration/${_config}")
       set_tests_properties(example.sphfem-run.configuration.${_config} PROPERTIES LABELS example TIMEOUT 300)
     endforeach()
+    # 3-D scenes (docs/3d.md): the 2-D plate scene extruded in depth against its 2-D
+    # section at the same dx and dt (check_3d.py extruded); the narrow plate of
+    # plate_3d.json with its quick checks and its frames read back with VTK (frames);
+    # a checkpoint and resume of the extruded scene, exact; bad 3-D scenes.
+    foreach(_case extruded frames)
+      if(_case STREQUAL "extruded")
+        set(_scene plate_10mm_extruded_3d.json)
+      else()
+        set(_scene plate_3d.json)
+      endif()
+      add_test(NAME example.sphfem-run.three_d.${_case}
+               COMMAND /usr/bin/python3 "${CMAKE_CURRENT_LIST_DIR}/check_3d.py" $<TARGET_FILE:sphfem-run>
+                       "${PROJECT_SOURCE_DIR}/examples/scenes/${_scene}" "${CMAKE_CURRENT_BINARY_DIR}/three_d/${_case}" ${_case})
+      set_tests_properties(example.sphfem-run.three_d.${_case} PROPERTIES LABELS example TIMEOUT 600 PROCESSORS 2)
+    endforeach()
+    add_test(NAME example.sphfem-run.three_d.restart
+             COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>
+                     -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/plate_10mm_extruded_3d.json -DCASE=exact_1thread
+                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/three_d/restart -P "${CMAKE_CURRENT_LIST_DIR}/restart_test.cmake")
+    set_tests_properties(example.sphfem-run.three_d.restart PROPERTIES LABELS example TIMEOUT 600)
+    foreach(_case solids_3d plate_past_depth_3d point_2d_in_3d not_compiled_3d)
+      add_test(NAME example.sphfem-run.bad_scene.${_case}
+               COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>
+                       -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/plate_3d.json -DCASE=${_case}
+                       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/bad_scene/${_case} -P "${CMAKE_CURRENT_LIST_DIR}/bad_scene_test.cmake")
+      set_tests_properties(example.sphfem-run.bad_scene.${_case} PROPERTIES LABELS example TIMEOUT 60)
+    endforeach()
     # Lobovsky et al. 2014 dam break, quick (dx = 10 mm): wall pressure against the
     # experiment, tolerances in lobovsky_test.cmake (docs/validation.md).
     add_test(NAME example.sphfem-run.lobovsky_2014_h300.quick
@@ -200,6 +246,14 @@ if(TARGET sphfem-run)
         set_tests_properties(example.sphfem-run.mpi.${_name}.compare example.sphfem-run.mpi.${_name}.compare_bisection
                              PROPERTIES LABELS "example;mpi" TIMEOUT 120 FIXTURES_REQUIRED sphfem_run_mpi_${_name})
       endforeach()
+      # A 3-D scene runs in one process only: refused under mpirun, before any work.
+      add_test(NAME example.sphfem-run.mpi.three_d_refused
+               COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${SPHFEM_MPIEXEC_OVERSUBSCRIBE} ${MPIEXEC_PREFLAGS}
+                       $<TARGET_FILE:sphfem-run> ${MPIEXEC_POSTFLAGS} "${PROJECT_SOURCE_DIR}/examples/scenes/plate_3d.json"
+                       --quick --no-plots --out "${CMAKE_CURRENT_BINARY_DIR}/mpi/three_d_refused")
+      set_tests_properties(example.sphfem-run.mpi.three_d_refused PROPERTIES LABELS "example;mpi" TIMEOUT 60 PROCESSORS 2
+                           ENVIRONMENT_MODIFICATION "${_mpi_env}"
+                           PASS_REGULAR_EXPRESSION "is a 3-D scene, which runs in one process only")
       # Checkpoints on ranks: exact, after SIGTERM, and refused on another rank count
       # or in one process (mpi_restart_test.cmake).
       foreach(_case exact sigterm refused)

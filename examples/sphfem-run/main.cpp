@@ -318,7 +318,12 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   auto or_null = [](bool has, double v) { return has ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
   const bool plates = !s.plates.empty();
   const bool tip = plates && s.probes.plate_tip;
+  // The crossing detector follows particles against a 2-D outline: none in 3-D.
+  const bool crossing = plates && s.dimension == 2;
   j["name"] = s.name;
+  j["dimension"] = s.dimension;
+  // Energies and forces per metre of depth in 2-D, whole in 3-D.
+  j["energy_unit"] = s.dimension == 3 ? "J" : "J/m";
   j["configuration"] = r.configuration;
   j["completed"] = r.completed;
   if (!r.completed) j["error"] = r.error;
@@ -350,6 +355,7 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["peak_tip_time_s"] = or_null(tip, r.peak_tip_time_s);
   j["peak_tip_ux_m"] = or_null(tip, r.peak_tip_ux_m);
   j["peak_tip_uy_m"] = or_null(tip, r.peak_tip_uy_m);
+  j["peak_tip_uz_m"] = or_null(tip && s.dimension == 3, r.peak_tip_uz_m);
   j["peak_pressure_Pa"] = or_null(r.has_pressure, r.peak_pressure_Pa);
   j["peak_pressure_height_m"] = or_null(r.has_pressure, r.peak_pressure_height_m);
   j["peak_pressure_x_m"] = or_null(r.has_pressure, r.peak_pressure_x_m);
@@ -368,10 +374,10 @@ nlohmann::ordered_json summary(const sphfem::scenes::Scene& s, const sphfem_run:
   j["max_penetration_time_s"] = or_null(plates, r.max_penetration_time_s);
   j["max_particles_inside"] = r.max_particles_inside;
   j["solid_crossings"] = or_null(!s.solids.empty(), static_cast<double>(r.solid_crossings));
-  j["plate_crossings"] = or_null(plates, static_cast<double>(r.crossings));
-  j["particle_steps_inside_by_id"] = or_null(plates, static_cast<double>(r.inside_by_id));
-  j["first_crossing_time_s"] = or_null(plates && r.crossings > 0, r.first_crossing_time_s);
-  j["first_crossing_particle_id"] = or_null(plates && r.crossings > 0, static_cast<double>(r.first_crossing_id));
+  j["plate_crossings"] = or_null(crossing, static_cast<double>(r.crossings));
+  j["particle_steps_inside_by_id"] = or_null(crossing, static_cast<double>(r.inside_by_id));
+  j["first_crossing_time_s"] = or_null(crossing && r.crossings > 0, r.first_crossing_time_s);
+  j["first_crossing_particle_id"] = or_null(crossing && r.crossings > 0, static_cast<double>(r.first_crossing_id));
   j["max_action_reaction_residual_N"] = or_null(plates, r.max_action_reaction_N);
   j["max_action_reaction_residual_relative"] = or_null(plates, r.max_action_reaction_rel);
   j["peak_contact_force_N"] = or_null(plates, r.peak_contact_force_N);
@@ -456,6 +462,11 @@ int run_main(int argc, char** argv, const MpiSession& mpi) {
                                       scene.numerics.end_time, " s (numerics.end_time, --end-time)"));
   std::sort(cli.checkpoint_at.begin(), cli.checkpoint_at.end());
   const sphfem_run::ConfigurationInfo& config = sphfem_run::select_configuration(scene);
+  const bool three = scene.dimension == 3;
+  if (three && mpi.active())
+    throw std::invalid_argument(cat("sphfem-run: ", cli.scene.string(),
+                                    " is a 3-D scene, which runs in one process only (not on MPI ranks): run it "
+                                    "without mpirun"));
   const bool root = mpi_rank == 0;  // writes summary.json and the plots, and prints
   const fs::path out_dir = !cli.out.empty() ? cli.out : !cli.resume.empty() ? cli.resume : fs::path("out") / scene.name;
   // A checkpoint to resume from is read and checked (format, scene, checksum) before any work.
@@ -496,7 +507,7 @@ int run_main(int argc, char** argv, const MpiSession& mpi) {
   }
   sphfem_run::RunResult r;
   try {
-    r = mpi.active() ? config.run_distributed(scene, o) : config.run(scene, o);
+    r = mpi.active() ? config.run_distributed(scene, o) : three ? config.run_3d(scene, o) : config.run(scene, o);
   } catch (const sphfem::io::CheckpointError& e) {
     throw std::runtime_error(cat("sphfem-run: ", e.what()));
   }
@@ -531,12 +542,16 @@ int run_main(int argc, char** argv, const MpiSession& mpi) {
     std::printf("\n");
     if (scene.probes.plate_tip)
       std::printf("  peak tip displacement %.4g mm at t = %.4f s\n", 1e3 * r.peak_tip_displacement_m, r.peak_tip_time_s);
-    std::printf("  energy transferred to the structure %.4g J/m; deepest particle %.3g dx (t = %.4f s); "
-                "max |F_fluid + F_structure| = %.3g N/m (relative %.2e); %lld unconverged contact steps; %lld structure steps with a stalled Newton residual\n",
-                r.energy_transferred_J, r.max_penetration_over_dx, r.max_penetration_time_s, r.max_action_reaction_N,
-                r.max_action_reaction_rel, r.unconverged_steps, r.newton_stalled_steps);
-    std::printf("  particles followed by id: %lld crossings of the plate, %lld particle-steps inside it\n", r.crossings,
-                r.inside_by_id);
+    const char* per = three ? "" : "/m";
+    std::printf("  energy transferred to the structure %.4g J%s; deepest particle %.3g dx (t = %.4f s); "
+                "max |F_fluid + F_structure| = %.3g N%s (relative %.2e); %lld unconverged contact steps; %lld structure steps with a stalled Newton residual\n",
+                r.energy_transferred_J, per, r.max_penetration_over_dx, r.max_penetration_time_s, r.max_action_reaction_N,
+                per, r.max_action_reaction_rel, r.unconverged_steps, r.newton_stalled_steps);
+    if (three)
+      std::printf("  most particles inside the plate after a step (nearest face): %lld\n", r.max_particles_inside);
+    else
+      std::printf("  particles followed by id: %lld crossings of the plate, %lld particle-steps inside it\n", r.crossings,
+                  r.inside_by_id);
     char tol[32] = "off";
     if (cli.energy_tolerance > 0) std::snprintf(tol, sizeof tol, "%g %%", 100 * cli.energy_tolerance);
     std::printf("  largest growth of fluid + structure energy %.3g %% of the %.4g J the fluid can release "
@@ -544,8 +559,8 @@ int run_main(int argc, char** argv, const MpiSession& mpi) {
                 100 * r.max_energy_excess, r.energy_scale_J, tol);
   }
   if (r.has_pressure)
-    std::printf("  peak wall pressure %.4g Pa at y = %.3g m, t = %.4f s\n", r.peak_pressure_Pa, r.peak_pressure_height_m,
-                r.peak_pressure_time_s);
+    std::printf("  peak wall pressure %.4g Pa at %s = %.3g m, t = %.4f s\n", r.peak_pressure_Pa, three ? "z" : "y",
+                r.peak_pressure_height_m, r.peak_pressure_time_s);
   std::fflush(stdout);
 
   if (cli.plots) {
@@ -563,6 +578,11 @@ int run_main(int argc, char** argv, const MpiSession& mpi) {
                 << " dx inside the structure (bound 0.5 dx)\n";
       ok = false;
     }
+    if (three && r.max_particles_inside > 0) {
+      std::cerr << "sphfem-run: check failed: " << r.max_particles_inside
+                << " particles ended a step inside the plate (nearest face; bound 0)\n";
+      ok = false;
+    }
     if (r.crossings > 0 || r.inside_by_id > 0) {
       std::cerr << "sphfem-run: check failed: " << r.crossings << " crossings of the plate (first at t = "
                 << r.first_crossing_time_s << " s, particle id " << r.first_crossing_id << ") and " << r.inside_by_id
@@ -575,9 +595,10 @@ int run_main(int argc, char** argv, const MpiSession& mpi) {
       ok = false;
     }
     if (!ok) return 1;
-    std::printf("sphfem-run: checks passed (action = reaction to %.1e, deepest particle %.3g dx <= 0.5 dx, "
-                "no particle crossed the plate or ended a step inside it)\n",
-                r.max_action_reaction_rel, r.max_penetration_over_dx);
+    std::printf("sphfem-run: checks passed (action = reaction to %.1e, deepest particle %.3g dx <= 0.5 dx, %s)\n",
+                r.max_action_reaction_rel, r.max_penetration_over_dx,
+                three ? "no particle ended a step inside the plate (nearest face)"
+                      : "no particle crossed the plate or ended a step inside it");
   }
   return 0;
 }

@@ -26,10 +26,13 @@ namespace detail {
 template <class C>
 ConfigurationInfo info() {
 #ifdef SPHFEM_RUN_MPI
-  return {C::name, description_of(typename C::Policies{}), choice_of(typename C::Policies{}), &run<C>, &run_distributed<C>};
+  ConfigurationInfo i{C::name, description_of(typename C::Policies{}), choice_of(typename C::Policies{}), &run<C>,
+                      &run_distributed<C>};
 #else
-  return {C::name, description_of(typename C::Policies{}), choice_of(typename C::Policies{}), &run<C>};
+  ConfigurationInfo i{C::name, description_of(typename C::Policies{}), choice_of(typename C::Policies{}), &run<C>};
 #endif
+  if constexpr (in_3d(C::name)) i.run_3d = &run_3d<C>;
+  return i;
 }
 
 }  // namespace detail
@@ -45,7 +48,8 @@ inline const std::vector<ConfigurationInfo>& configurations() {
 /// The configurations as a text list, one per line.
 inline std::string configuration_list() {
   std::string s;
-  for (const ConfigurationInfo& c : configurations()) s += std::string("  ") + std::string(c.name) + ": " + c.description + "\n";
+  for (const ConfigurationInfo& c : configurations())
+    s += std::string("  ") + std::string(c.name) + ": " + c.description + (c.run_3d ? " (also 3-D)" : "") + "\n";
   return s;
 }
 
@@ -86,8 +90,17 @@ inline const ConfigurationInfo& select_configuration(const sc::Scene& s) {
       if (c.choice[f] != want[f]) d.push_back(f);
     return d;
   };
+  std::string in_3d_names;
   for (const ConfigurationInfo& c : configurations())
-    if (differing(c).empty()) return c;
+    if (c.run_3d) in_3d_names += cat(in_3d_names.empty() ? "" : ", ", c.name);
+  for (const ConfigurationInfo& c : configurations()) {
+    if (!differing(c).empty()) continue;
+    if (s.dimension != 3 || c.run_3d) return c;
+    throw std::invalid_argument(
+        cat("sphfem-run: the scene is 3-D and asks for configuration ", c.name, " (", c.description,
+            "), which is compiled in 2-D only (3-D: ", in_3d_names, "). To compile it in 3-D, add \"", c.name,
+            "\" to the list `compiled_3d` in examples/sphfem-run/configurations.hpp and rebuild"));
+  }
 
   std::size_t fewest = family_count;
   for (const ConfigurationInfo& c : configurations()) fewest = std::min(fewest, differing(c).size());
@@ -120,7 +133,7 @@ inline const ConfigurationInfo& select_configuration(const sc::Scene& s) {
           ", which is not one of the compiled configurations. The nearest:\n", nearest,
           "To compile it, add this line to the list `Compiled` in examples/sphfem-run/configurations.hpp and rebuild:\n"
           "    Configuration<\"",
-          name, "\"", types, ">,"));
+          name, "\"", types, ">,", s.dimension == 3 ? cat("\nand its name to the list `compiled_3d` (3-D: ", in_3d_names, ")") : ""));
 }
 
 }  // namespace sphfem_run

@@ -77,13 +77,20 @@ using sphfem::Index;
 using S = sphfem::Space2d;
 using V = S::Vector;
 
-/// The library types of configuration `C`: the fluid (XSPH in every configuration)
-/// and the structure's solver (the launch policy couples them).
-template <class C>
+/// The library types of configuration `C` in space `Sp` (2-D, or 3-D with the
+/// policies through `In3d`): the fluid (XSPH in every configuration) and the
+/// structure's solver (the launch policy couples them).
+template <class C, class Sp = S>
 struct Types {
-  using Fluid = sph::Fluid<S, typename C::Kernel, typename C::Eos, typename C::Viscosity, sph::XSPH,
-                           typename C::Diffusion, typename C::FluidIntegrator>;
-  using Solver = fem::Solver<S, typename C::Element, typename C::StructureIntegrator, typename C::Damping>;
+  template <class P>
+  using At = std::conditional_t<Sp::dim == 3, typename In3d<P>::type, P>;
+  using Kernel = At<typename C::Kernel>;
+  using Element = At<typename C::Element>;
+  static_assert(Sp::dim == 2 || !std::is_same_v<typename C::Element, PlateElements>,
+                "sphfem-run: per-plate elements are 2-D only (compiled_3d must not list this configuration)");
+  using Fluid = sph::Fluid<Sp, Kernel, typename C::Eos, typename C::Viscosity, sph::XSPH, typename C::Diffusion,
+                           At<typename C::FluidIntegrator>>;
+  using Solver = fem::Solver<Sp, Element, typename C::StructureIntegrator, typename C::Damping>;
 };
 
 namespace detail {
@@ -125,6 +132,7 @@ inline sph::Linear eos(const sc::Scene& s, double c0, std::type_identity<sph::Li
 }
 inline sph::LeapFrog fluid_integrator(const sc::Scene&, std::type_identity<sph::LeapFrog>) { return {}; }
 inline sph::Verlet<S> fluid_integrator(const sc::Scene&, std::type_identity<sph::Verlet<S>>) { return {}; }
+inline sph::Verlet<S3> fluid_integrator(const sc::Scene&, std::type_identity<sph::Verlet<S3>>) { return {}; }
 
 /// Stand-in for "no structure" (a fluid-only scene).
 struct NoStructure {};
@@ -139,12 +147,33 @@ struct ModalFor<NoStructure> {
   using type = int;
 };
 
-/// Mean of the displacements of `nodes`.
+/// Mean of the displacements of `nodes`, m.
 template <class Solver>
-V mean_displacement(const Solver& p, const std::vector<Index>& nodes) {
-  V u = V::Zero();
+auto mean_displacement(const Solver& p, const std::vector<Index>& nodes) {
+  using Vec = std::remove_cvref_t<decltype(p.node_displacement(0))>;
+  Vec u = Vec::Zero();
   for (Index n : nodes) u += p.node_displacement(n);
-  return u / static_cast<double>(nodes.size());
+  return Vec(u / static_cast<double>(nodes.size()));
+}
+
+/// Stand-in for the crossing detector in 3-D, where it does not exist (its
+/// boundary is a 2-D polygon): nothing to observe or to save.
+struct NoCrossing {
+  template <class Ar>
+  void serialize(Ar&) {}
+  [[nodiscard]] long long total_crossings() const { return 0; }
+  [[nodiscard]] long long total_inside() const { return 0; }
+};
+
+/// The crossing detector of space `Sp`: `ct::CrossingDetector` in 2-D, none in 3-D.
+template <class Sp>
+using CrossingFor = std::conditional_t<Sp::dim == 2, ct::CrossingDetector<sphfem::Space2d>, NoCrossing>;
+
+/// The scene's point `(x, y)` of the section (3-D: at depth `d`) in space `Sp`.
+template <class Sp>
+typename Sp::Vector scene_point(double x, double y, double d) {
+  if constexpr (Sp::dim == 3) return sc::point_3d<Sp>(x, y, d);
+  else return typename Sp::Vector(x, y);
 }
 
 /// The fluid frames of one process: `DIR/LEAF_NNNNNN.vtu` with velocity, pressure,
@@ -192,8 +221,8 @@ struct Local {
 
   /// The fluid over `water`.
   template <class Fluid>
-  static Fluid make(sph::Particles<S> water, const sph::FluidParams<S>& params, const typename Fluid::Models& m,
-                    const RunOptions&) {
+  static Fluid make(sph::Particles<typename Fluid::Space> water, const sph::FluidParams<typename Fluid::Space>& params,
+                    const typename Fluid::Models& m, const RunOptions&) {
     return Fluid(std::move(water), params, m.eos, m.viscosity, m.xsph, m.diffusion, m.kernel, m.integrator);
   }
   /// Whether this process writes the files and prints (always).
@@ -210,7 +239,7 @@ struct Local {
   static long long count(const Fluid& f) { return f.particles().size(); }
   /// The particles a probe inside `boxes` reads: all of them.
   template <class Fluid>
-  static const sph::Particles<S>& near(const Fluid& f, std::span<const sphfem::Box<S>>) { return f.particles(); }
+  static const auto& near(const Fluid& f, std::span<const sphfem::Box<typename Fluid::Space>>) { return f.particles(); }
   /// Throws `failure` unless it is empty.
   template <class Fluid>
   static void agree(const Fluid&, const std::string& failure) {
@@ -221,8 +250,8 @@ struct Local {
   static int most(const Fluid&, int value) { return value; }
   static Frames frames(const fs::path& dir, const std::string& leaf, const fs::path& pvd) { return Frames(dir, leaf, pvd); }
   /// `crossing.observe` on the whole fluid.
-  template <class Fluid, class Structure>
-  static auto observe(ct::CrossingDetector<S>& crossing, const Fluid& fluid, const Structure& structure, double) {
+  template <class Detector, class Fluid, class Structure>
+  static auto observe(Detector& crossing, const Fluid& fluid, const Structure& structure, double) {
     return crossing.observe(fluid, structure);
   }
   /// The figures of a distributed run (none here).
@@ -235,17 +264,23 @@ namespace detail {
 /// The boxes a probe reads particles from, m: each pressure sensor's reach (and the
 /// kernel support around its centre for the point value), the band above the floor
 /// (the surge front) and each water gauge's column.
-template <class Sensors>
-std::vector<sphfem::Box<S>> probe_boxes(const sc::Scene& s, const Sensors& sensors, double support, bool with_sensors) {
-  std::vector<sphfem::Box<S>> b;
+template <class Sp, class Sensors>
+std::vector<sphfem::Box<Sp>> probe_boxes(const sc::Scene& s, const Sensors& sensors, double support, bool with_sensors) {
+  using Vec = typename Sp::Vector;
+  std::vector<sphfem::Box<Sp>> b;
   const double big = 1e300;
   if (with_sensors)
     for (std::size_t k = 0; k < sensors.size(); ++k) {
       const double r = std::max(static_cast<double>(sensors.sensor(k).reach()), support);
-      b.push_back({sensors.sensor(k).centre() - V::Constant(r), sensors.sensor(k).centre() + V::Constant(r)});
+      b.push_back({sensors.sensor(k).centre() - Vec::Constant(r), sensors.sensor(k).centre() + Vec::Constant(r)});
     }
-  if (s.probes.surge_front) b.push_back({V(-big, -big), V(big, 2 * s.dx)});
-  for (double x : s.probes.water_gauges) b.push_back({V(x - s.dx, -big), V(x + s.dx, big)});
+  if (s.probes.surge_front) {
+    Vec hi = Vec::Constant(big);
+    hi[Sp::dim - 1] = 2 * s.dx;
+    b.push_back({Vec::Constant(-big), hi});
+  }
+  if constexpr (Sp::dim == 2)
+    for (double x : s.probes.water_gauges) b.push_back({Vec(x - s.dx, -big), Vec(x + s.dx, big)});
   return b;
 }
 
@@ -254,6 +289,10 @@ std::vector<sphfem::Box<S>> probe_boxes(const sc::Scene& s, const Sensors& senso
 template <class L, class Fluid, class Sys>
 void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std::vector<Index> tip, RunResult& r) {
   constexpr bool coupled = !std::is_same_v<Sys, NoStructure>;
+  // The space of the run: the scene's 2-D section, or the 3-D box (z up).
+  using Sp = typename std::remove_cvref_t<decltype(L::local(fluid))>::Space;
+  using Vec = typename Sp::Vector;
+  constexpr bool three = Sp::dim == 3;
   const double end = s.numerics.end_time;
   const double dx = s.dx;
   const long long n = L::count(fluid);
@@ -265,11 +304,14 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   std::vector<std::string> pcols{"t_s"};
   {
     std::vector<std::string> names;
-    for (const auto& q : s.probes.pressure) names.push_back("p_y" + short_number(q[1]) + "m");
+    // Named by the probe's height (y in 2-D, z in 3-D), by every coordinate where two share one.
+    const std::string up = three ? "z" : "y";
+    for (const auto& q : s.probes.pressure) names.push_back("p_" + up + short_number(q[1]) + "m");
     for (std::size_t k = 0; k < names.size(); ++k) {
       const bool dup = std::count(names.begin(), names.end(), names[k]) > 1;
-      pcols.push_back(dup ? "p_x" + short_number(s.probes.pressure[k][0]) + "_y" + short_number(s.probes.pressure[k][1]) + "m"
-                          : names[k]);
+      const auto& q = s.probes.pressure[k];
+      const std::string depth = three ? "_y" + short_number(s.probes.pressure_depth[k]) : "";
+      pcols.push_back(dup ? "p_x" + short_number(q[0]) + depth + "_" + up + short_number(q[1]) + "m" : names[k]);
     }
   }
   std::vector<std::string> gcols{"t_s"};
@@ -281,21 +323,23 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   // bare points, pressure_point.csv keeps the instantaneous point value next to them.
   const sc::PressureSensor& sensor_spec = s.probes.sensor;
   const bool point_series = sensor_spec != sc::PressureSensor{};
-  std::vector<V> sensor_centres;
-  for (const auto& q : s.probes.pressure) sensor_centres.push_back(V(q[0], q[1]));
+  std::vector<Vec> sensor_centres;
+  for (std::size_t k = 0; k < s.probes.pressure.size(); ++k)
+    sensor_centres.push_back(scene_point<Sp>(s.probes.pressure[k][0], s.probes.pressure[k][1],
+                                             three ? s.probes.pressure_depth[k] : 0.0));
   const auto& single = L::local(fluid);  // this process's sph::Fluid (all of it, or a rank's share)
   using Kernel = typename std::remove_cvref_t<decltype(single)>::KernelType;
-  sph::SensorArray<S, Kernel> sensors(
-      sc::tank<S>(s), sensor_centres,
+  sph::SensorArray<Sp, Kernel> sensors(
+      sc::tank<Sp>(s), sensor_centres,
       sph::SensorParams{.diameter = sensor_spec.diameter,
                         .face_points = sensor_spec.face_points,
                         .min_support = sensor_spec.min_support,
                         .tension = sensor_spec.tension == sc::Tension::clip ? sph::Tension::clip : sph::Tension::report},
       single.smoothing_length(), single.kernel());
   const double support = sph::support_radius(single.kernel(), single.smoothing_length());
-  const std::vector<sphfem::Box<S>> sensor_boxes = probe_boxes(s, sensors, support, true);
-  const std::vector<sphfem::Box<S>> sample_boxes = probe_boxes(s, sensors, support, !s.probes.pressure.empty());
-  const std::vector<sphfem::Box<S>> no_boxes;
+  const std::vector<sphfem::Box<Sp>> sensor_boxes = probe_boxes<Sp>(s, sensors, support, true);
+  const std::vector<sphfem::Box<Sp>> sample_boxes = probe_boxes<Sp>(s, sensors, support, !s.probes.pressure.empty());
+  const std::vector<sphfem::Box<Sp>> no_boxes;
   const bool probing = !s.probes.pressure.empty() || s.probes.surge_front || !s.probes.water_gauges.empty();
   // Each series is a log appended to its file at every flush (every frame, every
   // o.flush_s of wall time, every csv_flush_rows samples): memory holds only the rows
@@ -304,11 +348,15 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   using Log = sphfem::io::CsvLog;
   Log pressure_point(pcols, o.out / "pressure_point.csv"), pressure(pcols, o.out / "pressure.csv"),
       gauges(gcols, o.out / "gauges.csv"), front({"t_s", "front_m"}, o.out / "front.csv"),
-      tip_csv({"t_s", "ux_m", "uy_m"}, o.out / "tip.csv"),
+      tip_csv(three ? std::vector<std::string>{"t_s", "ux_m", "uy_m", "uz_m"} : std::vector<std::string>{"t_s", "ux_m", "uy_m"},
+              o.out / "tip.csv"),
       energy({"t_s", "kinetic_J", "strain_J", "dissipated_J", "algorithmic_J", "transferred_J", "load_work_J",
               "residual_J", "kinetic_above_1kHz_J"},
              o.out / "energy.csv"),
-      contact({"t_s", "contacts", "force_fluid_x_N", "force_fluid_y_N", "max_penetration_over_dx"}, o.out / "contact.csv"),
+      contact(three ? std::vector<std::string>{"t_s", "contacts", "force_fluid_x_N", "force_fluid_y_N", "force_fluid_z_N",
+                                               "max_penetration_over_dx"}
+                    : std::vector<std::string>{"t_s", "contacts", "force_fluid_x_N", "force_fluid_y_N", "max_penetration_over_dx"},
+              o.out / "contact.csv"),
       solid_csv(scols, o.out / "solids.csv");
   const bool want_tip = coupled && s.probes.plate_tip;
   auto flush = [&] {
@@ -349,26 +397,28 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     if constexpr (coupled) root_only([&] {
       const auto& p = sys->structure();
       const Index nn = p.num_nodes();
-      Eigen::MatrixXd x(2, nn), u(2, nn);
+      constexpr int dim = Sp::dim, corners = 1 << dim;  // the element's nodes and its Gauss points (2^dim)
+      Eigen::MatrixXd x(dim, nn), u(dim, nn);
       for (Index k = 0; k < nn; ++k) {
-        x.col(k) = p.node_position(k);
-        u.col(k) = p.node_displacement(k);
+        x.col(k) = p.node_position(k).template cast<double>();
+        u.col(k) = p.node_displacement(k).template cast<double>();
       }
       const auto& mesh = p.structure().mesh();
       std::vector<Index> conn;
-      Eigen::MatrixXd stress(3, mesh.num_elements());
+      const int voigt = three ? 6 : 3;
+      Eigen::MatrixXd stress(voigt, mesh.num_elements());
       for (Index e = 0; e < mesh.num_elements(); ++e) {
         for (Index k : mesh.element(e)) conn.push_back(k);
-        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-        for (int q = 0; q < 4; ++q) sum += p.structure().stress(p.displacement(), e, q).template cast<double>();
-        stress.col(e) = sum / 4;
+        Eigen::VectorXd sum = Eigen::VectorXd::Zero(voigt);
+        for (int q = 0; q < corners; ++q) sum += p.structure().stress(p.displacement(), e, q).template cast<double>();
+        stress.col(e) = sum / corners;
       }
-      Eigen::MatrixXd vel = Eigen::Map<const Eigen::MatrixXd>(p.velocity().data(), 2, nn);
+      Eigen::MatrixXd vel = Eigen::Map<const Eigen::MatrixXd>(p.velocity().data(), dim, nn);
       const fs::path sf =
           structure_dir / (s.output.structure_folder.substr(s.output.structure_folder.rfind('/') + 1) + name);
-      sphfem::io::write_vtu_mesh(sf, x, conn, 4, sphfem::io::vtk_quad,
+      sphfem::io::write_vtu_mesh(sf, x, conn, corners, three ? sphfem::io::vtk_hexahedron : sphfem::io::vtk_quad,
                                  {sphfem::io::make_field("displacement", u), sphfem::io::make_field("velocity", vel)},
-                                 {sphfem::io::make_field("stress_PK2_xx_yy_xy", stress)});
+                                 {sphfem::io::make_field(three ? "stress_PK2_xx_yy_zz_yz_xz_xy" : "stress_PK2_xx_yy_xy", stress)});
       structure_pvd.add(fluid.time(), sf);
     });
     ++frame_count;
@@ -388,11 +438,13 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
     // The particles the probes read and the solids' loads (collective on ranks:
     // gathered to the root, summed over the ranks).
     const auto& near = L::near(fluid, probing ? std::span(sample_boxes) : std::span(no_boxes));
-    const auto loads = s.solids.empty() ? std::vector<sph::SolidLoad<S>>{} : fluid.solid_loads();
+    std::vector<sph::SolidLoad<Sp>> loads;
+    if constexpr (!three)
+      if (!s.solids.empty()) loads = fluid.solid_loads();
     if (!root) return;
     if (probing) {
       // Probes bin their particles: none (dry probes on ranks) reads as nothing there.
-      std::optional<sph::Probes<S, Kernel>> probes;
+      std::optional<sph::Probes<Sp, Kernel>> probes;
       if (near.size() > 0) probes.emplace(near, single.smoothing_length(), single.kernel());
       const double lowest = -std::numeric_limits<double>::infinity();
       if (!s.probes.pressure.empty()) {
@@ -403,7 +455,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
           const auto& q = s.probes.pressure[k];
           const double pv = readings[k].pressure;
           row.push_back(pv);
-          if (point_series) point_row.push_back(probes ? probes->pressure_at(V(q[0], q[1])) : 0.0);
+          if (point_series) point_row.push_back(probes ? probes->pressure_at(sensor_centres[k]) : 0.0);
           if (!r.has_pressure || pv > r.peak_pressure_Pa) {
             r.has_pressure = true;
             r.peak_pressure_Pa = pv;
@@ -416,29 +468,33 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         if (point_series) pressure_point.add_row(point_row);
       }
       if (s.probes.surge_front) front.add_row({t, probes ? probes->surge_front(0.0, 2 * dx) : lowest});
-      if (!s.probes.water_gauges.empty()) {
-        std::vector<double> row{t};
-        for (double x : s.probes.water_gauges) {
-          const double h = probes ? probes->water_height_at(V(x, 0), dx) : lowest;
-          row.push_back(std::isfinite(h) ? h : 0.0);
+      if constexpr (!three)
+        if (!s.probes.water_gauges.empty()) {
+          std::vector<double> row{t};
+          for (double x : s.probes.water_gauges) {
+            const double h = probes ? probes->water_height_at(Vec(x, 0), dx) : lowest;
+            row.push_back(std::isfinite(h) ? h : 0.0);
+          }
+          gauges.add_row(row);
         }
-        gauges.add_row(row);
-      }
     }
-    if (!s.solids.empty()) {
-      std::vector<double> row{t};
-      for (const auto& load : loads) {
-        row.push_back(load.force.x());
-        row.push_back(load.force.y());
-        row.push_back(load.moment);
+    if constexpr (!three)
+      if (!s.solids.empty()) {
+        std::vector<double> row{t};
+        for (const auto& load : loads) {
+          row.push_back(load.force.x());
+          row.push_back(load.force.y());
+          row.push_back(load.moment);
+        }
+        solid_csv.add_row(row);
       }
-      solid_csv.add_row(row);
-    }
     if constexpr (coupled) {
       const auto& p = sys->structure();
       if (want_tip) {
-        const V u = mean_displacement(p, tip);
-        tip_csv.add_row({t, u.x(), u.y()});
+        const Vec u = mean_displacement(p, tip);
+        std::vector<double> row{t};
+        for (int k = 0; k < Sp::dim; ++k) row.push_back(u[k]);
+        tip_csv.add_row(row);
       }
       const fem::Energy e = p.energy();
       const double transferred = sys->transferred_energy(), residual = e.residual();
@@ -470,8 +526,8 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
   // Penetration as crossing: each particle followed by id against the deformed
   // plate, step to step (the nearest-face depth cannot see a particle that went
   // right through).
-  ct::CrossingDetector<S> crossing;
-  if constexpr (coupled) (void)L::observe(crossing, fluid, sys->structure(), dx);
+  CrossingFor<Sp> crossing;
+  if constexpr (coupled && !three) (void)L::observe(crossing, fluid, sys->structure(), dx);
 
   // The whole state at a step boundary, in one list for writing and for reading: the
   // fluid, the structure's solver, the coupling driver and its policy, the energy
@@ -565,7 +621,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       r.dt_max_s = std::max(r.dt_max_s, dt);
       if (s.tank.moves()) {
         // The tank's frame: g − a at the end of the step, where the forces are evaluated.
-        const V g = sc::frame_gravity<S>(s, t + dt);
+        const Vec g = sc::frame_gravity<Sp>(s, t + dt);
         fluid.set_gravity(g);
         if constexpr (coupled) sys->set_structure_load(sys->structure().structure().body_force(g));
       }
@@ -583,29 +639,35 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
           r.max_penetration_time_s = rec.time;
         }
         r.max_particles_inside = std::max<long long>(r.max_particles_inside, rec.particles_inside);
-        const auto seen = L::observe(crossing, fluid, sys->structure(), dx);
-        r.crossings = crossing.total_crossings();
-        r.inside_by_id = crossing.total_inside();
-        if (!seen.crossings.empty() && r.first_crossing_time_s < 0) {
-          r.first_crossing_time_s = rec.time;
-          r.first_crossing_id = seen.crossings.front().id;
+        if constexpr (!three) {
+          const auto seen = L::observe(crossing, fluid, sys->structure(), dx);
+          r.crossings = crossing.total_crossings();
+          r.inside_by_id = crossing.total_inside();
+          if (!seen.crossings.empty() && r.first_crossing_time_s < 0) {
+            r.first_crossing_time_s = rec.time;
+            r.first_crossing_id = seen.crossings.front().id;
+          }
         }
         r.max_contacts = std::max<long long>(r.max_contacts, rec.contacts);
         last_contacts = rec.contacts;
         if (!rec.converged) ++r.unconverged_steps;
         r.newton_stalled_steps = sys->structure().stalled_steps();
         if (want_tip) {
-          const V u = mean_displacement(sys->structure(), tip);
+          const Vec u = mean_displacement(sys->structure(), tip);
           if (u.norm() > r.peak_tip_displacement_m) {
             r.peak_tip_displacement_m = u.norm();
             r.peak_tip_time_s = rec.time;
-            r.peak_tip_ux_m = u.x();
-            r.peak_tip_uy_m = u.y();
+            r.peak_tip_ux_m = u[0];
+            r.peak_tip_uy_m = u[1];
+            if constexpr (three) r.peak_tip_uz_m = u[2];
           }
         }
-        if (root && due(static_cast<double>(k_sample) / rate))
-          contact.add_row({rec.time, static_cast<double>(rec.contacts), rec.force_on_fluid.x(), rec.force_on_fluid.y(),
-                           rec.max_penetration / dx});
+        if (root && due(static_cast<double>(k_sample) / rate)) {
+          std::vector<double> row{rec.time, static_cast<double>(rec.contacts)};
+          for (int k = 0; k < Sp::dim; ++k) row.push_back(rec.force_on_fluid[k]);
+          row.push_back(rec.max_penetration / dx);
+          contact.add_row(row);
+        }
       } else {
         fluid.step(dt);
       }
@@ -640,8 +702,11 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
         if constexpr (coupled) {
           std::printf(", contacts %lld", last_contacts);
           if (want_tip) {
-            const V u = mean_displacement(sys->structure(), tip);
-            std::printf(", tip (%.3g, %.3g) mm", 1e3 * u.x(), 1e3 * u.y());
+            const Vec u = mean_displacement(sys->structure(), tip);
+            if constexpr (three)
+              std::printf(", tip (%.3g, %.3g, %.3g) mm", 1e3 * u[0], 1e3 * u[1], 1e3 * u[2]);
+            else
+              std::printf(", tip (%.3g, %.3g) mm", 1e3 * u.x(), 1e3 * u.y());
           }
         }
         std::printf("\n");
@@ -673,7 +738,7 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
       wall() > 0 ? static_cast<double>(n) * static_cast<double>(r.steps - first_step) / wall() : 0;
   if (!std::isfinite(r.dt_min_s)) r.dt_min_s = 0;
   r.max_penetration_over_dx = r.max_penetration_m / dx;
-  r.solid_crossings = fluid.solid_crossings();
+  if constexpr (!three) r.solid_crossings = fluid.solid_crossings();
   L::finish(fluid, r);
   if constexpr (coupled) {
     const fem::Energy e = sys->structure().energy();
@@ -701,10 +766,10 @@ void march(const sc::Scene& s, const RunOptions& o, Fluid& fluid, Sys* sys, std:
 }  // namespace detail
 
 /// Runs scene `s` in configuration `C` with the fluid held as launch policy `L`
-/// (`Local`, or `Distributed` of runner_mpi.hpp).
-template <class C, class L>
+/// (`Local`, or `Distributed` of runner_mpi.hpp), in space `Sp` (the scene's dimension).
+template <class C, class L, class Sp = S>
 RunResult run_with(const sc::Scene& s, const RunOptions& o) {
-  using T = Types<C>;
+  using T = Types<C, Sp>;
   using FluidT = typename T::Fluid;
   RunResult r;
   r.configuration = C::name;
@@ -712,24 +777,25 @@ RunResult run_with(const sc::Scene& s, const RunOptions& o) {
   r.sound_speed_m_s = c0;
   r.h_m = s.numerics.h_over_dx * s.dx;
   const typename C::Eos eos = detail::eos(s, c0, std::type_identity<typename C::Eos>{});
-  auto water = sc::water<S>(s, eos);
+  auto water = sc::water<Sp>(s, eos);
   if (o.perturb_over_dx > 0) {
     // Each particle moved by perturb_over_dx·dx in a direction fixed by its id (the
-    // golden-angle sequence), so the perturbed start is the same on every run.
+    // golden-angle sequence) in the section's plane, so the perturbed start is the
+    // same on every run.
     const double eps = o.perturb_over_dx * s.dx;
     for (Index i = 0; i < water.size(); ++i) {
       const double a = 2.399963229728653 * static_cast<double>(water.id()[i]);
       water.x()(0, i) += eps * std::cos(a);
-      water.x()(1, i) += eps * std::sin(a);
+      water.x()(Sp::dim - 1, i) += eps * std::sin(a);
     }
   }
-  const typename FluidT::Models models{.kernel = typename C::Kernel{},
+  const typename FluidT::Models models{.kernel = typename T::Kernel{},
                                        .eos = eos,
                                        .viscosity = detail::viscosity(s, std::type_identity<typename C::Viscosity>{}),
                                        .xsph = sph::XSPH{.eps = s.numerics.xsph_eps},
                                        .diffusion = detail::diffusion(s, std::type_identity<typename C::Diffusion>{}),
                                        .integrator = detail::fluid_integrator(s, std::type_identity<typename C::FluidIntegrator>{})};
-  typename L::template Handle<FluidT> fluid = L::template make<FluidT>(std::move(water), sc::fluid_params<S>(s), models, o);
+  typename L::template Handle<FluidT> fluid = L::template make<FluidT>(std::move(water), sc::fluid_params<Sp>(s), models, o);
   if (s.plates.empty()) {
     if (L::root(fluid)) fs::create_directories(o.out);
     detail::NoStructure* none = nullptr;
@@ -737,10 +803,11 @@ RunResult run_with(const sc::Scene& s, const RunOptions& o) {
     return r;
   }
 
-  sc::PlateMesh<S> pm = sc::plate_mesh<S>(s);
+  sc::PlateMesh<Sp> pm = sc::plate_mesh<Sp>(s);
   std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());
-  fem::Structure<S, typename C::Element> st = std::move(pm).template structure<typename C::Element>();
-  if (s.tank.structure_walls) st.set_walls(sc::structure_walls<S>(s));
+  fem::Structure<Sp, typename T::Element> st = std::move(pm).template structure<typename T::Element>();
+  if constexpr (Sp::dim == 2)
+    if (s.tank.structure_walls) st.set_walls(sc::structure_walls<Sp>(s));
   r.elements = st.mesh().num_elements();
   r.nodes = st.mesh().num_nodes();
   const Eigen::VectorXd omega = st.natural_frequencies(std::min<Index>(6, st.num_free())).template cast<double>();
@@ -770,8 +837,8 @@ RunResult run_with(const sc::Scene& s, const RunOptions& o) {
                                          ? ct::ContactKick::before_drift
                                          : ct::ContactKick::held_over_step};
   typename L::template Coupled<FluidT, typename T::Solver> sys(
-      fluid, plate, ct::ContactMechanics<S>(cp), ct::CoupledParams{.structure_substeps = s.numerics.structure.substeps});
-  sys.set_structure_load(plate.structure().body_force(sc::frame_gravity<S>(s, 0.0)));
+      fluid, plate, ct::ContactMechanics<Sp>(cp), ct::CoupledParams{.structure_substeps = s.numerics.structure.substeps});
+  sys.set_structure_load(plate.structure().body_force(sc::frame_gravity<Sp>(s, 0.0)));
   // The contact solve's storage for the plate's whole boundary, set now, so that a
   // long run's memory does not grow with the contact set (budget.hpp counts it).
   (void)sys.coupling().reserve(sys.structure());
@@ -783,6 +850,11 @@ RunResult run_with(const sc::Scene& s, const RunOptions& o) {
 template <class C>
 RunResult run(const sc::Scene& s, const RunOptions& o) {
   return run_with<C, Local>(s, o);
+}
+
+template <class C>
+RunResult run_3d(const sc::Scene& s, const RunOptions& o) {
+  return run_with<C, Local, S3>(s, o);
 }
 
 }  // namespace sphfem_run

@@ -164,18 +164,32 @@ class ObjectReader {
   std::vector<std::string> allowed_;
 };
 
-inline Edges edges(const json& v, const std::string& path) {
-  array(v, path, R"(a list of sides, e.g. ["bottom"] (sides: "bottom", "right", "top", "left"))");
+/// A list of sides: those of a rectangle, and in 3-D (`dim` 3) also "front", "back".
+inline Edges edges(const json& v, const std::string& path, int dim = 2) {
+  array(v, path,
+        dim == 3 ? R"(a list of faces, e.g. ["bottom"] (faces: "bottom", "right", "top", "left", "front", "back"))"
+                 : R"(a list of sides, e.g. ["bottom"] (sides: "bottom", "right", "top", "left"))");
+  const int count = dim == 3 ? 6 : 4;
+  std::vector<std::string> names;
+  for (int k = 0; k < count; ++k) names.push_back(std::string("\"") + to_string(static_cast<Edge>(k)) + "\"");
   Edges e;
   for (std::size_t k = 0; k < v.size(); ++k) {
     const std::string p = path + "/" + std::to_string(k);
-    const Edge side = enumerator<Edge>(v[k], p);
+    const std::string rule = "be one of " + join(names);
+    if (!v[k].is_string()) bad(p, rule, show(v[k]));
+    int found = -1;
+    for (int i = 0; i < count; ++i)
+      if (v[k].get<std::string>() == to_string(static_cast<Edge>(i))) found = i;
+    if (found < 0) bad(p, rule, show(v[k]));
+    const Edge side = static_cast<Edge>(found);
     if (e.has(side)) bad(p, "not repeat a side", show(v[k]));
     switch (side) {
       case Edge::bottom: e.bottom = true; break;
       case Edge::right: e.right = true; break;
       case Edge::top: e.top = true; break;
       case Edge::left: e.left = true; break;
+      case Edge::front: e.front = true; break;
+      case Edge::back: e.back = true; break;
     }
   }
   return e;
@@ -183,9 +197,18 @@ inline Edges edges(const json& v, const std::string& path) {
 
 inline json edges_json(const Edges& e) {
   json a = json::array();
-  for (Edge s : {Edge::bottom, Edge::right, Edge::top, Edge::left})
+  for (Edge s : {Edge::bottom, Edge::right, Edge::top, Edge::left, Edge::front, Edge::back})
     if (e.has(s)) a.push_back(to_string(s));
   return a;
+}
+
+/// The numbers of a point of `n` coordinates, m.
+inline std::vector<double> coordinates(const json& v, const std::string& path, std::size_t n) {
+  const std::string what = n == 3 ? "a point [x, y, z] of three numbers, m" : "a point [x, y] of two numbers, m";
+  if (!v.is_array() || v.size() != n) bad(path, "be " + what, show(v));
+  std::vector<double> c;
+  for (std::size_t k = 0; k < n; ++k) c.push_back(number(v[k], path + "/" + std::to_string(k), "a number in m"));
+  return c;
 }
 
 inline Point point(const json& v, const std::string& path) {
@@ -335,6 +358,70 @@ inline Plate plate(const json& v, const std::string& path) {
   return p;
 }
 
+// 3-D scenes: the file is in the library's 3-D coordinates (z up, y the depth);
+// the scene holds the vertical section (x, z as its x, y) and the depths.
+
+/// A box {x0, y0, z0, width, depth, height} as the section's rectangle and its depth.
+inline Rect box(const ObjectReader& o) {
+  return {.x0 = o.num("x0", "in m"), .y0 = o.num("z0", "in m (the bottom)"), .width = o.num("width", "> 0 in m (along x)"),
+          .height = o.num("height", "> 0 in m (along z)"), .depth0 = o.num("y0", "in m (the front)"),
+          .depth = o.num("depth", "> 0 in m (along y)")};
+}
+
+inline const char* only_2d = "in a 3-D scene (2-D only; docs/scenes.md, \"3-D scenes\")";
+
+inline Tank tank_3d(const json& v, const std::string& path) {
+  const ObjectReader o(v, path, {"width", "depth", "height", "walls", "no_slip", "wall_speed", "periodic_x",
+                                 "structure_walls", "motion"});
+  for (const char* k : {"no_slip", "wall_speed", "periodic_x", "structure_walls", "motion"}) o.forbid(k, only_2d);
+  Tank t;
+  t.width = o.num("width", "> 0 in m (along x)");
+  t.depth = o.num("depth", "> 0 in m (along y)");
+  t.height = o.num("height", "> 0 in m (along z)");
+  t.walls = {.bottom = true, .right = true, .top = false, .left = true, .front = true, .back = true};
+  if (const json* w = o.find("walls")) t.walls = edges(*w, o.at("walls"), 3);
+  return t;
+}
+
+inline Plate plate_3d(const json& v, const std::string& path) {
+  const ObjectReader o(v, path,
+                       {"name", "x0", "y0", "z0", "width", "depth", "height", "clamped", "material", "damping",
+                        "element", "divisions", "hold_depth", "base", "thickness", "plane"});
+  for (const char* k : {"base", "thickness", "plane"}) o.forbid(k, only_2d);
+  Plate p;
+  p.name = o.string_or("name", "plate");
+  p.shape = box(o);
+  p.clamped = o.has("clamped") ? edges(*o.find("clamped"), o.at("clamped"), 3) : Edges{.bottom = true};
+  {
+    const std::string mp = o.at("material");
+    const ObjectReader m(o.need("material", R"(an object {"E", "nu", "rho"})"), mp, {"E", "nu", "rho"});
+    p.material = {.E = m.num("E", "> 0 in Pa"), .nu = m.num("nu", "in (-1, 0.5)"), .rho = m.num("rho", "> 0 in kg/m^3")};
+  }
+  if (const json* d = o.find("damping")) p.damping = damping(*d, o.at("damping"));
+  if (const json* e = o.find("element")) {
+    std::vector<std::string> names;
+    for (int k = 0; k < enumerator_count<ElementType>(); ++k)
+      names.push_back(std::string("\"") + to_string_3d(static_cast<ElementType>(k)) + "\"");
+    bool known = false;
+    for (int k = 0; k < enumerator_count<ElementType>() && !known; ++k)
+      if (e->is_string() && e->get<std::string>() == to_string_3d(static_cast<ElementType>(k))) {
+        p.element = static_cast<ElementType>(k);
+        known = true;
+      }
+    if (!known) bad(o.at("element"), "be one of " + join(names), show(*e));
+  }
+  {
+    const std::string dp = o.at("divisions");
+    const json& d = o.need("divisions", "[nx, ny, nz]: elements along x, y and z");
+    if (!d.is_array() || d.size() != 3) bad(dp, "be [nx, ny, nz]: three integers >= 1", show(d));
+    p.nx = static_cast<Index>(integer(d[0], dp + "/0", "an integer >= 1"));
+    p.nd = static_cast<Index>(integer(d[1], dp + "/1", "an integer >= 1"));
+    p.ny = static_cast<Index>(integer(d[2], dp + "/2", "an integer >= 1"));
+  }
+  p.hold_depth = o.boolean_or("hold_depth", p.hold_depth);
+  return p;
+}
+
 inline Numerics numerics(const json& v, const std::string& path) {
   const ObjectReader o(v, path,
                        {"kernel", "h_over_dx", "eos", "viscosity", "xsph_eps", "delta", "fluid_integrator",
@@ -404,7 +491,7 @@ inline Numerics numerics(const json& v, const std::string& path) {
   return n;
 }
 
-inline Probes probes(const json& v, const std::string& path) {
+inline Probes probes(const json& v, const std::string& path, int dim) {
   const ObjectReader o(v, path, {"pressure", "sensor", "plate_tip", "surge_front", "water_gauges", "rate_hz"});
   Probes p;
   if (const json* se = o.find("sensor")) {
@@ -418,8 +505,12 @@ inline Probes probes(const json& v, const std::string& path) {
   }
   if (const json* pr = o.find("pressure")) {
     const std::string pp = o.at("pressure");
-    array(*pr, pp, "a list of points [[x, y], ...], m");
-    for (std::size_t k = 0; k < pr->size(); ++k) p.pressure.push_back(point((*pr)[k], pp + "/" + std::to_string(k)));
+    array(*pr, pp, dim == 3 ? "a list of points [[x, y, z], ...], m" : "a list of points [[x, y], ...], m");
+    for (std::size_t k = 0; k < pr->size(); ++k) {
+      const std::vector<double> c = coordinates((*pr)[k], pp + "/" + std::to_string(k), static_cast<std::size_t>(dim));
+      p.pressure.push_back(dim == 3 ? Point{c[0], c[2]} : Point{c[0], c[1]});
+      if (dim == 3) p.pressure_depth.push_back(c[1]);
+    }
   }
   p.plate_tip = o.boolean_or("plate_tip", p.plate_tip);
   p.surge_front = o.boolean_or("surge_front", p.surge_front);
@@ -441,27 +532,53 @@ inline Probes probes(const json& v, const std::string& path) {
 [[nodiscard]] inline Scene parse_scene(const nlohmann::json& j) {
   using namespace json_detail;
   const ObjectReader o(j, "",
-                       {"name", "description", "tank", "water", "plates", "solids", "gravity", "dx", "numerics",
-                        "coupling", "probes", "output", "quick"});
+                       {"dimension", "name", "description", "tank", "water", "plates", "solids", "gravity", "dx",
+                        "numerics", "coupling", "probes", "output", "quick"});
   Scene s;
+  if (const json* d = o.find("dimension")) {
+    const long long dim = integer(*d, "/dimension", "2 or 3");
+    if (dim != 2 && dim != 3) bad("/dimension", "be 2 or 3", show(*d));
+    s.dimension = static_cast<int>(dim);
+  }
+  const bool three = s.dimension == 3;
   s.name = o.string_or("name", s.name);
   s.description = o.string_or("description", s.description);
-  s.tank = tank(o.need("tank", R"(an object {"width", "height"})"), "/tank");
-  {
+  if (three) {
+    s.tank = tank_3d(o.need("tank", R"(an object {"width", "depth", "height"})"), "/tank");
+    const char* blocks = R"(a list of blocks [{"x0", "y0", "z0", "width", "depth", "height"}, ...])";
+    const json& w = o.need("water", blocks);
+    array(w, "/water", blocks);
+    s.water.clear();
+    for (std::size_t k = 0; k < w.size(); ++k) {
+      const std::string p = "/water/" + std::to_string(k);
+      s.water.push_back(box(ObjectReader(w[k], p, {"x0", "y0", "z0", "width", "depth", "height"})));
+    }
+    if (const json* p = o.find("plates")) {
+      array(*p, "/plates", "a list of plate objects");
+      for (std::size_t k = 0; k < p->size(); ++k) s.plates.push_back(plate_3d((*p)[k], "/plates/" + std::to_string(k)));
+    }
+    o.forbid("solids", only_2d);
+    if (const json* g = o.find("gravity")) {
+      const std::vector<double> c = coordinates(*g, "/gravity", 3);
+      s.gravity = {c[0], c[2]};
+      s.gravity_depth = c[1];
+    }
+  } else {
+    s.tank = tank(o.need("tank", R"(an object {"width", "height"})"), "/tank");
     const json& w = o.need("water", R"(a list of blocks [{"x0", "y0", "width", "height"}, ...])");
     array(w, "/water", R"(a list of blocks [{"x0", "y0", "width", "height"}, ...])");
     s.water.clear();
     for (std::size_t k = 0; k < w.size(); ++k) s.water.push_back(rect(w[k], "/water/" + std::to_string(k)));
+    if (const json* p = o.find("plates")) {
+      array(*p, "/plates", "a list of plate objects");
+      for (std::size_t k = 0; k < p->size(); ++k) s.plates.push_back(plate((*p)[k], "/plates/" + std::to_string(k)));
+    }
+    if (const json* so = o.find("solids")) {
+      array(*so, "/solids", R"(a list of solids [{"vertices": [[x, y], ...]} or {"x0", "y0", "width", "height"}, ...])");
+      for (std::size_t k = 0; k < so->size(); ++k) s.solids.push_back(solid((*so)[k], "/solids/" + std::to_string(k)));
+    }
+    if (const json* g = o.find("gravity")) s.gravity = point(*g, "/gravity");
   }
-  if (const json* p = o.find("plates")) {
-    array(*p, "/plates", "a list of plate objects");
-    for (std::size_t k = 0; k < p->size(); ++k) s.plates.push_back(plate((*p)[k], "/plates/" + std::to_string(k)));
-  }
-  if (const json* so = o.find("solids")) {
-    array(*so, "/solids", R"(a list of solids [{"vertices": [[x, y], ...]} or {"x0", "y0", "width", "height"}, ...])");
-    for (std::size_t k = 0; k < so->size(); ++k) s.solids.push_back(solid((*so)[k], "/solids/" + std::to_string(k)));
-  }
-  if (const json* g = o.find("gravity")) s.gravity = point(*g, "/gravity");
   s.dx = o.num("dx", "> 0 in m (the particle spacing)");
   if (const json* n = o.find("numerics")) s.numerics = numerics(*n, "/numerics");
   if (const json* c = o.find("coupling")) {
@@ -472,7 +589,7 @@ inline Probes probes(const json& v, const std::string& path) {
         static_cast<int>(co.integer_or("max_iterations", "in [1, 1000]", s.coupling.max_iterations));
     s.coupling.kick = co.enum_or<ContactKickType>("kick", s.coupling.kick);
   }
-  if (const json* p = o.find("probes")) s.probes = probes(*p, "/probes");
+  if (const json* p = o.find("probes")) s.probes = probes(*p, "/probes", s.dimension);
   if (const json* out = o.find("output")) {
     const ObjectReader oo(*out, "/output", {"frames_per_second", "fluid_folder", "structure_folder"});
     s.output.frames_per_second = oo.num("frames_per_second", ">= 0", s.output.frames_per_second);
@@ -480,8 +597,9 @@ inline Probes probes(const json& v, const std::string& path) {
     s.output.structure_folder = oo.string_or("structure_folder", s.output.structure_folder);
   }
   if (const json* q = o.find("quick")) {
-    const ObjectReader qo(*q, "/quick", {"dx", "end_time"});
+    const ObjectReader qo(*q, "/quick", {"dx", "end_time", "dt"});
     if (const json* d = qo.find("dx")) s.quick.dx = number(*d, "/quick/dx", "a number > 0 in m");
+    if (const json* d = qo.find("dt")) s.quick.dt = number(*d, "/quick/dt", "a number > 0 in s");
     s.quick.end_time = qo.num("end_time", "> 0 in s", s.quick.end_time);
   }
   validate(s);
@@ -645,6 +763,30 @@ class Tracker {
                            {"divisions", {p.nx, p.ny}},
                            {"plane", to_string(p.plane)}});
   j["gravity"] = {s.gravity[0], s.gravity[1]};
+  if (s.dimension == 3) {
+    // The 3-D form: boxes and points in the 3-D coordinates (z up), no 2-D-only keys.
+    auto box_json = [](const Rect& r) {
+      return json{{"x0", r.x0}, {"y0", r.depth0}, {"z0", r.y0}, {"width", r.width}, {"depth", r.depth}, {"height", r.height}};
+    };
+    j = json{{"dimension", 3}, {"name", s.name}, {"description", s.description}};
+    j["tank"] = {{"width", s.tank.width}, {"depth", s.tank.depth}, {"height", s.tank.height},
+                 {"walls", edges_json(s.tank.walls)}};
+    j["water"] = json::array();
+    for (const Rect& w : s.water) j["water"].push_back(box_json(w));
+    j["plates"] = json::array();
+    for (const Plate& p : s.plates) {
+      json e = box_json(p.shape);
+      e["name"] = p.name;
+      e["clamped"] = edges_json(p.clamped);
+      e["material"] = {{"E", p.material.E}, {"nu", p.material.nu}, {"rho", p.material.rho}};
+      e["damping"] = damping_json(p.damping);
+      e["element"] = to_string_3d(p.element);
+      e["divisions"] = {p.nx, p.nd, p.ny};
+      e["hold_depth"] = p.hold_depth;
+      j["plates"].push_back(e);
+    }
+    j["gravity"] = {s.gravity[0], s.gravity_depth, s.gravity[1]};
+  }
   j["dx"] = s.dx;
   const Numerics& n = s.numerics;
   json eos{{"type", to_string(n.eos.type)}, {"rho0", n.eos.rho0}};
@@ -675,7 +817,10 @@ class Tracker {
                    {"max_iterations", s.coupling.max_iterations},
                    {"kick", to_string(s.coupling.kick)}};
   json pr = json::array();
-  for (const Point& q : s.probes.pressure) pr.push_back({q[0], q[1]});
+  for (std::size_t k = 0; k < s.probes.pressure.size(); ++k) {
+    const Point& q = s.probes.pressure[k];
+    pr.push_back(s.dimension == 3 ? json{q[0], s.probes.pressure_depth[k], q[1]} : json{q[0], q[1]});
+  }
   const PressureSensor& ps = s.probes.sensor;
   j["probes"] = {{"pressure", pr},
                  {"sensor",
@@ -693,6 +838,7 @@ class Tracker {
                  {"structure_folder", s.output.structure_folder}};
   j["quick"] = {{"end_time", s.quick.end_time}};
   if (s.quick.dx) j["quick"]["dx"] = *s.quick.dx;
+  if (s.quick.dt) j["quick"]["dt"] = *s.quick.dt;
   return j;
 }
 

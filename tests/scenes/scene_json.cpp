@@ -99,7 +99,7 @@ TEST_CASE("every shipped scene loads, validates and round-trips through to_json"
     CHECK(back == s);
     CHECK(sc::to_json(back) == j);
   }
-  CHECK(n == 16);
+  CHECK(n == 18);
 }
 
 TEST_CASE("the six paper scenes differ only in the plate of Table 1 and its damping") {
@@ -488,4 +488,96 @@ TEST_CASE("wall conditions, a periodic x and the laminar viscosity are read, rou
         std::string::npos);
   CHECK(error_of(with(j, "/tank/wall_speed/middle", 1.0)).find("/tank/wall_speed/middle must be a known key") !=
         std::string::npos);
+}
+
+TEST_CASE("3-D scenes: boxes in 3-D coordinates read into section and depth, build, round-trip and refuse 2-D keys") {
+  std::ifstream is(scenes_dir / "plate_3d.json");
+  const json j = json::parse(is);
+  const sc::Scene s = sc::parse_scene(j);
+  CHECK(s.dimension == 3);
+  CHECK(s.tank.depth == 0.2);
+  CHECK(s.tank.walls == sc::Edges{.bottom = true, .right = true, .left = true, .front = true, .back = true});
+  // The file's (x, y, z) with z up: the section holds (x, z), the depth holds y.
+  const sc::Plate& p = s.plates.front();
+  CHECK(p.shape == sc::Rect{.x0 = 0.395, .y0 = 0.0, .width = 0.01, .height = 0.1, .depth0 = 0.05, .depth = 0.1});
+  CHECK(p.nx == 2);
+  CHECK(p.nd == 4);
+  CHECK(p.ny == 15);
+  CHECK(p.element == sc::ElementType::q4_eas);
+  CHECK(s.gravity == sc::Point{0.0, -9.81});
+  CHECK(s.gravity_depth == 0.0);
+  CHECK(s.probes.pressure.front() == sc::Point{0.8, 0.02});
+  CHECK(s.probes.pressure_depth.front() == 0.1);
+  CHECK(sc::to_json(s)["plates"][0]["divisions"] == json::array({2, 4, 15}));
+  CHECK(sc::to_json(s)["plates"][0]["element"] == "hex8_eas");
+  REQUIRE(s.quick.dt.has_value());
+  CHECK(sc::quick_version(s).numerics.dt == 5e-5);
+
+  // Built in the library's 3-D space: the water box on its lattice, the plate's hexahedra.
+  using S3 = sphfem::Space3d;
+  const sphfem::sph::Tait eos{.rho0 = 1000, .c0 = 28, .gamma = 7};
+  const auto water = sc::water<S3>(s, eos);
+  CHECK(water.size() == 40 * 40 * 80);
+  CHECK(water.x().row(1).maxCoeff() == doctest::Approx(0.2 - 0.0025));
+  CHECK(water.x().row(2).maxCoeff() == doctest::Approx(0.4 - 0.0025));
+  const auto pm = sc::plate_mesh<S3>(s);
+  CHECK(pm.mesh.num_nodes() == 3 * 5 * 16);
+  CHECK(pm.mesh.num_elements() == 2 * 4 * 15);
+  const auto tip = sc::tip_nodes(p, pm.plates.front());
+  REQUIRE(tip.size() == 1);
+  const auto x_tip = pm.mesh.node(tip.front());
+  CHECK(x_tip[0] == doctest::Approx(0.4));
+  CHECK(x_tip[1] == doctest::Approx(0.1));
+  CHECK(x_tip[2] == doctest::Approx(0.1));
+  const sphfem::sph::Tank<S3> tank = sc::tank<S3>(s);
+  CHECK(tank.box.hi == S3::Vector(0.8, 0.2, 0.6));
+  CHECK(tank.walls == std::array<bool, 6>{true, true, true, true, true, false});
+
+  // Where the depth ranges are apart, a water block beside the plate does not overlap it.
+  json beside = j;
+  beside["water"].push_back({{"x0", 0.39}, {"y0", 0.0}, {"z0", 0.0}, {"width", 0.02}, {"depth", 0.05}, {"height", 0.1}});
+  CHECK(error_of(beside) == "no error");
+  beside["water"][1]["depth"] = 0.06;
+  CHECK(error_of(beside) ==
+        "sphfem::scene: /water/1 must not overlap the plate /plates/0 (x [0.395, 0.405], y [0.05, 0.15], z [0, 0.1]) "
+        "(got x [0.39, 0.41], y [0, 0.06], z [0, 0.1])");
+
+  // The 2-D keys and forms a 3-D scene refuses, and the 3-D ones a 2-D scene refuses.
+  CHECK(error_of(with(j, "/dimension", 4)) == "sphfem::scene: /dimension must be 2 or 3 (got 4)");
+  CHECK(error_of(with(j, "/tank/periodic_x", true)).starts_with(
+      "sphfem::scene: /tank/periodic_x must not be given in a 3-D scene"));
+  CHECK(error_of(with(j, "/plates/0/plane", "strain")).starts_with(
+      "sphfem::scene: /plates/0/plane must not be given in a 3-D scene"));
+  CHECK(error_of(with(j, "/plates/0/divisions", json::array({2, 15})))
+            == "sphfem::scene: /plates/0/divisions must be [nx, ny, nz]: three integers >= 1 (got [2,15])");
+  CHECK(error_of(with(j, "/plates/0/element", "q4_eas")) ==
+        "sphfem::scene: /plates/0/element must be one of \"hex8\", \"hex8_eas\", \"hex8_eas_neo_hookean\" (got \"q4_eas\")");
+  CHECK(error_of(with(j, "/plates/0/divisions/1", 0)) == "sphfem::scene: /plates/0/divisions/1 must be in [1, 100000] (got 0)");
+  CHECK(error_of(with(j, "/water/0/depth", 0.0)) == "sphfem::scene: /water/0/depth must be finite and > 0 (got 0)");
+  CHECK(error_of(with(j, "/probes/water_gauges", json::array({0.3}))).starts_with(
+      "sphfem::scene: /probes/water_gauges must be empty in a 3-D scene"));
+  CHECK(error_of(with(j, "/plates/0/clamped", json::array({"front"}))) ==
+        "sphfem::scene: /plates/0/clamped must name faces that lie on a solid wall of the tank (a clamp needs something "
+        "to hold it) (got \"front\" at y = 0.05)");
+  CHECK(error_of(with(paper_json(), "/plates/0/clamped", json::array({"bottom", "back"}))) ==
+        "sphfem::scene: /plates/0/clamped/1 must be one of \"bottom\", \"right\", \"top\", \"left\" (got \"back\")");
+  CHECK(error_of(with(j, "/plates/0/clamped", json::array({"middle"}))) ==
+        "sphfem::scene: /plates/0/clamped/0 must be one of \"bottom\", \"right\", \"top\", \"left\", \"front\", \"back\" "
+        "(got \"middle\")");
+  {
+    // Built in C++ the 2-D scene may still name a face: validate refuses it.
+    sc::Scene two = sc::parse_scene(paper_json());
+    two.plates[0].clamped.back = true;
+    CHECK_THROWS_WITH_AS(sc::validate(two),
+                         "sphfem::scene: /plates/0/clamped must list no \"front\" or \"back\" in a 2-D scene (faces of a 3-D "
+                         "box) (got \"front\" or \"back\")",
+                         std::invalid_argument);
+  }
+  CHECK(error_of(with(with(j, "/numerics/dt", "adaptive"), "/quick/dt", 5e-5)) ==
+        "sphfem::scene: /quick/dt must not be given when /numerics/dt is \"adaptive\" (got 5e-05)");
+
+  // The extruded scene: every node not clamped held in depth.
+  const sc::Scene e = sc::load_scene(scenes_dir / "plate_10mm_extruded_3d.json");
+  const auto em = sc::plate_mesh<S3>(e);
+  CHECK(em.constraints.dofs().size() == static_cast<std::size_t>(3 * 10 + (em.mesh.num_nodes() - 10)));
 }

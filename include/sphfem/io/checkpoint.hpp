@@ -53,7 +53,7 @@ namespace sphfem::io {
 
 /// The format version this library writes and reads; any other is refused. Raised
 /// whenever a `serialize` member changes what it lists.
-inline constexpr std::uint32_t checkpoint_format_version = 7;
+inline constexpr std::uint32_t checkpoint_format_version = 8;
 
 /// A checkpoint that cannot be used: the message is `checkpoint <file>: <why>`.
 class CheckpointError : public std::runtime_error {

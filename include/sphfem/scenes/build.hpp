@@ -55,6 +55,27 @@ template <SpaceLike S>
   return t;
 }
 
+/// 3-D: the scene's box tank `[0, width] × [0, depth] × [0, height]` (z up) with its
+/// free-slip solid walls.
+template <SpaceLike S>
+  requires(S::dim == 3)
+[[nodiscard]] sph::Tank<S> tank(const Scene& s) {
+  using V = typename S::Vector;
+  const Tank& k = s.tank;
+  sph::Tank<S> t{.box = Box<S>{V(0, 0, 0), V(k.width, k.depth, k.height)}};
+  t.walls = {k.walls.left, k.walls.right, k.walls.front, k.walls.back, k.walls.bottom, k.walls.top};
+  return t;
+}
+
+/// 3-D: the section point `(x, y)` at depth `d` as a point of the library's space
+/// `(x, d, y)`, m (z up).
+template <SpaceLike S>
+  requires(S::dim == 3)
+[[nodiscard]] typename S::Vector point_3d(double x, double y, double d) {
+  using Scalar = typename S::Scalar;
+  return typename S::Vector(static_cast<Scalar>(x), static_cast<Scalar>(d), static_cast<Scalar>(y));
+}
+
 /// The scene's solids as polygons.
 template <SpaceLike S>
   requires(S::dim == 2)
@@ -102,6 +123,22 @@ template <SpaceLike S>
   return V(static_cast<Scalar>(s.gravity[0] + f * k.motion_amplitude[0]), static_cast<Scalar>(s.gravity[1] + f * k.motion_amplitude[1]));
 }
 
+/// 3-D: gravity, m/s² (a 3-D tank does not move: `validate`).
+template <SpaceLike S>
+  requires(S::dim == 3)
+[[nodiscard]] typename S::Vector frame_gravity(const Scene& s, double) {
+  return point_3d<S>(s.gravity[0], s.gravity[1], s.gravity_depth);
+}
+
+/// 3-D fluid parameters: h = h_over_dx · dx, gravity, the box tank, the CFL number
+/// (mirror walls: the only wall model of a 3-D scene).
+template <SpaceLike S>
+  requires(S::dim == 3)
+[[nodiscard]] sph::FluidParams<S> fluid_params(const Scene& s) {
+  return {.h = s.numerics.h_over_dx * s.dx, .dx = s.dx, .gravity = frame_gravity<S>(s, 0.0), .tank = tank<S>(s),
+          .cfl = s.numerics.cfl};
+}
+
 /// Fluid parameters: h = h_over_dx · dx, gravity (in the tank's frame at t = 0),
 /// tank, CFL number, wall model, solids, their motions and wall conditions.
 template <SpaceLike S>
@@ -141,19 +178,48 @@ template <SpaceLike S, class Eos>
   return p;
 }
 
+/// 3-D: the water boxes on a lattice of spacing dx, at rest, in hydrostatic balance
+/// (as the 2-D `water`: a box's free surface is the highest top of the boxes that
+/// share some of its x and depth range and lie not below it).
+template <SpaceLike S, class Eos>
+  requires(S::dim == 3)
+[[nodiscard]] sph::Particles<S> water(const Scene& s, const Eos& eos) {
+  sph::Particles<S> p;
+  const double g = std::max(0.0, -s.gravity[1]);
+  for (const Rect& w : s.water) {
+    double surface = w.y1();
+    for (const Rect& o : s.water)
+      if (std::min(o.x1(), w.x1()) - std::max(o.x0, w.x0) > 0 && std::min(o.depth1(), w.depth1()) - std::max(o.depth0, w.depth0) > 0 &&
+          o.y0 >= w.y0)
+        surface = std::max(surface, o.y1());
+    sph::append_water_block(p, Box<S>{point_3d<S>(w.x0, w.y0, w.depth0), point_3d<S>(w.x1(), w.y1(), w.depth1())}, s.dx,
+                            eos, g, surface);
+  }
+  return p;
+}
+
 /// Where one plate's nodes sit in the joined mesh: node `(i, j)` of its
-/// `nx × ny` grid is `first + i + j (nx + 1)`.
+/// `nx × ny` grid is `first + i + j (nx + 1)`; in 3-D node `(i, j, k)`, `k` along
+/// the depth, is `first + i + (nx + 1)(j + (ny + 1) k)`.
 struct PlateNodes {
   Index first = 0;  ///< first node
   Index nx = 1;     ///< elements along x
-  Index ny = 1;     ///< elements along y
-  /// Node `(i, j)`, `0 <= i <= nx`, `0 <= j <= ny`.
-  [[nodiscard]] Index node(Index i, Index j) const { return first + i + j * (nx + 1); }
+  Index ny = 1;     ///< elements along y (the vertical)
+  Index nd = 0;     ///< 3-D: elements along the depth (0 in 2-D)
+  /// Node `(i, j, k)`, `0 <= i <= nx`, `0 <= j <= ny`, `0 <= k <= nd`.
+  [[nodiscard]] Index node(Index i, Index j, Index k = 0) const { return first + i + (nx + 1) * (j + (ny + 1) * k); }
 };
 
 /// Every plate of a scene as one mesh with its clamps; plate k is material group k.
 template <SpaceLike S>
 struct PlateMesh {
+  /// Whether `E` is `PlateElements<S>` (2-D only: the alias names quads).
+  template <class E>
+  static constexpr bool is_plate_elements() {
+    if constexpr (S::dim == 2) return std::is_same_v<E, PlateElements<S>>;
+    else return false;
+  }
+
   fem::Mesh<S> mesh;                 ///< disjoint structured meshes, one per plate
   fem::Constraints<S> constraints;   ///< the clamped sides
   std::vector<PlateNodes> plates;    ///< node numbering per plate
@@ -167,7 +233,7 @@ struct PlateMesh {
   /// plates agree). Throws what `fem::Structure` throws.
   template <fem::Element E>
   [[nodiscard]] fem::Structure<S, E> structure(fem::StructureOptions options = {}) && {
-    static_assert(fem::ElementTraits<E>::kinds == 1 || std::is_same_v<E, PlateElements<S>>,
+    static_assert(fem::ElementTraits<E>::kinds == 1 || is_plate_elements<E>(),
                   "a policy of several formulations must list them as ElementType does (PlateElements)");
     options.group_element.clear();  // the formulations are the plates' (options may come from another structure)
     if constexpr (fem::ElementTraits<E>::kinds > 1)
@@ -177,78 +243,101 @@ struct PlateMesh {
 };
 
 /// The nodes whose mean displacement is the tip of plate `p`: the mid-point of
-/// the side opposite its first clamped side (bottom, right, top, left order);
-/// for a plate clamped on two opposite sides, its centre. One node when the
-/// grid has a node there, else the two or four around it.
+/// the side opposite its first clamped side (bottom, right, top, left, then in
+/// 3-D front, back order), in 3-D at mid-depth; for a plate clamped on two
+/// opposite sides, its centre. One node when the grid has a node there, else the
+/// two, four or eight around it.
 [[nodiscard]] inline std::vector<Index> tip_nodes(const Plate& plate, const PlateNodes& n) {
   const Edges& c = plate.clamped;
   // Fractional grid position of the tip.
-  double fi = 0.5 * static_cast<double>(n.nx), fj = 0.5 * static_cast<double>(n.ny);
-  const bool both_x = c.left && c.right, both_y = c.bottom && c.top;
-  if (!both_x && !both_y) {
+  double fi = 0.5 * static_cast<double>(n.nx), fj = 0.5 * static_cast<double>(n.ny), fk = 0.5 * static_cast<double>(n.nd);
+  const bool both_x = c.left && c.right, both_y = c.bottom && c.top, both_d = c.front && c.back;
+  if (!both_x && !both_y && !both_d) {
     if (c.bottom) fj = static_cast<double>(n.ny);
     else if (c.right) fi = 0;
     else if (c.top) fj = 0;
     else if (c.left) fi = static_cast<double>(n.nx);
+    else if (c.front) fk = static_cast<double>(n.nd);
+    else if (c.back) fk = 0;
   }
   std::vector<Index> out;
   const Index i0 = static_cast<Index>(std::floor(fi)), i1 = static_cast<Index>(std::ceil(fi));
   const Index j0 = static_cast<Index>(std::floor(fj)), j1 = static_cast<Index>(std::ceil(fj));
-  for (Index j : {j0, j1})
-    for (Index i : {i0, i1}) {
-      const Index k = n.node(i, j);
-      if (std::find(out.begin(), out.end(), k) == out.end()) out.push_back(k);
-    }
+  const Index k0 = static_cast<Index>(std::floor(fk)), k1 = static_cast<Index>(std::ceil(fk));
+  for (Index k : {k0, k1})
+    for (Index j : {j0, j1})
+      for (Index i : {i0, i1}) {
+        const Index m = n.node(i, j, k);
+        if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+      }
   return out;
 }
 
-/// Meshes every plate of `s` (structured `nx × ny` quads over its rectangle) into
-/// one mesh, clamps the listed sides, and gives each plate its material (plane
-/// strain or stress, thickness 1 m: energies and forces per metre of depth) as a
-/// material group, and records each plate's element (`PlateMesh::structure`).
-/// Throws `std::invalid_argument` when there is no plate.
+/// Meshes every plate of `s` into one mesh: structured `nx × ny` quads over its
+/// rectangle in 2-D, `nx × nd × ny` hexahedra over its box in 3-D (numbered as
+/// `PlateNodes` says). Clamps the listed sides (3-D: faces) and, for a 3-D plate that
+/// holds its depth, holds every other node along the depth axis; gives each plate its
+/// material as a material group (2-D: plane strain or stress, thickness 1 m, energies
+/// and forces per metre of depth; 3-D: whole), and records each plate's element
+/// (`PlateMesh::structure`). Throws `std::invalid_argument` when there is no plate.
 template <SpaceLike S>
-  requires(S::dim == 2)
 [[nodiscard]] PlateMesh<S> plate_mesh(const Scene& s) {
   using detail::where;
-  using sphfem::detail::cat;
+  constexpr bool three = S::dim == 3;
   require(!s.plates.empty(), where, "/plates", "hold at least one plate to build a structure", "[]");
   std::vector<PlateNodes> nodes;
   Index n_nodes = 0;
-  for (std::size_t k = 0; k < s.plates.size(); ++k) {
-    const Plate& p = s.plates[k];
-    nodes.push_back({.first = n_nodes, .nx = p.nx, .ny = p.ny});
-    n_nodes += (p.nx + 1) * (p.ny + 1);
+  for (const Plate& p : s.plates) {
+    nodes.push_back({.first = n_nodes, .nx = p.nx, .ny = p.ny, .nd = three ? p.nd : 0});
+    n_nodes += (p.nx + 1) * (p.ny + 1) * (nodes.back().nd + 1);
   }
-  typename fem::Mesh<S>::NodeMatrix x(2, n_nodes);
-  std::vector<typename fem::Mesh<S>::Quad> quads;
+  typename fem::Mesh<S>::NodeMatrix x(S::dim, n_nodes);
+  std::vector<typename fem::Mesh<S>::Cell> cells;
   fem::Constraints<S> c;
   std::vector<fem::StVenantKirchhoff<S>> materials;
   std::vector<Index> group;
   std::vector<ElementType> elements;
-  for (std::size_t k = 0; k < s.plates.size(); ++k) {
-    const Plate& p = s.plates[k];
-    const PlateNodes& n = nodes[k];
+  // (extent · a) / b: the grid's node coordinates, rounded as the 2-D mesh always was.
+  const auto along = [](double extent, Index a, Index b) { return extent * static_cast<double>(a) / static_cast<double>(b); };
+  for (std::size_t q = 0; q < s.plates.size(); ++q) {
+    const Plate& p = s.plates[q];
+    const PlateNodes& n = nodes[q];
+    const Rect& r = p.shape;
+    const Index nd = std::max<Index>(n.nd, 1);  // element layers in depth (1: the 2-D grid)
     materials.push_back(plate_material<S>(p));
     elements.push_back(p.element);
-    group.insert(group.end(), static_cast<std::size_t>(n.nx * n.ny), static_cast<Index>(k));
-    for (Index j = 0; j <= n.ny; ++j)
-      for (Index i = 0; i <= n.nx; ++i) {
-        x(0, n.node(i, j)) = p.shape.x0 + p.shape.width * static_cast<double>(i) / static_cast<double>(n.nx);
-        x(1, n.node(i, j)) = p.shape.y0 + p.shape.height * static_cast<double>(j) / static_cast<double>(n.ny);
+    group.insert(group.end(), static_cast<std::size_t>(n.nx * n.ny * nd), static_cast<Index>(q));
+    for (Index k = 0; k <= n.nd; ++k)
+      for (Index j = 0; j <= n.ny; ++j)
+        for (Index i = 0; i <= n.nx; ++i) {
+          const double xi = r.x0 + along(r.width, i, n.nx), yj = r.y0 + along(r.height, j, n.ny);
+          if constexpr (three) x.col(n.node(i, j, k)) = point_3d<S>(xi, yj, r.depth0 + along(r.depth, k, n.nd));
+          else x.col(n.node(i, j)) = typename S::Vector(xi, yj);
+        }
+    for (Index j = 0; j < n.ny; ++j) {
+      if constexpr (three) {
+        // VTK order in the library's axes (x, depth, up): the lower face (j), then the upper.
+        for (Index k = 0; k < n.nd; ++k)
+          for (Index i = 0; i < n.nx; ++i)
+            cells.push_back({n.node(i, j, k), n.node(i + 1, j, k), n.node(i + 1, j, k + 1), n.node(i, j, k + 1),
+                             n.node(i, j + 1, k), n.node(i + 1, j + 1, k), n.node(i + 1, j + 1, k + 1),
+                             n.node(i, j + 1, k + 1)});
+      } else {
+        for (Index i = 0; i < n.nx; ++i)
+          cells.push_back({n.node(i, j), n.node(i + 1, j), n.node(i + 1, j + 1), n.node(i, j + 1)});
       }
-    for (Index j = 0; j < n.ny; ++j)
-      for (Index i = 0; i < n.nx; ++i) quads.push_back({n.node(i, j), n.node(i + 1, j), n.node(i + 1, j + 1), n.node(i, j + 1)});
-    for (Index i = 0; i <= n.nx; ++i) {
-      if (p.clamped.bottom) c.clamp(n.node(i, 0));
-      if (p.clamped.top) c.clamp(n.node(i, n.ny));
     }
-    for (Index j = 0; j <= n.ny; ++j) {
-      if (p.clamped.left) c.clamp(n.node(0, j));
-      if (p.clamped.right) c.clamp(n.node(n.nx, j));
-    }
+    for (Index k = 0; k <= n.nd; ++k)
+      for (Index j = 0; j <= n.ny; ++j)
+        for (Index i = 0; i <= n.nx; ++i) {
+          const Edges& e = p.clamped;
+          const bool clamped = (e.bottom && j == 0) || (e.top && j == n.ny) || (e.left && i == 0) ||
+                               (e.right && i == n.nx) || (three && ((e.front && k == 0) || (e.back && k == n.nd)));
+          if (clamped) c.clamp(n.node(i, j, k));
+          else if (three && p.hold_depth) c.fix(n.node(i, j, k), 1);
+        }
   }
-  return {fem::Mesh<S>(std::move(x), std::move(quads)), std::move(c), std::move(nodes), std::move(materials),
+  return {fem::Mesh<S>(std::move(x), std::move(cells)), std::move(c), std::move(nodes), std::move(materials),
           std::move(group), std::move(elements)};
 }
 

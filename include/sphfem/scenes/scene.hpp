@@ -1,12 +1,19 @@
 #pragma once
 /// \file
-/// The description of a 2-D fluid–structure scene as plain data: a tank, water
+/// The description of a fluid–structure scene as plain data: a tank, water
 /// blocks, elastic plates, numerics, probes and output. No file format here (the
 /// JSON reader lives with the `sphfem-run` example, so the library stays C++20 +
 /// Eigen only); `validate` checks a scene once, before any work starts.
 ///
 /// Units are SI throughout (m, s, Pa, kg/m³). Coordinates: x to the right, y up,
-/// the tank occupies `[0, tank.width] × [0, tank.height]`. Each field's default is
+/// the tank occupies `[0, tank.width] × [0, tank.height]`.
+///
+/// A 3-D scene (`dimension = 3`) is held as its vertical section, the same fields,
+/// plus an extent along the depth of every box (`Rect::depth0`, `Rect::depth`,
+/// `Tank::depth`; the probes' `pressure_depth`, `gravity_depth`). The library's 3-D
+/// space has z up (the last axis is vertical, as in 2-D), so a section point
+/// `(x, y)` at depth `d` is the 3-D point `(x, d, y)`; the JSON format of a 3-D
+/// scene is written in those 3-D coordinates (docs/scenes.md, "3-D scenes"). Each field's default is
 /// the default of its JSON key in docs/scenes.md; for keys the JSON format
 /// requires (tank, water, dx, plate shape, material, divisions) the struct
 /// carries the values of the paper's 10 mm plate scene (examples/scenes/).
@@ -34,25 +41,33 @@ struct Rect {
   double y0 = 0.0;      ///< bottom edge, m
   double width = 0.0;   ///< extent along x, m (> 0)
   double height = 0.0;  ///< extent along y, m (> 0)
+  double depth0 = 0.0;  ///< 3-D: front face along the depth axis (the library's y), m; 0 in 2-D
+  double depth = 0.0;   ///< 3-D: extent along the depth axis, m (> 0); 0 in 2-D
   /// Right edge, m.
   [[nodiscard]] double x1() const { return x0 + width; }
   /// Top edge, m.
   [[nodiscard]] double y1() const { return y0 + height; }
+  /// 3-D: back face along the depth axis, m.
+  [[nodiscard]] double depth1() const { return depth0 + depth; }
   bool operator==(const Rect&) const = default;
 };
 
 /// A point, m.
 using Point = std::array<double, 2>;
 
-/// One side of a rectangle (tank or plate).
-enum class Edge { bottom, right, top, left };
+/// One side of a rectangle (tank or plate); in 3-D, one face of a box (`front`
+/// and `back`: the faces at the lower and upper end of the depth axis; 3-D only).
+enum class Edge { bottom, right, top, left, front, back };
 
-/// A set of sides (tank walls, clamped plate edges).
+/// A set of sides (tank walls, clamped plate edges; in 3-D faces, each side of the
+/// section standing for the face along the whole depth).
 struct Edges {
   bool bottom = false;  ///< y = y0 side
   bool right = false;   ///< x = x1 side
   bool top = false;     ///< y = y1 side
   bool left = false;    ///< x = x0 side
+  bool front = false;   ///< 3-D: depth = depth0 face
+  bool back = false;    ///< 3-D: depth = depth1 face
   /// Whether side `e` is in the set.
   [[nodiscard]] bool has(Edge e) const {
     switch (e) {
@@ -60,11 +75,13 @@ struct Edges {
       case Edge::right: return right;
       case Edge::top: return top;
       case Edge::left: return left;
+      case Edge::front: return front;
+      case Edge::back: return back;
     }
     return false;
   }
   /// Whether the set is non-empty.
-  [[nodiscard]] bool any() const { return bottom || right || top || left; }
+  [[nodiscard]] bool any() const { return bottom || right || top || left || front || back; }
   bool operator==(const Edges&) const = default;
 };
 
@@ -74,7 +91,9 @@ struct Edges {
 struct Tank {
   double width = 0.8;   ///< extent along x, m (> 0); JSON: required
   double height = 0.6;  ///< extent along y, m (> 0); JSON: required
-  Edges walls{.bottom = true, .right = true, .top = false, .left = true};  ///< solid walls
+  double depth = 0.0;   ///< 3-D: extent along the depth axis, m (> 0; JSON: required); 0 in 2-D
+  /// Solid walls (3-D: JSON default every face but the top, front and back included).
+  Edges walls{.bottom = true, .right = true, .top = false, .left = true};
   Edges no_slip{};      ///< the solid walls that are no-slip (default: none)
   /// Speed of each no-slip wall along itself (bottom, right, top, left: `Edge`
   /// order), m/s: +x for the bottom and top, +y for the sides; JSON `wall_speed`:
@@ -144,6 +163,10 @@ struct Plate {
   Index nx = 4;                                   ///< elements along x, >= 1; JSON: required
   Index ny = 30;                                  ///< elements along y, >= 1; JSON: required
   PlaneModel plane = PlaneModel::strain;          ///< 2-D reduction
+  Index nd = 1;                                   ///< 3-D: elements along the depth, >= 1
+  /// 3-D: every node held along the depth axis (u = 0 there): the plane-strain plate
+  /// of a 2-D scene extruded in depth, between free-slip front and back walls.
+  bool hold_depth = false;
   bool operator==(const Plate&) const = default;
 };
 
@@ -234,6 +257,7 @@ struct PressureSensor {
 /// What is sampled into the CSV time series.
 struct Probes {
   std::vector<Point> pressure{};      ///< pressure probe positions, m (inside the tank, walls included)
+  std::vector<double> pressure_depth{};  ///< 3-D: each probe's position along the depth axis, m; empty in 2-D
   PressureSensor sensor{};            ///< how each pressure probe reads
   bool plate_tip = false;             ///< record tip.csv (first plate: mid-point of the side opposite its first clamped side)
   bool surge_front = false;           ///< record the surge front (largest x of the water)
@@ -250,10 +274,13 @@ struct Output {
   bool operator==(const Output&) const = default;
 };
 
-/// What `--quick` changes: a coarser spacing and a shorter run.
+/// What `--quick` changes: a coarser spacing, a shorter run and, if given, the step.
 struct Quick {
   std::optional<double> dx{};  ///< spacing, m (> 0); empty = 2.5 × dx
   double end_time = 0.2;       ///< simulated time, s (> 0)
+  /// Fixed time step, s (> 0; only where numerics.dt is fixed); empty = numerics.dt
+  /// (a coarser spacing allows a longer step: the CFL and force limits scale with dx).
+  std::optional<double> dt{};
   bool operator==(const Quick&) const = default;
 };
 
@@ -278,6 +305,7 @@ struct Solid {
 
 /// A whole scene.
 struct Scene {
+  int dimension = 2;                        ///< 2 or 3 (JSON "dimension", default 2)
   std::string name = "scene";               ///< label (file stem by convention)
   std::string description{};                ///< free text
   Tank tank{};                              ///< the tank; JSON: required
@@ -287,6 +315,7 @@ struct Scene {
   /// the water blocks fill their rectangles around them.
   std::vector<Solid> solids{};
   Point gravity{0.0, -9.81};                ///< gravitational acceleration, m/s²
+  double gravity_depth = 0.0;               ///< 3-D: its component along the depth axis, m/s²
   double dx = 0.002;                        ///< initial particle spacing, m (> 0); JSON: required
   Numerics numerics{};                      ///< numerics
   Coupling coupling{};                      ///< coupling
@@ -303,6 +332,8 @@ struct Scene {
     case Edge::right: return "right";
     case Edge::top: return "top";
     case Edge::left: return "left";
+    case Edge::front: return "front";
+    case Edge::back: return "back";
   }
   return "?";
 }
@@ -321,6 +352,16 @@ struct Scene {
     case ElementType::q4: return "q4";
     case ElementType::q4_eas: return "q4_eas";
     case ElementType::q4_eas_neo_hookean: return "q4_eas_neo_hookean";
+  }
+  return "?";
+}
+/// The name of element `t` in a 3-D scene: the hexahedron of the same formulation
+/// (`hex8`, `hex8_eas`, `hex8_eas_neo_hookean`).
+[[nodiscard]] constexpr const char* to_string_3d(ElementType t) {
+  switch (t) {
+    case ElementType::q4: return "hex8";
+    case ElementType::q4_eas: return "hex8_eas";
+    case ElementType::q4_eas_neo_hookean: return "hex8_eas_neo_hookean";
   }
   return "?";
 }
@@ -438,28 +479,49 @@ inline void check_in(double v, double lo, double hi, const std::string& path) {
           v);
 }
 
-inline void check_rect(const Rect& r, const std::string& path) {
+/// The JSON key of a box's bottom (the section's y0): "y0" in 2-D, "z0" in 3-D
+/// (where "y0" is its front face, `Rect::depth0`).
+[[nodiscard]] inline const char* bottom_key(int dim) { return dim == 3 ? "/z0" : "/y0"; }
+
+inline void check_rect(const Rect& r, const std::string& path, int dim = 2) {
   check_finite(r.x0, path + "/x0");
-  check_finite(r.y0, path + "/y0");
+  check_finite(r.y0, path + bottom_key(dim));
   require_positive(r.width, where, path + "/width");
   require_positive(r.height, where, path + "/height");
+  if (dim == 3) {
+    check_finite(r.depth0, path + "/y0");
+    require_positive(r.depth, where, path + "/depth");
+  }
 }
 
-[[nodiscard]] inline std::string rect_text(const Rect& r) {
-  return sphfem::detail::cat("x [", r.x0, ", ", r.x1(), "], y [", r.y0, ", ", r.y1(), "]");
+/// A box as its ranges in the scene file's coordinates (3-D: z up, y the depth).
+[[nodiscard]] inline std::string rect_text(const Rect& r, int dim = 2) {
+  using sphfem::detail::cat;
+  if (dim == 3)
+    return cat("x [", r.x0, ", ", r.x1(), "], y [", r.depth0, ", ", r.depth1(), "], z [", r.y0, ", ", r.y1(), "]");
+  return cat("x [", r.x0, ", ", r.x1(), "], y [", r.y0, ", ", r.y1(), "]");
 }
 
-inline void check_inside_tank(const Rect& r, const Tank& t, double tol, const std::string& path) {
-  const bool ok = r.x0 >= -tol && r.y0 >= -tol && r.x1() <= t.width + tol && r.y1() <= t.height + tol;
-  require(ok, where, path, sphfem::detail::cat("lie inside the tank x [0, ", t.width, "], y [0, ", t.height, "]"),
-          rect_text(r));
+/// The tank's ranges, as `rect_text` writes a box's.
+[[nodiscard]] inline std::string tank_text(const Tank& t, int dim = 2) {
+  using sphfem::detail::cat;
+  if (dim == 3) return cat("x [0, ", t.width, "], y [0, ", t.depth, "], z [0, ", t.height, "]");
+  return cat("x [0, ", t.width, "], y [0, ", t.height, "]");
 }
 
-/// Whether two rectangles share an area larger than round-off (touching is fine).
-[[nodiscard]] inline bool overlap(const Rect& a, const Rect& b, double tol) {
+inline void check_inside_tank(const Rect& r, const Tank& t, double tol, const std::string& path, int dim = 2) {
+  bool ok = r.x0 >= -tol && r.y0 >= -tol && r.x1() <= t.width + tol && r.y1() <= t.height + tol;
+  if (dim == 3) ok = ok && r.depth0 >= -tol && r.depth1() <= t.depth + tol;
+  require(ok, where, path, sphfem::detail::cat("lie inside the tank ", tank_text(t, dim)), rect_text(r, dim));
+}
+
+/// Whether two rectangles share an area larger than round-off (touching is fine);
+/// in 3-D, whether the two boxes share a volume.
+[[nodiscard]] inline bool overlap(const Rect& a, const Rect& b, double tol, int dim = 2) {
   const double ox = std::min(a.x1(), b.x1()) - std::max(a.x0, b.x0);
   const double oy = std::min(a.y1(), b.y1()) - std::max(a.y0, b.y0);
-  return ox > tol && oy > tol;
+  const double od = dim == 3 ? std::min(a.depth1(), b.depth1()) - std::max(a.depth0, b.depth0) : 1.0;
+  return ox > tol && oy > tol && od > tol;
 }
 
 /// The solid as a polygon of the 2-D space `S` (default: the library's double one).
@@ -567,9 +629,21 @@ inline void check_clamps(const Scene& s, double tol) {
   for (const Solid& solid : s.solids)
     if (!solid.moves()) resting.push_back(polygon(solid));
   const Edges& w = s.tank.walls;
+  const bool three = s.dimension == 3;
   for (std::size_t k = 0; k < s.plates.size(); ++k) {
     const Plate& pl = s.plates[k];
     const Rect& r = pl.shape;
+    if (three) {
+      // The front and back faces: on the tank's front or back wall (3-D has no rigid solids).
+      const bool front_on = (w.front && std::abs(r.depth0) <= tol) || (w.back && std::abs(r.depth0 - s.tank.depth) <= tol);
+      const bool back_on = (w.back && std::abs(r.depth1() - s.tank.depth) <= tol) || (w.front && std::abs(r.depth1()) <= tol);
+      require(!pl.clamped.front || front_on, where, cat("/plates/", k, "/clamped"),
+              "name faces that lie on a solid wall of the tank (a clamp needs something to hold it)",
+              cat("\"front\" at y = ", r.depth0));
+      require(!pl.clamped.back || back_on, where, cat("/plates/", k, "/clamped"),
+              "name faces that lie on a solid wall of the tank (a clamp needs something to hold it)",
+              cat("\"back\" at y = ", r.depth1()));
+    }
     // Side, its end points, and the tank wall whose line it may lie on.
     struct Side {
       Edge edge;
@@ -599,8 +673,8 @@ inline void check_clamps(const Scene& s, double tol) {
       require(held, where, cat("/plates/", k, "/clamped"),
               cat("name sides that lie on a solid wall of the tank or on a rigid solid at rest (a clamp needs "
                   "something to hold it)"),
-              cat("\"", to_string(side.edge), "\" from (", side.a[0], ", ", side.a[1], ") to (", side.b[0], ", ",
-                  side.b[1], ")"));
+              cat("\"", to_string(side.edge), three ? "\" face from (x, z) = (" : "\" from (", side.a[0], ", ",
+                  side.a[1], ") to (", side.b[0], ", ", side.b[1], ")"));
     }
   }
 }
@@ -618,6 +692,42 @@ inline void check_relative_folder(const std::string& f, const std::string& path)
   require(ok, where, path, "be a non-empty relative folder name without '..'", f);
 }
 
+/// What a 3-D scene cannot hold yet: rigid solids, no-slip or moving walls, a
+/// periodic axis, a moving tank, the structure's penalty walls, fixed wall
+/// particles, sensing faces and water gauges (each refused with its key).
+inline void check_3d_only(const Scene& s) {
+  const char* why = " in a 3-D scene (docs/scenes.md, \"3-D scenes\")";
+  require(s.solids.empty(), where, "/solids", sphfem::detail::cat("be empty", why), sphfem::detail::cat(s.solids.size(), " solids"));
+  require(!s.tank.no_slip.any(), where, "/tank/no_slip", sphfem::detail::cat("be empty", why), "a no-slip wall");
+  require(!s.tank.periodic_x, where, "/tank/periodic_x", sphfem::detail::cat("be false", why), "true");
+  require(s.tank.motion_amplitude == Point{0.0, 0.0} && s.tank.motion_omega == 0.0, where, "/tank/motion",
+          sphfem::detail::cat("not be given", why), "a motion");
+  require(!s.tank.structure_walls, where, "/tank/structure_walls", sphfem::detail::cat("be false", why), "true");
+  require(s.numerics.wall_model == WallModelType::mirror, where, "/numerics/wall_model",
+          sphfem::detail::cat("be \"mirror\"", why), to_string(s.numerics.wall_model));
+  require(s.probes.sensor.diameter == 0.0, where, "/probes/sensor/diameter",
+          sphfem::detail::cat("be 0 (point probes)", why), s.probes.sensor.diameter);
+  require(s.probes.water_gauges.empty(), where, "/probes/water_gauges", sphfem::detail::cat("be empty", why),
+          sphfem::detail::cat(s.probes.water_gauges.size(), " gauges"));
+}
+
+/// The 3-D parts a 2-D scene must leave out: front and back faces, extents in depth.
+inline void check_2d_only(const Scene& s) {
+  using sphfem::detail::cat;
+  const char* rule = "list no \"front\" or \"back\" in a 2-D scene (faces of a 3-D box)";
+  require(!s.tank.walls.front && !s.tank.walls.back, where, "/tank/walls", rule, "\"front\" or \"back\"");
+  require(!s.tank.no_slip.front && !s.tank.no_slip.back, where, "/tank/no_slip", rule, "\"front\" or \"back\"");
+  for (std::size_t k = 0; k < s.plates.size(); ++k) {
+    const Plate& p = s.plates[k];
+    require(!p.clamped.front && !p.clamped.back, where, cat("/plates/", k, "/clamped"), rule, "\"front\" or \"back\"");
+    require(p.shape.depth0 == 0.0 && p.shape.depth == 0.0, where, cat("/plates/", k, "/depth"), "be 0 in a 2-D scene",
+            p.shape.depth);
+  }
+  for (std::size_t k = 0; k < s.water.size(); ++k)
+    require(s.water[k].depth0 == 0.0 && s.water[k].depth == 0.0, where, cat("/water/", k, "/depth"),
+            "be 0 in a 2-D scene", s.water[k].depth);
+}
+
 }  // namespace detail
 
 /// Checks every rule of the scene format (docs/scenes.md) and throws
@@ -631,6 +741,9 @@ inline void check_relative_folder(const std::string& f, const std::string& path)
 /// or plates; water
 /// blocks at least dx in size; material E > 0, -1 < ν < 0.5, ρ > 0; damping ratios and
 /// modes in range; numerics in their ranges; probes inside the tank; known enum values.
+/// A 3-D scene (`dimension` 3) is checked the same way on its boxes (a depth > 0 and
+/// inside the tank's; overlaps in volume), with no front or back face in a 2-D scene
+/// and none of the 2-D-only features in a 3-D one (`detail::check_3d_only`).
 inline void validate(const Scene& s) {
   using detail::check_enum;
   using detail::check_in;
@@ -638,13 +751,25 @@ inline void validate(const Scene& s) {
   using sphfem::detail::cat;
   const double tol = detail::geometry_tol(s);
 
+  require(s.dimension == 2 || s.dimension == 3, where, "/dimension", "be 2 or 3", s.dimension);
+  const int dim = s.dimension;
+  const bool three = dim == 3;
   require_positive(s.tank.width, where, "/tank/width");
   require_positive(s.tank.height, where, "/tank/height");
+  if (three)
+    require_positive(s.tank.depth, where, "/tank/depth");
+  else
+    require(s.tank.depth == 0.0, where, "/tank/depth", "be 0 in a 2-D scene (a 3-D scene has \"dimension\": 3)",
+            s.tank.depth);
   require_positive(s.dx, where, "/dx");
-  require(s.dx < std::min(s.tank.width, s.tank.height), where, "/dx",
-          cat("be smaller than the tank (", std::min(s.tank.width, s.tank.height), " m)"), s.dx);
+  const double smallest = three ? std::min({s.tank.width, s.tank.height, s.tank.depth}) : std::min(s.tank.width, s.tank.height);
+  require(s.dx < smallest, where, "/dx", cat("be smaller than the tank (", smallest, " m)"), s.dx);
   detail::check_finite(s.gravity[0], "/gravity/0");
-  detail::check_finite(s.gravity[1], "/gravity/1");
+  detail::check_finite(s.gravity[1], three ? "/gravity/2" : "/gravity/1");
+  detail::check_finite(s.gravity_depth, "/gravity/1");
+  require(three || s.gravity_depth == 0.0, where, "/gravity", "have two components in a 2-D scene", s.gravity_depth);
+  if (three) detail::check_3d_only(s);
+  else detail::check_2d_only(s);
   for (const Edge e : {Edge::bottom, Edge::right, Edge::top, Edge::left}) {
     const std::string side = to_string(e);
     require(!s.tank.no_slip.has(e) || s.tank.walls.has(e), where, "/tank/no_slip",
@@ -670,28 +795,33 @@ inline void validate(const Scene& s) {
   for (std::size_t k = 0; k < s.water.size(); ++k) {
     const std::string p = cat("/water/", k);
     const Rect& w = s.water[k];
-    detail::check_rect(w, p);
+    detail::check_rect(w, p, dim);
     require(w.width >= s.dx * (1 - 1e-9), where, p + "/width", cat("be >= dx = ", s.dx, " m"), w.width);
     require(w.height >= s.dx * (1 - 1e-9), where, p + "/height", cat("be >= dx = ", s.dx, " m"), w.height);
-    detail::check_inside_tank(w, s.tank, tol, p);
+    if (three) require(w.depth >= s.dx * (1 - 1e-9), where, p + "/depth", cat("be >= dx = ", s.dx, " m"), w.depth);
+    detail::check_inside_tank(w, s.tank, tol, p, dim);
     for (std::size_t j = 0; j < k; ++j)
-      require(!detail::overlap(w, s.water[j], tol), where, p, cat("not overlap /water/", j, " (", detail::rect_text(s.water[j]), ")"),
-              detail::rect_text(w));
+      require(!detail::overlap(w, s.water[j], tol, dim), where, p,
+              cat("not overlap /water/", j, " (", detail::rect_text(s.water[j], dim), ")"), detail::rect_text(w, dim));
   }
 
   for (std::size_t k = 0; k < s.plates.size(); ++k) {
     const std::string p = cat("/plates/", k);
     const Plate& pl = s.plates[k];
-    detail::check_rect(pl.shape, p);
-    detail::check_inside_tank(pl.shape, s.tank, tol, p);
+    detail::check_rect(pl.shape, p, dim);
+    detail::check_inside_tank(pl.shape, s.tank, tol, p, dim);
     for (std::size_t j = 0; j < k; ++j)
-      require(!detail::overlap(pl.shape, s.plates[j].shape, tol), where, p,
-              cat("not overlap /plates/", j, " (", detail::rect_text(s.plates[j].shape), ")"),
-              detail::rect_text(pl.shape));
+      require(!detail::overlap(pl.shape, s.plates[j].shape, tol, dim), where, p,
+              cat("not overlap /plates/", j, " (", detail::rect_text(s.plates[j].shape, dim), ")"),
+              detail::rect_text(pl.shape, dim));
     for (std::size_t w = 0; w < s.water.size(); ++w)
-      require(!detail::overlap(s.water[w], pl.shape, tol), where, cat("/water/", w),
-              cat("not overlap the plate ", p, " (", detail::rect_text(pl.shape), ")"), detail::rect_text(s.water[w]));
-    require(pl.clamped.any(), where, p + "/clamped", "name at least one side (bottom, right, top, left)", "[]");
+      require(!detail::overlap(s.water[w], pl.shape, tol, dim), where, cat("/water/", w),
+              cat("not overlap the plate ", p, " (", detail::rect_text(pl.shape, dim), ")"),
+              detail::rect_text(s.water[w], dim));
+    require(pl.clamped.any(), where, p + "/clamped",
+            three ? "name at least one face (bottom, right, top, left, front, back)"
+                  : "name at least one side (bottom, right, top, left)",
+            "[]");
     require_positive(pl.material.E, where, p + "/material/E");
     require(std::isfinite(pl.material.nu) && pl.material.nu > -1.0 && pl.material.nu < 0.5, where,
             p + "/material/nu", "be in (-1, 0.5)", pl.material.nu);
@@ -711,7 +841,15 @@ inline void validate(const Scene& s) {
     require(pl.element != ElementType::q4_eas_neo_hookean || pl.plane == PlaneModel::strain, where, p + "/plane",
             "be \"strain\" for the element \"q4_eas_neo_hookean\" (its law is plane strain)", to_string(pl.plane));
     require(pl.nx >= 1 && pl.nx <= 100000, where, p + "/divisions/0", "be in [1, 100000]", pl.nx);
-    require(pl.ny >= 1 && pl.ny <= 100000, where, p + "/divisions/1", "be in [1, 100000]", pl.ny);
+    require(pl.ny >= 1 && pl.ny <= 100000, where, p + (three ? "/divisions/2" : "/divisions/1"), "be in [1, 100000]", pl.ny);
+    if (three) {
+      require(pl.nd >= 1 && pl.nd <= 100000, where, p + "/divisions/1", "be in [1, 100000]", pl.nd);
+      // Hexahedra: the 2-D plane model does not apply.
+      require(pl.plane == PlaneModel::strain, where, p + "/plane", "not be given in a 3-D scene", to_string(pl.plane));
+    } else {
+      require(pl.nd == 1, where, p + "/divisions", "have two entries in a 2-D scene", pl.nd);
+      require(!pl.hold_depth, where, p + "/hold_depth", "be false in a 2-D scene (3-D only)", "true");
+    }
   }
 
   detail::check_solids(s, tol);
@@ -726,7 +864,7 @@ inline void validate(const Scene& s) {
   if (n.eos.c0)
     require_positive(*n.eos.c0, where, "/numerics/eos/c0");
   else
-    require(std::hypot(s.gravity[0], s.gravity[1]) > 0.0, where, "/numerics/eos/c0",
+    require(std::hypot(s.gravity[0], s.gravity[1], s.gravity_depth) > 0.0, where, "/numerics/eos/c0",
             "be given when gravity is zero (auto uses 10 sqrt(2 g H))", "\"auto\"");
   check_enum(n.viscosity, "/numerics/viscosity/model");
   require_non_negative(n.alpha, where, "/numerics/viscosity/alpha");
@@ -767,13 +905,23 @@ inline void validate(const Scene& s) {
   require(s.coupling.max_iterations >= 1 && s.coupling.max_iterations <= 1000, where, "/coupling/max_iterations",
           "be in [1, 1000]", s.coupling.max_iterations);
 
+  if (three)
+    require(s.probes.pressure_depth.size() == s.probes.pressure.size(), where, "/probes/pressure",
+            "give each probe its depth (y) in a 3-D scene",
+            cat(s.probes.pressure_depth.size(), " depths for ", s.probes.pressure.size(), " probes"));
+  else
+    require(s.probes.pressure_depth.empty(), where, "/probes/pressure", "give points [x, y] in a 2-D scene",
+            cat(s.probes.pressure_depth.size(), " depths"));
   for (std::size_t k = 0; k < s.probes.pressure.size(); ++k) {
     const Point& q = s.probes.pressure[k];
-    const bool in = std::isfinite(q[0]) && std::isfinite(q[1]) && q[0] >= -tol && q[0] <= s.tank.width + tol &&
-                    q[1] >= -tol && q[1] <= s.tank.height + tol;
-    require(in, where, cat("/probes/pressure/", k),
-            cat("lie inside the tank x [0, ", s.tank.width, "], y [0, ", s.tank.height, "]"),
-            cat("[", q[0], ", ", q[1], "]"));
+    bool in = std::isfinite(q[0]) && std::isfinite(q[1]) && q[0] >= -tol && q[0] <= s.tank.width + tol &&
+              q[1] >= -tol && q[1] <= s.tank.height + tol;
+    if (three) {
+      const double d = s.probes.pressure_depth[k];
+      in = in && std::isfinite(d) && d >= -tol && d <= s.tank.depth + tol;
+    }
+    require(in, where, cat("/probes/pressure/", k), cat("lie inside the tank ", detail::tank_text(s.tank, dim)),
+            three ? cat("[", q[0], ", ", s.probes.pressure_depth[k], ", ", q[1], "]") : cat("[", q[0], ", ", q[1], "]"));
   }
   {
     const PressureSensor& ps = s.probes.sensor;
@@ -814,15 +962,20 @@ inline void validate(const Scene& s) {
 
   if (s.quick.dx) require_positive(*s.quick.dx, where, "/quick/dx");
   require_positive(s.quick.end_time, where, "/quick/end_time");
+  if (s.quick.dt) {
+    require_positive(*s.quick.dt, where, "/quick/dt");
+    require(n.dt.has_value(), where, "/quick/dt", "not be given when /numerics/dt is \"adaptive\"", *s.quick.dt);
+  }
 }
 
 /// The `--quick` form of a scene: `dx` replaced by `quick.dx` (default 2.5 × dx)
-/// and the end time by `quick.end_time` (never longer than the full run); the
-/// plate meshes are kept. Validates the result (throws `std::invalid_argument`).
+/// and the end time by `quick.end_time` (never longer than the full run), the
+/// time step by `quick.dt` when given; the plate meshes are kept. Validates the result (throws `std::invalid_argument`).
 [[nodiscard]] inline Scene quick_version(const Scene& s) {
   Scene q = s;
   q.dx = s.quick.dx ? *s.quick.dx : 2.5 * s.dx;
   q.numerics.end_time = std::min(s.quick.end_time, s.numerics.end_time);
+  if (s.quick.dt) q.numerics.dt = *s.quick.dt;
   if (q.numerics.dt && *q.numerics.dt > q.numerics.end_time) q.numerics.dt = q.numerics.end_time;
   validate(q);
   return q;
@@ -834,7 +987,7 @@ inline void validate(const Scene& s) {
   if (s.numerics.eos.c0) return *s.numerics.eos.c0;
   double h = 0.0;
   for (const Rect& w : s.water) h = std::max(h, w.y1());
-  const double g = std::hypot(s.gravity[0], s.gravity[1]);
+  const double g = std::hypot(s.gravity[0], s.gravity[1], s.gravity_depth);
   return 10.0 * std::sqrt(2.0 * g * h);
 }
 
