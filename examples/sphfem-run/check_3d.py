@@ -9,8 +9,8 @@
       of depth (6 %). The bounds guard the agreement measured at the quick dx = 10 mm
       (-4.6 %, -0.1 %, +4.6 %); docs/3d.md gives it against the issue's 3 %.
   check_3d.py PROG SCENE WORK frames
-      Runs SCENE --quick (its own checks: action = reaction, no particle inside the
-      plate) and reads its last frames back with VTK: the structure as hexahedra
+      Runs SCENE --quick to 0.2 s (its own checks: action = reaction, no particle
+      inside the plate) and reads its last frames back with VTK: the structure as hexahedra
       (VTK type 12), as many as summary.json counts, with 3-D displacements and six
       stress components; the fluid as 3-D points, as many as the particles.
 
@@ -49,8 +49,8 @@ def section(scene):
     return t
 
 
-def run(prog, scene_file, out):
-    r = subprocess.run([prog, scene_file, "--quick", "--no-plots", "--out", out], capture_output=True, text=True)
+def run(prog, scene_file, out, extra=()):
+    r = subprocess.run([prog, scene_file, "--quick", "--no-plots", "--out", out, *extra], capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit(f"check_3d: {scene_file}: exit code {r.returncode}\n{r.stdout}\n{r.stderr}")
     with open(os.path.join(out, "summary.json")) as f:
@@ -90,7 +90,7 @@ def extruded(prog, scene_file, work):
 
 def frames(prog, scene_file, work):
     import vtk  # python3-vtk9, with /usr/bin/python3
-    s = run(prog, scene_file, os.path.join(work, "out"))
+    s = run(prog, scene_file, os.path.join(work, "out"), ("--end-time", "0.2"))
     out = os.path.join(work, "out")
     failed = []
 

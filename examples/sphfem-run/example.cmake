@@ -160,7 +160,8 @@ if(TARGET sphfem-run)
     # 3-D scenes (docs/3d.md): the 2-D plate scene extruded in depth against its 2-D
     # section at the same dx and dt (check_3d.py extruded); the narrow plate of
     # plate_3d.json with its quick checks and its frames read back with VTK (frames);
-    # a checkpoint and resume of the extruded scene, exact; bad 3-D scenes.
+    # a checkpoint at 0.18 s (the plate in contact since 0.164 s) and the resume of the
+    # extruded scene to 0.2 s, exact; bad 3-D scenes.
     foreach(_case extruded frames)
       if(_case STREQUAL "extruded")
         set(_scene plate_10mm_extruded_3d.json)
@@ -175,7 +176,8 @@ if(TARGET sphfem-run)
     add_test(NAME example.sphfem-run.three_d.restart
              COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:sphfem-run>
                      -DSCENE=${PROJECT_SOURCE_DIR}/examples/scenes/plate_10mm_extruded_3d.json -DCASE=exact_1thread
-                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/three_d/restart -P "${CMAKE_CURRENT_LIST_DIR}/restart_test.cmake")
+                     -DEND=0.2 -DAT=0.18 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/three_d/restart
+                     -P "${CMAKE_CURRENT_LIST_DIR}/restart_test.cmake")
     set_tests_properties(example.sphfem-run.three_d.restart PROPERTIES LABELS example TIMEOUT 600)
     foreach(_case solids_3d plate_past_depth_3d point_2d_in_3d not_compiled_3d)
       add_test(NAME example.sphfem-run.bad_scene.${_case}

@@ -806,8 +806,7 @@ RunResult run_with(const sc::Scene& s, const RunOptions& o) {
   sc::PlateMesh<Sp> pm = sc::plate_mesh<Sp>(s);
   std::vector<Index> tip = sc::tip_nodes(s.plates.front(), pm.plates.front());
   fem::Structure<Sp, typename T::Element> st = std::move(pm).template structure<typename T::Element>();
-  if constexpr (Sp::dim == 2)
-    if (s.tank.structure_walls) st.set_walls(sc::structure_walls<Sp>(s));
+  if (s.tank.structure_walls) st.set_walls(sc::structure_walls<Sp>(s));
   r.elements = st.mesh().num_elements();
   r.nodes = st.mesh().num_nodes();
   const Eigen::VectorXd omega = st.natural_frequencies(std::min<Index>(6, st.num_free())).template cast<double>();

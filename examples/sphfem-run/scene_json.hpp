@@ -373,13 +373,14 @@ inline const char* only_2d = "in a 3-D scene (2-D only; docs/scenes.md, \"3-D sc
 inline Tank tank_3d(const json& v, const std::string& path) {
   const ObjectReader o(v, path, {"width", "depth", "height", "walls", "no_slip", "wall_speed", "periodic_x",
                                  "structure_walls", "motion"});
-  for (const char* k : {"no_slip", "wall_speed", "periodic_x", "structure_walls", "motion"}) o.forbid(k, only_2d);
+  for (const char* k : {"no_slip", "wall_speed", "periodic_x", "motion"}) o.forbid(k, only_2d);
   Tank t;
   t.width = o.num("width", "> 0 in m (along x)");
   t.depth = o.num("depth", "> 0 in m (along y)");
   t.height = o.num("height", "> 0 in m (along z)");
   t.walls = {.bottom = true, .right = true, .top = false, .left = true, .front = true, .back = true};
   if (const json* w = o.find("walls")) t.walls = edges(*w, o.at("walls"), 3);
+  t.structure_walls = o.boolean_or("structure_walls", t.structure_walls);
   return t;
 }
 
@@ -770,7 +771,7 @@ class Tracker {
     };
     j = json{{"dimension", 3}, {"name", s.name}, {"description", s.description}};
     j["tank"] = {{"width", s.tank.width}, {"depth", s.tank.depth}, {"height", s.tank.height},
-                 {"walls", edges_json(s.tank.walls)}};
+                 {"walls", edges_json(s.tank.walls)}, {"structure_walls", s.tank.structure_walls}};
     j["water"] = json::array();
     for (const Rect& w : s.water) j["water"].push_back(box_json(w));
     j["plates"] = json::array();

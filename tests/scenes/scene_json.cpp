@@ -533,6 +533,14 @@ TEST_CASE("3-D scenes: boxes in 3-D coordinates read into section and depth, bui
   CHECK(tank.box.hi == S3::Vector(0.8, 0.2, 0.6));
   CHECK(tank.walls == std::array<bool, 6>{true, true, true, true, true, false});
 
+  // The tank's faces may hold the plate's nodes (fem::Structure::set_walls) in 3-D too.
+  const sc::Scene held = sc::parse_scene(with(j, "/tank/structure_walls", true));
+  CHECK(held.tank.structure_walls);
+  const sphfem::fem::RigidWalls<S3> rigid = sc::structure_walls<S3>(held);
+  CHECK(rigid.box.hi == S3::Vector(0.8, 0.2, 0.6));
+  CHECK(rigid.walls == tank.walls);
+  CHECK(sc::to_json(held)["tank"]["structure_walls"] == true);
+
   // Where the depth ranges are apart, a water block beside the plate does not overlap it.
   json beside = j;
   beside["water"].push_back({{"x0", 0.39}, {"y0", 0.0}, {"z0", 0.0}, {"width", 0.02}, {"depth", 0.05}, {"height", 0.1}});

@@ -360,15 +360,15 @@ template <SpaceLike S>
 }
 
 /// The rigid obstacles of the plates' nodes (`fem::Structure::set_walls`): the
-/// tank's solid walls and every rigid solid at rest (a moving solid, such as a gate
-/// being lifted, is not an obstacle to the structure).
+/// tank's solid walls and, in 2-D, every rigid solid at rest (a moving solid, such
+/// as a gate being lifted, is not an obstacle to the structure).
 template <SpaceLike S>
-  requires(S::dim == 2)
 [[nodiscard]] fem::RigidWalls<S> structure_walls(const Scene& s) {
   const sph::Tank<S> t = tank<S>(s);
   fem::RigidWalls<S> w{.box = t.box, .walls = t.walls};
-  for (const Solid& solid : s.solids)
-    if (!solid.moves()) w.solids.push_back(detail::polygon<S>(solid));
+  if constexpr (S::dim == 2)
+    for (const Solid& solid : s.solids)
+      if (!solid.moves()) w.solids.push_back(detail::polygon<S>(solid));
   return w;
 }
 

@@ -103,8 +103,9 @@ struct Tank {
   /// off; no plates).
   bool periodic_x = false;
   /// The solid walls hold the plates' nodes too (`fem::Structure::set_walls`, a penalty
-  /// of 1000 E): a soft plate that the flow lays down stays in the tank. Needs Wilson-θ
-  /// or Newmark with γ > 0.5 (the others gain energy at the walls).
+  /// of 1000 E): a soft plate that the flow lays down stays in the tank (3-D: the
+  /// tank's faces). Needs Wilson-θ or Newmark with γ > 0.5 (the others gain energy at
+  /// the walls).
   bool structure_walls = false;
   /// The tank's own motion, a translation `motion_amplitude · sin(motion_omega t +
   /// motion_phase)` (m, rad/s, rad): a sloshing tank. The run is made in the tank's
@@ -693,8 +694,8 @@ inline void check_relative_folder(const std::string& f, const std::string& path)
 }
 
 /// What a 3-D scene cannot hold yet: rigid solids, no-slip or moving walls, a
-/// periodic axis, a moving tank, the structure's penalty walls, fixed wall
-/// particles, sensing faces and water gauges (each refused with its key).
+/// periodic axis, a moving tank, fixed wall particles, sensing faces and water
+/// gauges (each refused with its key).
 inline void check_3d_only(const Scene& s) {
   const char* why = " in a 3-D scene (docs/scenes.md, \"3-D scenes\")";
   require(s.solids.empty(), where, "/solids", sphfem::detail::cat("be empty", why), sphfem::detail::cat(s.solids.size(), " solids"));
@@ -702,7 +703,6 @@ inline void check_3d_only(const Scene& s) {
   require(!s.tank.periodic_x, where, "/tank/periodic_x", sphfem::detail::cat("be false", why), "true");
   require(s.tank.motion_amplitude == Point{0.0, 0.0} && s.tank.motion_omega == 0.0, where, "/tank/motion",
           sphfem::detail::cat("not be given", why), "a motion");
-  require(!s.tank.structure_walls, where, "/tank/structure_walls", sphfem::detail::cat("be false", why), "true");
   require(s.numerics.wall_model == WallModelType::mirror, where, "/numerics/wall_model",
           sphfem::detail::cat("be \"mirror\"", why), to_string(s.numerics.wall_model));
   require(s.probes.sensor.diameter == 0.0, where, "/probes/sensor/diameter",
