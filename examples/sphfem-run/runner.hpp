@@ -161,8 +161,6 @@ auto mean_displacement(const Solver& p, const std::vector<Index>& nodes) {
 struct NoCrossing {
   template <class Ar>
   void serialize(Ar&) {}
-  [[nodiscard]] long long total_crossings() const { return 0; }
-  [[nodiscard]] long long total_inside() const { return 0; }
 };
 
 /// The crossing detector of space `Sp`: `ct::CrossingDetector` in 2-D, none in 3-D.
