@@ -55,11 +55,16 @@ class FacetSearch {
     if (m == 0) return;
     // Inflate a hair more than the radius so that round-off at a bin edge cannot hide a feature.
     const Scalar inflate = params_.radius() * Scalar(1 + 1e-9) + std::numeric_limits<Scalar>::epsilon();
+    inflate_ = inflate;
     Vector lo = Vector::Constant(std::numeric_limits<Scalar>::max());
     Vector hi = -lo;
     Scalar total_extent = 0;
+    box_lo_.resize(S::dim, m);
+    box_hi_.resize(S::dim, m);
     for (Index s = 0; s < m; ++s) {
       const auto [a, b] = geometry_.bounds(s);
+      box_lo_.col(s) = a;
+      box_hi_.col(s) = b;
       lo = lo.cwiseMin(a);
       hi = hi.cwiseMax(b);
       total_extent += geometry_.extent(s);
@@ -104,9 +109,29 @@ class FacetSearch {
     const IVec c = cell_of(x);
     Index cell = c[S::dim - 1];
     for (int k = S::dim - 2; k >= 0; --k) cell = c[k] + n_cells_[k] * cell;
+    // A facet whose bounding box lies farther than the nearest feature found so far
+    // (or than the search radius) cannot be nearer, nor give a contact: it is
+    // skipped before its feature, the costly part, is evaluated. The bound is
+    // widened by 1e-9 relative, far above the round-off of either distance, so a
+    // facet that could tie or win is always evaluated: the result is the same as
+    // evaluating every facet of the cell.
     typename Geometry::Feature best;
-    for (Index k = cell_start_[static_cast<std::size_t>(cell)]; k < cell_start_[static_cast<std::size_t>(cell) + 1]; ++k)
-      Geometry::keep_nearest(best, geometry_.feature(cell_facets_[static_cast<std::size_t>(k)], x));
+    Scalar bound2 = inflate_ * inflate_;
+    const Scalar tiny = std::numeric_limits<Scalar>::epsilon() * cell_;
+    for (Index k = cell_start_[static_cast<std::size_t>(cell)]; k < cell_start_[static_cast<std::size_t>(cell) + 1]; ++k) {
+      const Index s = cell_facets_[static_cast<std::size_t>(k)];
+      Scalar d2 = 0;
+      for (int a = 0; a < S::dim; ++a) {
+        const Scalar t = std::max({box_lo_(a, s) - x[a], x[a] - box_hi_(a, s), Scalar(0)});
+        d2 += t * t;
+      }
+      if (d2 > bound2) continue;
+      Geometry::keep_nearest(best, geometry_.feature(s, x));
+      if (best.found()) {
+        const Scalar b = std::abs(best.distance) * Scalar(1 + 1e-9) + tiny;
+        bound2 = std::min(bound2, b * b);
+      }
+    }
     return geometry_.to_contact(best, particle, params_, x);
   }
 
@@ -156,6 +181,8 @@ class FacetSearch {
   Geometry geometry_;
   Vector origin_ = Vector::Zero();
   Scalar cell_ = 1;
+  Scalar inflate_ = 0;       // the search radius a facet's cells are inflated by, m
+  Positions box_lo_, box_hi_;  // each facet's bounding box (D × facets), m
   IVec n_cells_ = IVec::Zero();
   std::vector<Index> cell_start_{0};
   std::vector<Index> cell_facets_;
