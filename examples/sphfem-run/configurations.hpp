@@ -221,6 +221,8 @@ static_assert(std::string_view(sc::to_string(static_cast<sc::ElementType>(per_pl
 SPHFEM_RUN_REGISTER(sph::CubicSpline<S>, kernel, sc::KernelType::cubic_spline, "cubic spline", "cubic");
 SPHFEM_RUN_REGISTER(sph::WendlandC2<S>, kernel, sc::KernelType::wendland_c2, "Wendland C2", "wendland_c2");
 SPHFEM_RUN_REGISTER(sph::QuinticSpline<S>, kernel, sc::KernelType::quintic, "quintic spline", "quintic");
+SPHFEM_RUN_REGISTER(sph::CubicSplineTC<S>, kernel, sc::KernelType::cubic_spline_tc, "cubic spline with a flat core",
+                    "cubic_tc");
 SPHFEM_RUN_REGISTER(sph::Tait, eos, sc::EosType::tait, "Tait", "tait");
 SPHFEM_RUN_REGISTER(sph::Linear, eos, sc::EosType::linear, "linear EOS", "linear_eos");
 SPHFEM_RUN_REGISTER(sph::LeapFrog, fluid_integrator, sc::FluidIntegrator::leapfrog, "leap-frog", "leapfrog");
@@ -246,8 +248,8 @@ SPHFEM_RUN_REGISTER(fem::Rayleigh, damping, true, "Rayleigh damping", "damped");
 template <class... P>
 struct TypeList {};
 using RegisteredPolicies =
-    TypeList<sph::CubicSpline<S>, sph::WendlandC2<S>, sph::QuinticSpline<S>, sph::Tait, sph::Linear, sph::LeapFrog,
-             sph::Verlet<S>, sph::NoDiffusion, sph::DeltaSph, sph::Monaghan, sph::Morris, fem::Q4<S>, fem::Q4Eas<S>,
+    TypeList<sph::CubicSpline<S>, sph::WendlandC2<S>, sph::QuinticSpline<S>, sph::CubicSplineTC<S>, sph::Tait, sph::Linear,
+             sph::LeapFrog, sph::Verlet<S>, sph::NoDiffusion, sph::DeltaSph, sph::Monaghan, sph::Morris, fem::Q4<S>, fem::Q4Eas<S>,
              Q4EasNeoHookean, PlateElements, fem::WilsonTheta, fem::Newmark, fem::CentralDifference,
              fem::NoDamping, fem::Rayleigh>;
 
@@ -350,6 +352,7 @@ using Compiled = std::tuple<
     Configuration<"wendland_c2", sph::WendlandC2<S>>,
     Configuration<"quintic", sph::QuinticSpline<S>>,
     Configuration<"delta_sph", sph::DeltaSph>,
+    Configuration<"delta_sph_tc", sph::CubicSplineTC<S>, sph::DeltaSph>,
     Configuration<"newmark", fem::Newmark>,
     Configuration<"newmark_undamped", fem::Newmark, fem::NoDamping>,
     Configuration<"central_difference", fem::CentralDifference>,

@@ -176,7 +176,7 @@ TEST_CASE("wrong types are rejected with the path and the offending value") {
   CHECK(error_of(with(with(j, "/plates/0/element", "q4_eas_neo_hookean"), "/plates/0/plane", "stress")) ==
         R"(sphfem::scene: /plates/0/plane must be "strain" for the element "q4_eas_neo_hookean" (its law is plane strain) (got stress))");
   CHECK(error_of(with(j, "/numerics/kernel", "gaussian")) ==
-        R"(sphfem::scene: /numerics/kernel must be one of "cubic_spline", "wendland_c2", "quintic" (got "gaussian"))");
+        R"(sphfem::scene: /numerics/kernel must be one of "cubic_spline", "wendland_c2", "quintic", "cubic_spline_tc" (got "gaussian"))");
   CHECK(error_of(with(j, "/numerics/wall_model", "dummy")) ==
         R"(sphfem::scene: /numerics/wall_model must be one of "mirror", "fixed_particles" (got "dummy"))");
   CHECK(error_of(with(j, "/numerics/wall_model", "fixed_particles")) == "no error");

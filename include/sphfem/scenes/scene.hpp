@@ -172,7 +172,7 @@ struct Plate {
 };
 
 /// SPH smoothing kernel.
-enum class KernelType { cubic_spline, wendland_c2, quintic };
+enum class KernelType { cubic_spline, wendland_c2, quintic, cubic_spline_tc };
 /// Equation of state: Tait (paper eq. 3) or linear `P = c₀²(ρ - ρ₀)`.
 enum class EosType { tait, linear };
 /// Fluid time integrator: leap-frog kick-drift-kick (paper) or velocity Verlet.
@@ -380,6 +380,7 @@ struct Scene {
     case KernelType::cubic_spline: return "cubic_spline";
     case KernelType::wendland_c2: return "wendland_c2";
     case KernelType::quintic: return "quintic";
+    case KernelType::cubic_spline_tc: return "cubic_spline_tc";
   }
   return "?";
 }

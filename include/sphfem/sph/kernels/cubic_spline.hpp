@@ -11,7 +11,14 @@ namespace sphfem::sph {
 
 /// Cubic spline `W = σ(1 - 1.5q² + 0.75q³)` for `q < 1`, `σ/4 (2-q)³` for `1 ≤ q < 2`,
 /// else 0, `q = r/h`; `σ = 10/(7πh²)` in 2-D, `1/(πh³)` in 3-D (METHOD.md §1).
-template <SpaceLike S>
+///
+/// `FlatCore` (`CubicSplineTC`): the derivative is held at its extreme, −σ/h, for
+/// q < 2/3 (Thomas & Couchman 1992); W itself is unchanged. The spline's dW/dr falls
+/// to 0 as r → 0, so two particles closer than 2h/3 push each other less the closer
+/// they come; a particle near a mirror wall is such a pair with its own ghost, and the
+/// fluid's bottom layer settles onto the wall plane (docs/physics.md, "The kernel's
+/// core"). With the flat core the repulsion never weakens as a pair closes.
+template <SpaceLike S, bool FlatCore = false>
 struct CubicSpline {
   using Space = S;
   using Scalar = typename S::Scalar;
@@ -48,7 +55,8 @@ struct CubicSpline {
     [[nodiscard]] T derivative(T r) const {
       const T q = r * ih;
       const T t = Scalar(2) - q;
-      const T inner = Scalar(-3) * q + Scalar(2.25) * q * q;
+      T inner = Scalar(-3) * q + Scalar(2.25) * q * q;
+      if constexpr (FlatCore) inner = select<T>(q < Scalar(2) / Scalar(3), T{} - Scalar(1), inner);
       const T outer = Scalar(-0.75) * t * t;
       const T d = select<T>(q < Scalar(1), inner, outer);
       return sig_ih * select<T>(q < Scalar(2), d, T{});
@@ -64,5 +72,9 @@ struct CubicSpline {
   /// dW/dr (r, h), 1/m^(D+1).
   [[nodiscard]] Scalar derivative(Scalar r, Scalar h) const { return bind(h).derivative(r); }
 };
+
+/// The cubic spline with the Thomas–Couchman flat core (see `CubicSpline`).
+template <SpaceLike S>
+using CubicSplineTC = CubicSpline<S, true>;
 
 }  // namespace sphfem::sph
