@@ -318,6 +318,10 @@ struct In3d<sph::CubicSpline<S>> {
   using type = sph::CubicSpline<S3>;
 };
 template <>
+struct In3d<sph::CubicSplineTC<S>> {
+  using type = sph::CubicSplineTC<S3>;
+};
+template <>
 struct In3d<sph::WendlandC2<S>> {
   using type = sph::WendlandC2<S3>;
 };
